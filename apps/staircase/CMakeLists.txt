@@ -1,0 +1,3 @@
+add_executable(staircase_cli main.cpp)
+set_target_properties(staircase_cli PROPERTIES OUTPUT_NAME staircase)
+target_link_libraries(staircase_cli PRIVATE staircase staircase_options)

@@ -1,0 +1,35 @@
+#pragma once
+// Coordination, rattlers and sliding contacts (SPEC 4). A contact carries force when its normal
+// force exceeds force_tolerance times the mean normal force of the touching contacts. A grain-wall
+// contact counts once, for its grain: z = (2 N_gg + N_gw) / N. Rattlers are removed again and again
+// until none is left: a grain is a rattler when fewer than 2 force-carrying contacts remain
+// (frictional grains), or fewer than d + 1 (frictionless). z* is the coordination of the rest, and
+// z = (1 - x0) z* with x0 the rattler fraction.
+#include <cstddef>
+#include <vector>
+
+#include "staircase/dynamics/system.hpp"
+
+namespace staircase::analysis {
+
+struct Coordination {
+  double z = 0.0;
+  double z_star = 0.0;
+  double rattler_fraction = 0.0;
+  std::size_t grain_contacts = 0;  // force-carrying grain-grain contacts
+  std::size_t wall_contacts = 0;   // force-carrying grain-wall contacts
+  std::size_t sliding_contacts = 0;
+  double sliding_fraction = 0.0;   // sliding / force-carrying grain-grain contacts
+  std::vector<bool> rattler;
+};
+
+inline constexpr double kDefaultForceTolerance = 1e-9;
+
+template <int D>
+Coordination coordination(const dynamics::System<D>& system, double force_tolerance = kDefaultForceTolerance);
+
+// Solid fraction: grain volume (area in 2D) over cell volume.
+template <int D>
+double solid_fraction(const dynamics::System<D>& system);
+
+}  // namespace staircase::analysis

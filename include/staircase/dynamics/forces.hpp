@@ -1,0 +1,30 @@
+#pragma once
+// The force kernel: net forces and torques on grains from all candidate contacts (grain-grain and
+// grain-wall), tangential histories updated, wall loads and dissipation recorded. With one thread
+// each pair's force is scattered at once; with more, pairs are resolved in parallel into a scratch
+// array and gathered per grain in pair order. Both paths add the same numbers in the same order,
+// so a run is bit-for-bit identical for every thread count.
+#include "staircase/dynamics/system.hpp"
+
+namespace staircase::dynamics {
+
+template <int D>
+void compute_forces(System<D>& system);
+
+// Love-Weber stress (SPEC 4): (1/V) [sum over contacts F (x) l + sum over grains m dv (x) dv], with the
+// lever from a grain's centre to its wall contact point for grain-wall contacts (so that in
+// equilibrium it equals the wall stresses). Compression positive. Uses the forces of the last step.
+template <int D>
+Mat<D> love_weber_stress(const System<D>& system);
+
+// Kinetic energy of the grains (fluctuating velocities) and of the stress-driven boundary motions.
+template <int D>
+double grain_kinetic_energy(const System<D>& system);
+template <int D>
+double boundary_kinetic_energy(const System<D>& system);
+
+// Elastic energy stored in the normal and tangential springs of the contacts of the last step.
+template <int D>
+double elastic_energy(const System<D>& system);
+
+}  // namespace staircase::dynamics

@@ -1,0 +1,80 @@
+#pragma once
+// Candidate contacts and their history, as structure of arrays. A grain pair (i < j) is kept from
+// one neighbour-list build to the next with its tangential spring; the list is sorted by (i, j), so
+// its order, and every sum over it, is deterministic. In a periodic cell a pair is stored with the
+// image of j that is nearest to i: the branch vector is l = x_j - x_i + H image.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "staircase/geometry/vector_types.hpp"
+
+namespace staircase::neighbor {
+
+// State carried by a contact between steps, plus what the last step found (for measurements).
+template <int D>
+struct ContactHistory {
+  std::array<std::vector<double>, D> tangential_force;  // F_T on j (on the wall) [force]
+  std::vector<double> normal_force;                     // F_N of the last step, 0 if not touching
+  std::vector<double> tangential_stiffness;             // K_T of the last step (Mindlin rescaling)
+  std::vector<std::uint8_t> sliding;                    // on the Coulomb cone at the last step
+
+  std::size_t size() const { return normal_force.size(); }
+  void resize(std::size_t n) {
+    for (auto& a : tangential_force) a.assign(n, 0.0);
+    normal_force.assign(n, 0.0);
+    tangential_stiffness.assign(n, 0.0);
+    sliding.assign(n, 0);
+  }
+  void copy_entry(std::size_t to, const ContactHistory& from, std::size_t k) {
+    for (int d = 0; d < D; ++d) tangential_force[d][to] = from.tangential_force[d][k];
+    normal_force[to] = from.normal_force[k];
+    tangential_stiffness[to] = from.tangential_stiffness[k];
+    sliding[to] = from.sliding[k];
+  }
+  void clear_entry(std::size_t k) {
+    for (int d = 0; d < D; ++d) tangential_force[d][k] = 0.0;
+    normal_force[k] = 0.0;
+    tangential_stiffness[k] = 0.0;
+    sliding[k] = 0;
+  }
+  Vec<D> tangential(std::size_t k) const {
+    Vec<D> t;
+    for (int d = 0; d < D; ++d) t[d] = tangential_force[d][k];
+    return t;
+  }
+  void set_tangential(std::size_t k, const Vec<D>& t) {
+    for (int d = 0; d < D; ++d) tangential_force[d][k] = t[d];
+  }
+};
+
+template <int D>
+struct PairList {
+  std::vector<std::uint32_t> i;
+  std::vector<std::uint32_t> j;
+  std::array<std::vector<std::int8_t>, D> image;  // periodic image of j, in cell vectors
+  ContactHistory<D> history;
+
+  std::size_t size() const { return i.size(); }
+  static std::uint64_t key(std::uint32_t a, std::uint32_t b) { return (std::uint64_t(a) << 32) | b; }
+  std::uint64_t key(std::size_t k) const { return key(i[k], j[k]); }
+  Vec<D> image_vector(std::size_t k) const {
+    Vec<D> n;
+    for (int d = 0; d < D; ++d) n[d] = image[d][k];
+    return n;
+  }
+};
+
+// Wall index: 2 k for the fixed wall at x_k = 0, 2 k + 1 for the mobile wall at x_k = H_kk.
+template <int D>
+struct WallContactList {
+  std::vector<std::uint32_t> particle;
+  std::vector<std::uint8_t> wall;
+  ContactHistory<D> history;
+
+  std::size_t size() const { return particle.size(); }
+  static std::uint64_t key(std::uint32_t p, std::uint8_t w) { return (std::uint64_t(p) << 8) | w; }
+  std::uint64_t key(std::size_t k) const { return key(particle[k], wall[k]); }
+};
+
+}  // namespace staircase::neighbor

@@ -1,0 +1,57 @@
+#pragma once
+// Candidate contacts from a cell list with a Verlet skin. A pair is a candidate when its gap is below
+// the skin; the list stays valid until the grains have moved (relative to the affine motion of a
+// periodic cell) or the cell has deformed enough to close a gap of one skin, which
+// needs_rebuild() bounds conservatively. Rebuilding wraps grains back into a periodic cell, keeps
+// contact history by pair, and lists pairs in (i, j) order. Optionally (no contact creation, NCC)
+// rebuilds keep only the pairs and wall contacts present when freeze() was called.
+#include <cstdint>
+#include <vector>
+
+#include "staircase/geometry/cell.hpp"
+#include "staircase/geometry/particles.hpp"
+#include "staircase/neighbor/contact_lists.hpp"
+
+namespace staircase::neighbor {
+
+// For each grain, the pair indices it takes part in, ascending: lets a parallel pass gather
+// per-pair forces onto grains in a fixed order, so results do not depend on the thread count.
+struct Incidence {
+  std::vector<std::uint32_t> offsets;  // size N + 1
+  std::vector<std::uint32_t> entries;  // pair index * 2 + (1 if the grain is j)
+};
+
+template <int D>
+class VerletList {
+ public:
+  double skin = 0.0;  // [length]
+
+  bool needs_rebuild(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell) const;
+  void rebuild(geometry::Particles<D>& particles, const geometry::Cell<D>& cell, PairList<D>& pairs,
+               WallContactList<D>& walls);
+
+  // No contact creation: from now on only contacts touching now (F_N > 0) can be candidates.
+  void freeze(const PairList<D>& pairs, const WallContactList<D>& walls);
+  void unfreeze() { frozen_ = false; }
+  bool frozen() const { return frozen_; }
+
+  const Incidence& incidence() const { return incidence_; }
+  std::int64_t builds() const { return builds_; }
+  bool built() const { return builds_ > 0; }
+
+ private:
+  std::array<std::vector<double>, D> x_at_build_;
+  Mat<D> h_at_build_ = Mat<D>::Identity();
+  double largest_radius_ = 0.0;
+  std::int64_t builds_ = 0;
+  bool frozen_ = false;
+  std::vector<std::uint64_t> allowed_pairs_;
+  std::vector<std::uint64_t> allowed_walls_;
+  Incidence incidence_;
+};
+
+// Affine map of a periodic cell deformation from h_from to h_to, identity along walled axes.
+template <int D>
+Mat<D> periodic_affine_map(const geometry::Cell<D>& cell, const Mat<D>& h_from, const Mat<D>& h_to);
+
+}  // namespace staircase::neighbor

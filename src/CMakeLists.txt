@@ -1,0 +1,10 @@
+# Every module's sources; new files are picked up at the next configure.
+file(GLOB_RECURSE STAIRCASE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(staircase ${STAIRCASE_SOURCES})
+add_library(staircase::staircase ALIAS staircase)
+target_include_directories(staircase PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/scenarios>)
+target_link_libraries(staircase
+  PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPLUSPLUS
+  PRIVATE staircase_options)

@@ -1,0 +1,38 @@
+#include "staircase/dynamics/equilibrium.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "staircase/dynamics/forces.hpp"
+#include "staircase/dynamics/integrator.hpp"
+
+namespace staircase::dynamics {
+
+template <int D>
+EquilibriumReport check_equilibrium(System<D>& s, const EquilibriumCriterion& c) {
+  if (!(c.reference_pressure > 0.0)) throw std::invalid_argument("equilibrium: reference pressure must be > 0");
+  const auto& p = s.particles;
+  const double a = c.reference_diameter > 0.0 ? c.reference_diameter : 2.0 * p.largest_radius();
+  const double force_unit = c.reference_pressure * std::pow(a, D - 1);
+  const double torque_unit = force_unit * a;
+  EquilibriumReport r;
+  for (std::size_t g = 0; g < p.size(); ++g) {
+    r.max_force = std::max(r.max_force, p.force(g).norm() / force_unit);
+    r.max_torque = std::max(r.max_torque, p.net_torque(g).norm() / torque_unit);
+  }
+  const Vec<D> sigma = axis_stress(s);
+  for (int k = 0; k < D; ++k)
+    if (s.cell.driver[k].control == geometry::AxisControl::stress)
+      r.stress_error = std::max(r.stress_error, std::abs(sigma[k] - s.cell.driver[k].target_stress) / c.reference_pressure);
+  r.kinetic_energy = grain_kinetic_energy(s);
+  const double ke_per_grain = p.size() ? r.kinetic_energy / static_cast<double>(p.size()) / (torque_unit) : 0.0;
+  r.satisfied = r.max_force < c.tolerance && r.max_torque < c.tolerance && r.stress_error < c.tolerance &&
+                ke_per_grain < c.kinetic_energy_per_grain;
+  return r;
+}
+
+template EquilibriumReport check_equilibrium(System<2>&, const EquilibriumCriterion&);
+template EquilibriumReport check_equilibrium(System<3>&, const EquilibriumCriterion&);
+
+}  // namespace staircase::dynamics

@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per label; files are found by folder so that adding a test is adding a file.
+function(staircase_test_suite name label)
+  file(GLOB_RECURSE files CONFIGURE_DEPENDS ${ARGN})
+  if(NOT files)
+    return()
+  endif()
+  add_executable(${name} ${files})
+  target_link_libraries(${name} PRIVATE staircase staircase_options GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE STAIRCASE_CLI_PATH="$<TARGET_FILE:staircase_cli>"
+                                             STAIRCASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} staircase_cli)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+staircase_test_suite(staircase_unit_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
+staircase_test_suite(staircase_validation_tests validation ${CMAKE_CURRENT_SOURCE_DIR}/validation/*_test.cpp)
+staircase_test_suite(staircase_slow_tests slow ${CMAKE_CURRENT_SOURCE_DIR}/slow/*_test.cpp)
