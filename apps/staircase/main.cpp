@@ -1,1 +1,56 @@
-int main() { return 0; }
+// staircase: quasistatic mechanics of granular materials. Exit codes: 0 done, 1 internal error,
+// 2 bad input (message names what is wrong), 3 the test ended without reaching its goal.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "staircase/io/errors.hpp"
+
+int main(int argc, char** argv) {
+  using namespace staircase;
+  CLI::App app{"staircase: quasistatic deformation of granular packings (DEM and static methods)"};
+  app.require_subcommand(1);
+
+  cli::RunArgs run;
+  auto* run_cmd = app.add_subcommand("run", "run one experiment file (the embedded default if none is given)");
+  run_cmd->add_option("experiment", run.experiment, "experiment file (TOML)");
+  run_cmd->add_option("--out", run.out, "result folder")->capture_default_str();
+  run_cmd->add_option("--set", run.sets, "override a key: --set section.key=value (repeatable)");
+
+  cli::BenchArgs bench;
+  auto* bench_cmd = app.add_subcommand("bench", "timing runs");
+  auto* dem_cmd = bench_cmd->add_subcommand("dem", "time the DEM force loop and integrator on a sample");
+  bench_cmd->require_subcommand(1);
+  dem_cmd->add_option("--sample", bench.sample, "sample (.sample) or LAMMPS data file")->required();
+  dem_cmd->add_option("--steps", bench.steps, "time steps to time")->capture_default_str();
+  dem_cmd->add_option("--threads", bench.threads, "OpenMP threads (0: default)");
+  dem_cmd->add_option("--dt", bench.time_step, "time step (0: from the experiment defaults)");
+  dem_cmd->add_option("--set", bench.sets, "override an experiment key (contact law, damping, skin ...)");
+
+  bool markdown = false;
+  auto* keys_cmd = app.add_subcommand("keys", "list every experiment key with its unit, defaults and meaning");
+  keys_cmd->add_flag("--markdown", markdown, "as a Markdown table (docs/config.md)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    if (*run_cmd) return cli::run_command(run);
+    if (*dem_cmd) return cli::bench_dem_command(bench);
+    if (*keys_cmd) return cli::keys_command(markdown);
+  } catch (const io::InputError& e) {
+    std::fprintf(stderr, "staircase: error: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "staircase: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "staircase: internal error: %s\n", e.what());
+    return 1;
+  }
+  return 1;
+}

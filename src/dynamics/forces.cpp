@@ -15,9 +15,11 @@ template <int D>
 struct PairScratch {
   std::array<std::vector<double>, D> force;
   std::array<std::vector<double>, kRotationDofs<D>> moment;  // n x F_T
+  std::vector<double> half_overlap;                          // h / 2: the lever of grain g is R_g - h / 2
   void resize(std::size_t n) {
     for (auto& a : force) a.resize(n);
     for (auto& a : moment) a.resize(n);
+    half_overlap.resize(n);
   }
 };
 
@@ -34,9 +36,14 @@ struct KernelContext {
 };
 
 // Resolves pair c; returns false when the pair is not touching (its history is then cleared).
+// The contact point is taken midway through the overlap, at R_i - h/2 from i and R_j - h/2 from j,
+// both for the relative velocity and for the torques: the two grains then share one contact point,
+// so a rigid rotation of the pair gives no tangential relative velocity (objectivity, SPEC 2.3) and
+// the pair's torques conserve angular momentum. With levers R_i and R_j (contact points h apart) a
+// rigid spin w would load the spring by K_T h |w| per unit time.
 template <int D, class Law>
 inline bool resolve_pair(const Law& law, const KernelContext<D>& k, neighbor::PairList<D>& pairs, std::size_t c,
-                         Vec<D>& force, RotVec<D>& lever_moment, double& dissipated_damping,
+                         Vec<D>& force, RotVec<D>& lever_moment, double& half_overlap, double& dissipated_damping,
                          double& dissipated_friction) {
   const auto& p = k.p;
   const std::uint32_t i = pairs.i[c];
@@ -61,7 +68,9 @@ inline bool resolve_pair(const Law& law, const KernelContext<D>& k, neighbor::Pa
   kin.overlap = contact_distance - distance;
   const RotVec<D> wi = p.spin(i);
   const RotVec<D> wj = p.spin(j);
-  kin.relative_velocity = p.velocity(j) - p.velocity(i) - cross<D>(ri * wi + rj * wj, kin.normal);
+  half_overlap = 0.5 * kin.overlap;
+  kin.relative_velocity =
+      p.velocity(j) - p.velocity(i) - cross<D>((ri - half_overlap) * wi + (rj - half_overlap) * wj, kin.normal);
   if (k.affine) kin.relative_velocity += k.velocity_gradient * l;
   if constexpr (D == 3) kin.twist_angle = 0.5 * k.dt * (wi + wj).dot(kin.normal);
   else kin.twist_angle = 0.0;
@@ -98,10 +107,11 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
     for (std::size_t c = 0; c < n_pairs; ++c) {
       Vec<D> f;
       RotVec<D> m;
-      if (!resolve_pair(law, k, pairs, c, f, m, damping, friction)) continue;
+      double ho;
+      if (!resolve_pair(law, k, pairs, c, f, m, ho, damping, friction)) continue;
       const std::uint32_t i = pairs.i[c], j = pairs.j[c];
-      add_to_grain<D>(p, i, -f, -p.radius[i] * m);
-      add_to_grain<D>(p, j, f, -p.radius[j] * m);
+      add_to_grain<D>(p, i, -f, -(p.radius[i] - ho) * m);
+      add_to_grain<D>(p, j, f, -(p.radius[j] - ho) * m);
     }
   } else {
     scratch.resize(n_pairs);
@@ -113,12 +123,14 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
       for (std::size_t c = 0; c < n_pairs; ++c) {
         Vec<D> f;
         RotVec<D> m;
-        if (!resolve_pair(law, k, pairs, c, f, m, damping, friction)) {
+        double ho = 0.0;
+        if (!resolve_pair(law, k, pairs, c, f, m, ho, damping, friction)) {
           f.setZero();
           m.setZero();
         }
         for (int a = 0; a < D; ++a) scratch.force[a][c] = f[a];
         for (int a = 0; a < kRotationDofs<D>; ++a) scratch.moment[a][c] = m[a];
+        scratch.half_overlap[c] = ho;
       }
 #pragma omp for schedule(static)
       for (std::size_t g = 0; g < n; ++g) {
@@ -129,8 +141,9 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
           RotVec<D> m;
           for (int a = 0; a < D; ++a) f[a] = scratch.force[a][c];
           for (int a = 0; a < kRotationDofs<D>; ++a) m[a] = scratch.moment[a][c];
-          if (is_j) add_to_grain<D>(p, static_cast<std::uint32_t>(g), f, -p.radius[g] * m);
-          else add_to_grain<D>(p, static_cast<std::uint32_t>(g), -f, -p.radius[g] * m);
+          const double lever = p.radius[g] - scratch.half_overlap[c];
+          if (is_j) add_to_grain<D>(p, static_cast<std::uint32_t>(g), f, -lever * m);
+          else add_to_grain<D>(p, static_cast<std::uint32_t>(g), -f, -lever * m);
         }
       }
     }
@@ -206,6 +219,14 @@ void compute_forces(System<D>& s) {
       },
       s.contact.elastic);
   s.stress_current = false;
+}
+
+template <int D>
+void evaluate_forces(System<D>& s) {
+  const double dt = s.time_step;
+  s.time_step = 0.0;
+  compute_forces(s);
+  s.time_step = dt;
 }
 
 template <int D>
@@ -289,6 +310,8 @@ double elastic_energy(const System<D>& s) {
 
 template void compute_forces(System<2>&);
 template void compute_forces(System<3>&);
+template void evaluate_forces(System<2>&);
+template void evaluate_forces(System<3>&);
 template Mat<2> love_weber_stress(const System<2>&);
 template Mat<3> love_weber_stress(const System<3>&);
 template double grain_kinetic_energy(const System<2>&);

@@ -109,7 +109,7 @@ void prepare(System<D>& s) {
   s.cell.validate();
   s.contact.validate();
   s.neighbors.rebuild(s.particles, s.cell, s.pairs, s.wall_contacts);
-  compute_forces(s);
+  evaluate_forces(s);
   refresh_stress(s);
 }
 

@@ -1,8 +1,10 @@
 #pragma once
 // One contact, one time step: the force law of SPEC 2 applied to the kinematics of the contact
 // points. Shared by grain-grain and grain-wall contacts; the caller supplies the normal n (from i to
-// j, or from the grain to the wall), the overlap h, the relative velocity v = v_j - v_i - (w_i x R_i n
-// + w_j x R_j n) and the effective radius and mass.
+// j, or from the grain to the wall), the overlap h, the relative velocity of the contact points
+// v = v_j - v_i - (w_i x l_i n + w_j x l_j n) and the effective radius and mass. The levers are
+// l = R - h/2 for grain pairs (one shared contact point, midway through the overlap: objective
+// under rigid rotation, SPEC 2.3) and l = R for a grain on a (non-rotating) wall.
 //
 //   F_N = F_el(h) - eta_N v.n, eta_N = 2 zeta sqrt(m_eff K_N(h)), clipped at zero if asked;
 //   F_T <- transported F_T; F_T <- F_T K_T/K_T,old if K_T dropped (Mindlin rescaling);

@@ -11,6 +11,11 @@ namespace staircase::dynamics {
 template <int D>
 void compute_forces(System<D>& system);
 
+// Forces of the current state without advancing the tangential springs (a zero-length step): for
+// a first evaluation or after the state was changed from outside the integrator.
+template <int D>
+void evaluate_forces(System<D>& system);
+
 // Love-Weber stress (SPEC 4): (1/V) [sum over contacts F (x) l + sum over grains m dv (x) dv], with the
 // lever from a grain's centre to its wall contact point for grain-wall contacts (so that in
 // equilibrium it equals the wall stresses). Compression positive. Uses the forces of the last step.

@@ -11,8 +11,8 @@
 
 namespace staircase::dynamics {
 
-// Builds the neighbour list and evaluates the forces of the current state; call once before
-// stepping and after any change made to the state from outside the integrator.
+// Builds the neighbour list and evaluates the forces of the current state (springs not advanced);
+// call once before stepping and after any change made to the state from outside the integrator.
 template <int D>
 void prepare(System<D>& system);
 

@@ -1,0 +1,26 @@
+#pragma once
+// The subcommands of the staircase tool, each in its own file; main.cpp wires them into CLI11.
+#include <string>
+#include <vector>
+
+namespace staircase::cli {
+
+struct RunArgs {
+  std::string experiment;  // empty: the embedded default experiment
+  std::string out = "results";
+  std::vector<std::string> sets;
+};
+int run_command(const RunArgs& args);
+
+struct BenchArgs {
+  std::string sample;
+  long long steps = 2000;
+  int threads = 0;
+  double time_step = 0.0;
+  std::vector<std::string> sets;
+};
+int bench_dem_command(const BenchArgs& args);
+
+int keys_command(bool markdown);
+
+}  // namespace staircase::cli

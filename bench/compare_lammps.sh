@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Side-by-side timing of the DEM step, staircase against LAMMPS, on the same 4000-sphere dense periodic
+# packing with the same Hertz-Mindlin law, time step, friction and skin (../shared/data). The two codes
+# take turns (L S L S ...) so that both see the same machine state; the script prints each round and
+# the median ratio of microseconds per particle-step (staircase / LAMMPS). LAMMPS runs its fastest
+# style for this law, pair gran/hertz/history (-var pstyle hertzhist), on one core.
+#
+#   bench/compare_lammps.sh                 # 5 rounds of 2000 steps, staircase on 1 and 2 threads
+#   ROUNDS=3 STEPS=1000 bench/compare_lammps.sh
+#
+# Needs Debian's lammps package (installed here if missing, as root) and builds staircase in
+# build-bench with -march=native (STAIRCASE_NATIVE=ON), as a user of a workstation would.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROUNDS=${ROUNDS:-5}
+STEPS=${STEPS:-2000}
+DATA=${DATA:-../shared/data/pack3d_N4000.data}
+INPUT=${INPUT:-../shared/data/in.bench3d}
+[ -f "$DATA" ] || { echo "missing $DATA (set DATA=...)" >&2; exit 2; }
+[ -f "$INPUT" ] || { echo "missing $INPUT (set INPUT=...)" >&2; exit 2; }
+
+if ! command -v lmp >/dev/null; then
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q lammps >/dev/null
+fi
+cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DSTAIRCASE_NATIVE=ON -DSTAIRCASE_BUILD_TESTS=OFF \
+  -DSTAIRCASE_BUILD_BENCH=OFF >/dev/null
+cmake --build build-bench -j"$(nproc)" --target staircase_cli >/dev/null
+STAIRCASE=build-bench/apps/staircase/staircase
+
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cp "$DATA" "$work/data.pack3d_N4000"
+cp "$INPUT" "$work/in.bench3d"
+
+lammps_us() {
+  (cd "$work" && OMP_NUM_THREADS=1 lmp -in in.bench3d -var mode static -var pstyle hertzhist -var steps "$STEPS" \
+      -log log.lammps >/dev/null)
+  awk '/^Loop time of/ {print 1e6 * $4 / ($12 * $9)}' "$work/log.lammps"
+}
+
+# Same law (E = 70 GPa, nu = 0.3), friction 0.3, time step 3.4e-7 s, skin 0.2 mm as in.bench3d; normal
+# damping zeta = 0.103 gives the restitution 0.7 of the LAMMPS input for Hertz contacts (SPEC 10).
+staircase_us() {
+  OMP_NUM_THREADS=$1 "$STAIRCASE" bench dem --sample "$work/data.pack3d_N4000" --steps "$STEPS" --threads "$1" \
+    --dt 3.4e-7 --set contact.friction=0.3 --set contact.damping=0.103 --set integration.skin=0.2 \
+    | awk -F': ' '/microseconds per particle-step/ {print $2}'
+}
+
+median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
+
+printf '%-6s %14s %16s %16s %10s %12s\n' round lammps_us staircase_1t_us staircase_2t_us ratio_1t speedup_2t
+: >"$work/rows"
+for r in $(seq "$ROUNDS"); do
+  l=$(lammps_us)
+  s1=$(staircase_us 1)
+  s2=$(staircase_us 2)
+  ratio=$(awk -v a="$s1" -v b="$l" 'BEGIN {print a / b}')
+  speed=$(awk -v a="$s1" -v b="$s2" 'BEGIN {print a / b}')
+  printf '%-6s %14.5f %16.5f %16.5f %10.3f %12.3f\n' "$r" "$l" "$s1" "$s2" "$ratio" "$speed"
+  echo "$ratio $speed" >>"$work/rows"
+done
+echo "median ratio staircase(1 thread)/LAMMPS(hertzhist, 1 core): $(cut -d' ' -f1 "$work/rows" | median)"
+echo "median speedup staircase 2 threads over 1 thread: $(cut -d' ' -f2 "$work/rows" | median)"
+"$STAIRCASE" bench dem --sample "$work/data.pack3d_N4000" --steps 10 --threads 1 --dt 3.4e-7 \
+  | grep -E 'bytes per particle|KiB per particle|contacts per particle'

@@ -1,0 +1,30 @@
+#pragma once
+// curve.csv: one row per recorded state, the same column names in 2D and 3D (eps_3 and sigma_zz
+// only in 3D), documented in docs/formats.md. The table is kept in memory and rewritten atomically,
+// so the file on disk is always a whole table.
+#include <chrono>
+#include <filesystem>
+#include <string>
+
+#include "staircase/analysis/state_measures.hpp"
+
+namespace staircase::experiment {
+
+template <int D>
+class CurveTable {
+ public:
+  CurveTable(std::filesystem::path path, double reference_pressure);
+  void add(const dynamics::System<D>& system, const analysis::StateMeasures<D>& m, const std::string& stage);
+  void flush();            // rewrites the file now
+  void flush_if_stale();   // rewrites it when the last write is older than a few seconds
+  std::size_t rows() const { return rows_; }
+
+ private:
+  std::filesystem::path path_;
+  double pressure_;
+  std::string text_;
+  std::size_t rows_ = 0;
+  std::chrono::steady_clock::time_point last_write_;
+};
+
+}  // namespace staircase::experiment

@@ -1,0 +1,24 @@
+#pragma once
+// A single self-overwriting status line on a terminal (stderr), at most a few updates a second;
+// silent when stderr is a file or a pipe (logs and CI stay clean) unless forced on.
+#include <chrono>
+#include <string>
+
+namespace staircase::experiment {
+
+class ProgressLine {
+ public:
+  // mode: "auto" (only on a terminal), "on", "off".
+  explicit ProgressLine(const std::string& mode);
+  ~ProgressLine();
+  void update(const std::string& text);
+  void finish();
+  bool enabled() const { return enabled_; }
+
+ private:
+  bool enabled_ = false;
+  bool dirty_ = false;
+  std::chrono::steady_clock::time_point last_;
+};
+
+}  // namespace staircase::experiment

@@ -1,0 +1,17 @@
+#pragma once
+// `staircase run`: one experiment from its configuration to its result folder. Writes
+// config.resolved.toml first, then curve.csv while the test runs, VTK snapshots, final.sample and
+// summary.json last (all atomically), so a folder with a summary.json holds a finished run.
+#include <filesystem>
+
+#include "staircase/io/config.hpp"
+
+namespace staircase::experiment {
+
+// Exit status of a run for scripts: 0 done, 3 the test ended without reaching its goal (for example
+// a compression that ran out of steps before equilibrium; summary.json says why).
+inline constexpr int kRunIncomplete = 3;
+
+int run_experiment(const io::Config& config, const std::filesystem::path& out_dir);
+
+}  // namespace staircase::experiment

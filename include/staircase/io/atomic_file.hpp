@@ -1,0 +1,41 @@
+#pragma once
+// Every file we write appears whole or not at all: a run killed while writing (or a full disk) must
+// never leave a half-written sample that a later run would load. Content goes to "<path>.tmp.<pid>"
+// in the target's folder (same file system, so the rename is atomic), is flushed and fsync'ed, and
+// only then renamed over the target. If anything throws before commit(), the temporary is removed
+// and the target is untouched. Errors of the machine throw std::system_error naming the path.
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace staircase::io {
+
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(std::filesystem::path target);
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  ~AtomicFileWriter();  // removes the temporary unless commit() succeeded
+
+  void write(std::string_view text);
+  // Flushes, fsyncs and renames the temporary over the target; the writer is then closed.
+  void commit();
+
+  const std::filesystem::path& target() const { return target_; }
+  const std::filesystem::path& temporary() const { return temporary_; }
+
+ private:
+  void flush_buffer();
+  void discard() noexcept;
+
+  std::filesystem::path target_;
+  std::filesystem::path temporary_;
+  std::string buffer_;
+  int fd_ = -1;
+  bool committed_ = false;
+};
+
+// Writes content to path through an AtomicFileWriter.
+void write_file_atomically(const std::filesystem::path& path, std::string_view content);
+
+}  // namespace staircase::io

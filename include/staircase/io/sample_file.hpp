@@ -1,0 +1,63 @@
+#pragma once
+// Sample files: the complete state of a System<D>, so that a prepared packing can be reused by many
+// tests and a run can be continued bit for bit (SPEC 5: "each prepared sample is saved"). The format
+// (docs/formats.md, "Sample file") is line-oriented text: a version line, then one keyed line per
+// scalar field and one line per grain, pair and wall contact, every double as a C99 hexadecimal float
+// ("%a": exact, and locale independent when read back with std::from_chars), and a final FNV-1a 64
+// checksum of all preceding bytes. Any mismatch, truncation, unknown version or bad value throws
+// InputError naming the line.
+//
+// What is saved besides the grains and the cell: the contact model, the pair and wall-contact lists
+// with their history (tangential springs), the forces of the last evaluation (so that the next
+// half-kick needs no new evaluation), the energy ledger, the neighbour skin and whether the list was
+// frozen (no contact creation).
+//
+// Continuing a run. dynamics::prepare() re-evaluates the forces, which advances every tangential
+// spring by one more increment -K_T v_t dt; after load_sample call resume() instead: it rebuilds
+// the neighbour list (carrying the loaded history by (i, j)) and keeps the saved forces. The
+// neighbour list's own state (positions at its last build) is not in the file, so a continuation
+// is bit-identical to the uninterrupted run only if the sample was written just after a rebuild:
+// checkpoint() rebuilds the list and then saves, and from then on the running system and any system
+// resumed from that file evolve identically. A sample written by save_sample() at any other moment
+// continues with the same forces and springs but rebuilds (and wraps grains) at other steps, so the
+// two runs agree only to rounding.
+//
+// A frozen list is restored as "frozen on the loaded contacts with F_N > 0"; that is the state of
+// the saved run unless contacts frozen earlier have since opened (the engine does not expose the
+// frozen key set).
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include "staircase/dynamics/system.hpp"
+
+namespace staircase::io {
+
+inline constexpr int kSampleFormatVersion = 1;
+
+template <int D>
+std::string format_sample(const dynamics::System<D>& system);
+template <int D>
+void save_sample(const std::filesystem::path& path, const dynamics::System<D>& system);
+
+// Rebuilds the neighbour list of a running system, then saves it (see above).
+template <int D>
+void checkpoint(const std::filesystem::path& path, dynamics::System<D>& system);
+
+// The dimension written in a sample file, to choose load_sample<2> or load_sample<3>.
+int sample_dimension(const std::filesystem::path& path);
+
+template <int D>
+dynamics::System<D> parse_sample(std::string_view text, const std::string& source);
+template <int D>
+dynamics::System<D> load_sample(const std::filesystem::path& path);
+
+// Makes a loaded system ready to step without re-evaluating its forces (see above).
+template <int D>
+void resume(dynamics::System<D>& system);
+
+// FNV-1a 64 of the bytes, the checksum of the last line.
+std::uint64_t fnv1a64(std::string_view bytes);
+
+}  // namespace staircase::io

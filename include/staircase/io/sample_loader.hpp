@@ -1,0 +1,22 @@
+#pragma once
+// Loading the grains of an experiment from sample.from: a staircase sample (.sample, the whole
+// state with contact springs) or a LAMMPS data file (.data or any other name; grains only). The
+// contact model of a .sample file is kept, except for the contact keys the experiment sets
+// explicitly; a LAMMPS file gets the experiment's contact model (glass Hertz-Mindlin by default in 3D).
+#include <string>
+
+#include "staircase/dynamics/system.hpp"
+#include "staircase/io/config.hpp"
+
+namespace staircase::io {
+
+// Space dimension of a sample or data file (a data file is 2D when every z is 0).
+int detect_sample_dimension(const std::string& path);
+
+template <int D>
+void load_sample_into(const std::string& path, const Config& config, dynamics::System<D>& system);
+
+// The experiment's contact model with only its explicitly set keys applied over base.
+contact::ContactModel apply_contact_overrides(contact::ContactModel base, const Config& config);
+
+}  // namespace staircase::io

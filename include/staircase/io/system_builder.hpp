@@ -1,0 +1,26 @@
+#pragma once
+// From an experiment's configuration to a ready System<D>: the grains (a generated random gas, or
+// a sample or LAMMPS data file), the contact model, the boundary inertia and the time step.
+#include <string>
+
+#include "staircase/dynamics/system.hpp"
+#include "staircase/io/config.hpp"
+
+namespace staircase::io {
+
+template <int D>
+dynamics::System<D> build_system(const Config& config);
+
+// Contact model of the experiment (SPEC 2 defaults per dimension).
+contact::ContactModel contact_model_from(const Config& config);
+
+// Overlap at which the law's elastic force equals P a^(d-1): the typical deflection of a contact
+// at the experiment's pressure, used for the time step of a non-linear law and for the wall and
+// cell damping.
+double reference_overlap(const contact::ContactModel& model, int dim, double pressure, double diameter);
+
+// Largest diameter of the grains (or sample.diameter when there are none).
+template <int D>
+double largest_diameter(const dynamics::System<D>& system);
+
+}  // namespace staircase::io

@@ -1,0 +1,71 @@
+#include "staircase/dynamics/isotropic_compression.hpp"
+
+#include <fmt/format.h>
+
+#include "staircase/dynamics/forces.hpp"
+#include "staircase/dynamics/integrator.hpp"
+
+namespace staircase::dynamics {
+
+template <int D>
+CompressionOutcome compress_isotropically(System<D>& s, const CompressionDef& def, const CompressionObserver<D>& observer) {
+  CompressionOutcome out;
+  s.contact.friction_coefficient = def.friction_during;
+  for (int k = 0; k < D; ++k) {
+    s.cell.driver[k].control = geometry::AxisControl::strain_rate;
+    s.cell.driver[k].strain_rate = def.strain_rate;
+  }
+  s.cell.h_start = s.cell.h;
+  prepare(s);
+  CompressionStage stage = CompressionStage::strain_driven;
+  EquilibriumCriterion criterion = def.equilibrium;
+  criterion.reference_pressure = def.pressure;
+  const long long first_step = s.steps;
+  while (true) {
+    for (long long k = 0; k < def.check_interval; ++k) {
+      step(s);
+      if (stage == CompressionStage::strain_driven) {
+        const Vec<D> sigma = axis_stress(s);
+        if (sigma.mean() >= def.pressure) {
+          // Hand over to stress control at the current wall velocity: no jolt.
+          for (int a = 0; a < D; ++a) {
+            s.cell.driver[a].control = geometry::AxisControl::stress;
+            s.cell.driver[a].target_stress = def.pressure;
+          }
+          stage = CompressionStage::stress_driven;
+        }
+      }
+    }
+    out.last = check_equilibrium(s, criterion);
+    if (observer) observer(s, stage, out.last);
+    if (stage == CompressionStage::stress_driven && out.last.satisfied) {
+      out.converged = true;
+      out.reason = "equilibrium";
+      break;
+    }
+    if (s.steps - first_step >= def.max_steps) {
+      out.reason = fmt::format("step budget of {} exhausted before equilibrium (max force {:.3g}, max torque {:.3g}, "
+                               "stress error {:.3g}, in units of tol-scaled P)",
+                               def.max_steps, out.last.max_force, out.last.max_torque, out.last.stress_error);
+      break;
+    }
+  }
+  // Friction of the test, with all tangential springs unloaded (SPEC 5).
+  s.contact.friction_coefficient = def.friction_after;
+  for (auto* hist : {&s.pairs.history, &s.wall_contacts.history})
+    for (auto& component : hist->tangential_force) std::fill(component.begin(), component.end(), 0.0);
+  for (int a = 0; a < D; ++a) s.cell.h_dot(a, a) = 0.0;
+  evaluate_forces(s);
+  out.last = check_equilibrium(s, criterion);
+  if (out.converged && !out.last.satisfied) {
+    out.converged = false;
+    out.reason = "equilibrium lost when friction was set";
+  }
+  if (observer) observer(s, CompressionStage::done, out.last);
+  return out;
+}
+
+template CompressionOutcome compress_isotropically(System<2>&, const CompressionDef&, const CompressionObserver<2>&);
+template CompressionOutcome compress_isotropically(System<3>&, const CompressionDef&, const CompressionObserver<3>&);
+
+}  // namespace staircase::dynamics

@@ -1,0 +1,223 @@
+#include "staircase/experiment/run_experiment.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <optional>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "staircase/analysis/state_measures.hpp"
+#include "staircase/dynamics/forces.hpp"
+#include "staircase/dynamics/integrator.hpp"
+#include "staircase/dynamics/isotropic_compression.hpp"
+#include "staircase/experiment/curve_table.hpp"
+#include "staircase/experiment/progress_line.hpp"
+#include "staircase/io/atomic_file.hpp"
+#include "staircase/io/errors.hpp"
+#include "staircase/io/json_summary.hpp"
+#include "staircase/io/sample_file.hpp"
+#include "staircase/io/system_builder.hpp"
+#include "staircase/io/vtk_writer.hpp"
+
+namespace staircase::experiment {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+template <int D>
+nlohmann::json matrix_json(const Mat<D>& m) {
+  nlohmann::json out = nlohmann::json::array();
+  for (int a = 0; a < D; ++a)
+    for (int b = 0; b < D; ++b) out.push_back(m(a, b));
+  return out;
+}
+
+template <int D>
+nlohmann::json vector_json(const Vec<D>& v) {
+  nlohmann::json out = nlohmann::json::array();
+  for (int a = 0; a < D; ++a) out.push_back(v[a]);
+  return out;
+}
+
+template <int D>
+double mean_grain_mass(const dynamics::System<D>& s) {
+  double m = 0.0;
+  for (double x : s.particles.mass) m += x;
+  return m / static_cast<double>(s.particles.size());
+}
+
+template <int D>
+nlohmann::json summary_of(dynamics::System<D>& s, const analysis::StateMeasures<D>& m, const io::Config& c,
+                          double pressure) {
+  const double a = io::largest_diameter(s);
+  nlohmann::json j;
+  j["dim"] = D;
+  j["n"] = s.particles.size();
+  j["phi"] = m.solid_fraction;
+  j["z"] = m.coordination.z;
+  j["z_star"] = m.coordination.z_star;
+  j["rattler_fraction"] = m.coordination.rattler_fraction;
+  j["pressure"] = m.mean_stress;
+  j["reference_pressure"] = pressure;
+  j["stress"] = matrix_json<D>(m.love_weber);
+  j["axis_stress"] = vector_json<D>(m.axis_stress);
+  if (s.cell.any_walls()) {
+    nlohmann::json walls;
+    for (int k = 0; k < D; ++k)
+      if (s.cell.walled(k)) walls[std::string(1, "xyz"[k])] = m.axis_stress[k];
+    j["wall_stress"] = walls;
+  }
+  j["q_over_p"] = m.deviator / pressure;
+  j["strain"] = vector_json<D>(m.strain);
+  j["eps_v"] = m.volumetric_strain;
+  j["kappa"] = analysis::stiffness_number(s.contact, D, pressure, a);
+  j["contact_law"] = c.text("contact.law");
+  j["friction"] = s.contact.friction_coefficient;
+  j["grain_contacts"] = m.coordination.grain_contacts;
+  j["wall_contacts"] = m.coordination.wall_contacts;
+  j["sliding_fraction"] = m.coordination.sliding_fraction;
+  j["kinetic_energy"] = m.kinetic_energy;
+  j["elastic_energy"] = m.elastic_energy;
+  j["energy"] = {{"boundary_work", s.energy.boundary_work},
+                 {"damping_dissipation", s.energy.damping_dissipation},
+                 {"friction_dissipation", s.energy.friction_dissipation},
+                 {"boundary_dissipation", s.energy.boundary_dissipation},
+                 {"boundary_kinetic", dynamics::boundary_kinetic_energy(s)}};
+  j["max_force"] = m.equilibrium.max_force;
+  j["max_torque"] = m.equilibrium.max_torque;
+  j["stress_error"] = m.equilibrium.stress_error;
+  j["in_equilibrium"] = m.equilibrium.satisfied;
+  j["tolerance"] = c.real("test.tolerance");
+  j["time_step"] = s.time_step;
+  j["time"] = s.time;
+  j["steps"] = s.steps;
+  j["neighbor_builds"] = s.neighbors.builds();
+  j["threads"] = omp_get_max_threads();
+  return j;
+}
+
+template <int D>
+std::string progress_text(const dynamics::System<D>& s, const char* stage, const dynamics::EquilibriumReport& r,
+                          long long budget, long long used, double seconds) {
+  const double fraction = budget > 0 ? static_cast<double>(used) / static_cast<double>(budget) : 0.0;
+  const double left = fraction > 0 ? seconds * (1.0 - fraction) / fraction : 0.0;
+  return fmt::format("{} step {} | stress error {:.2e} P | max force {:.2e} | budget {:.0f}% | at most {:.0f} s left",
+                     stage, s.steps, r.stress_error, r.max_force, 100.0 * fraction, left);
+}
+
+template <int D>
+int run_dimension(const io::Config& c, const std::filesystem::path& out) {
+  const auto start = Clock::now();
+  dynamics::System<D> s = io::build_system<D>(c);
+  const double pressure = c.real("sample.pressure");
+  dynamics::EquilibriumCriterion criterion;
+  criterion.tolerance = c.real("test.tolerance");
+  criterion.reference_pressure = pressure;
+
+  ProgressLine progress(c.text("output.progress"));
+  CurveTable<D> curve(out / "curve.csv", pressure);
+  std::optional<io::VtkSeries> vtk;
+  if (c.boolean("output.vtk")) vtk.emplace(out / "vtk", "snapshots");
+  const long long vtk_interval = c.integer("output.vtk_interval");
+  long long next_vtk = vtk_interval;
+
+  const std::string& kind = c.text("test.kind");
+  bool complete = true;
+  std::string reason;
+  bool has_curve = false;
+  s.cell.h_start = s.cell.h;
+
+  if (kind == "measure") {
+    dynamics::prepare(s);
+    if (vtk) vtk->add(s.time, s);
+  } else if (kind == "compress") {
+    has_curve = true;
+    dynamics::CompressionDef def;
+    def.pressure = pressure;
+    double rate = c.real("test.strain_rate");
+    if (rate == 0.0) {
+      const double m = mean_grain_mass(s);
+      const double a = io::largest_diameter(s);
+      rate = c.real("test.inertial_number") * (D == 2 ? std::sqrt(pressure / m) : std::sqrt(a * pressure / m));
+    }
+    def.strain_rate = rate;
+    def.friction_during = c.real("test.compress_friction");
+    def.friction_after = s.contact.friction_coefficient;
+    def.equilibrium = criterion;
+    def.max_steps = c.integer("test.max_steps");
+    def.check_interval = c.integer("test.check_interval");
+    if (vtk) {
+      dynamics::prepare(s);
+      vtk->add(s.time, s);
+    }
+    const auto outcome = dynamics::compress_isotropically<D>(
+        s, def, [&](dynamics::System<D>& sys, dynamics::CompressionStage stage, const dynamics::EquilibriumReport& r) {
+          const char* name = stage == dynamics::CompressionStage::strain_driven   ? "strain_driven"
+                             : stage == dynamics::CompressionStage::stress_driven ? "stress_driven"
+                                                                                  : "final";
+          curve.add(sys, analysis::measure_state(sys, criterion), name);
+          curve.flush_if_stale();
+          const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+          progress.update(progress_text(sys, name, r, def.max_steps, sys.steps, seconds));
+          if (vtk && vtk_interval > 0 && sys.steps >= next_vtk) {
+            vtk->add(sys.time, sys);
+            next_vtk += vtk_interval;
+          }
+        });
+    complete = outcome.converged;
+    reason = outcome.reason;
+  } else if (kind == "run") {
+    has_curve = true;
+    for (int k = 0; k < D; ++k) {
+      s.cell.driver[k].control = geometry::AxisControl::strain_rate;
+      s.cell.driver[k].strain_rate = 0.0;
+    }
+    dynamics::prepare(s);
+    if (vtk) vtk->add(s.time, s);
+    const long long total = c.integer("test.steps");
+    const long long every = c.integer("test.check_interval");
+    curve.add(s, analysis::measure_state(s, criterion), "run");
+    for (long long k = 1; k <= total; ++k) {
+      dynamics::step(s);
+      if (k % every == 0 || k == total) {
+        const auto m = analysis::measure_state(s, criterion);
+        curve.add(s, m, "run");
+        curve.flush_if_stale();
+        const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+        progress.update(progress_text(s, "run", m.equilibrium, total, k, seconds));
+      }
+      if (vtk && vtk_interval > 0 && k % vtk_interval == 0) vtk->add(s.time, s);
+    }
+    reason = "steps done";
+  }
+  progress.finish();
+
+  const auto measures = analysis::measure_state(s, criterion);
+  if (vtk && (kind != "measure")) vtk->add(s.time, s);
+  if (has_curve) curve.flush();
+  if (c.boolean("output.save_sample")) io::save_sample(out / "final.sample", s);
+  nlohmann::json summary = summary_of(s, measures, c, pressure);
+  summary["test"] = kind;
+  summary["complete"] = complete;
+  if (!reason.empty()) summary["reason"] = reason;
+  summary["wall_seconds"] = std::chrono::duration<double>(Clock::now() - start).count();
+  io::write_json_file(out / "summary.json", summary);
+  return complete ? 0 : kRunIncomplete;
+}
+
+}  // namespace
+
+int run_experiment(const io::Config& c, const std::filesystem::path& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw io::InputError(fmt::format("--out {}: cannot create the folder: {}", out.string(), ec.message()));
+  std::filesystem::remove(out / "summary.json", ec);  // a stale summary would claim a finished run
+  if (c.integer("integration.threads") > 0) omp_set_num_threads(static_cast<int>(c.integer("integration.threads")));
+  io::write_file_atomically(out / "config.resolved.toml", c.resolved_toml());
+  return c.dim() == 2 ? run_dimension<2>(c, out) : run_dimension<3>(c, out);
+}
+
+}  // namespace staircase::experiment

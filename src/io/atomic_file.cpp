@@ -1,0 +1,87 @@
+#include "staircase/io/atomic_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <system_error>
+
+namespace staircase::io {
+namespace {
+
+constexpr std::size_t kBufferLimit = 1 << 20;
+
+[[noreturn]] void fail(int error, const std::string& what) {
+  throw std::system_error(error, std::generic_category(), what);
+}
+
+// Makes the rename itself durable; best effort, a folder that cannot be opened is not an error.
+void sync_folder(const std::filesystem::path& folder) noexcept {
+  const int dir = ::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dir < 0) return;
+  ::fsync(dir);
+  ::close(dir);
+}
+
+}  // namespace
+
+AtomicFileWriter::AtomicFileWriter(std::filesystem::path target) : target_(std::move(target)) {
+  temporary_ = target_;
+  temporary_ += ".tmp." + std::to_string(::getpid());
+  fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) fail(errno, "cannot create '" + temporary_.string() + "' to write '" + target_.string() + "'");
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (!committed_) discard();
+}
+
+void AtomicFileWriter::write(std::string_view text) {
+  if (fd_ < 0) throw std::logic_error("AtomicFileWriter: write after commit of '" + target_.string() + "'");
+  buffer_.append(text);
+  if (buffer_.size() >= kBufferLimit) flush_buffer();
+}
+
+void AtomicFileWriter::flush_buffer() {
+  std::size_t done = 0;
+  while (done < buffer_.size()) {
+    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail(errno, "cannot write '" + temporary_.string() + "'");
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  buffer_.clear();
+}
+
+void AtomicFileWriter::commit() {
+  if (fd_ < 0) throw std::logic_error("AtomicFileWriter: commit twice of '" + target_.string() + "'");
+  flush_buffer();
+  if (::fsync(fd_) != 0) fail(errno, "cannot sync '" + temporary_.string() + "'");
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) fail(errno, "cannot close '" + temporary_.string() + "'");
+  std::error_code ec;
+  std::filesystem::rename(temporary_, target_, ec);
+  if (ec) fail(ec.value(), "cannot rename '" + temporary_.string() + "' to '" + target_.string() + "'");
+  committed_ = true;
+  sync_folder(target_.parent_path());
+}
+
+void AtomicFileWriter::discard() noexcept {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    fd_ = -1;
+  }
+  std::error_code ignored;
+  std::filesystem::remove(temporary_, ignored);
+}
+
+void write_file_atomically(const std::filesystem::path& path, std::string_view content) {
+  AtomicFileWriter writer(path);
+  writer.write(content);
+  writer.commit();
+}
+
+}  // namespace staircase::io

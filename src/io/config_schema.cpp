@@ -1,0 +1,99 @@
+// The table of every experiment key. Order here is the order of config.resolved.toml and docs.
+#include "staircase/io/config.hpp"
+
+namespace staircase::io {
+
+const std::vector<KeyInfo>& config_schema() {
+  using T = ValueType;
+  static const std::vector<KeyInfo> table = {
+      // sample
+      {"sample.from", T::text, "path", std::string(""), std::string(""),
+       "start from this file: a staircase sample (.sample) or a LAMMPS data file (.data, atom_style sphere); "
+       "empty: generate a random gas"},
+      {"sample.dim", T::integer, "-", 2LL, 2LL, "space dimension of a generated sample (2: disks, 3: spheres)", {}, true},
+      {"sample.n", T::integer, "-", 300LL, 1000LL, "number of grains of a generated sample", {}, true},
+      {"sample.seed", T::integer, "-", 1LL, 1LL, "seed of the random generator (same seed, same sample)", {}, false, true},
+      {"sample.pressure", T::real, "stress", 1.0, 1.0e5,
+       "confining pressure P, the stress unit of the experiment (Pa in 3D; force per length in 2D)", {}, true},
+      {"sample.diameter", T::real, "length", 1.0, 1.0e-3, "largest grain diameter a", {}, true},
+      {"sample.diameter_ratio", T::real, "-", 0.5, 1.0,
+       "smallest over largest diameter; diameters uniform in [ratio a, a]", {}, true},
+      {"sample.density", T::real, "mass/volume", 1.0, 2500.0,
+       "grain density (per unit thickness in 2D: m = rho pi R^2)", {}, true},
+      {"sample.boundary", T::text, "-", std::string("walls"), std::string("periodic"),
+       "cell of a generated sample: rigid walls (fixed at 0, mobile at L) or periodic", {"walls", "periodic"}},
+      {"sample.gas_fraction", T::real, "-", 0.5, 0.35, "solid fraction of the initial random gas", {}, true},
+      // contact
+      {"contact.law", T::text, "-", std::string("linear"), std::string("hertz_mindlin"),
+       "contact law: linear Cundall-Strack springs or simplified Hertz-Mindlin", {"linear", "hertz_mindlin"}},
+      {"contact.kappa", T::real, "-", 1.0e5, 1.0e4,
+       "linear law: stiffness number, K_N = kappa P (2D) or kappa P a (3D)", {}, true},
+      {"contact.normal_stiffness", T::real, "force/length", 0.0, 0.0,
+       "linear law: K_N given directly (0: from contact.kappa)", {}, false, true},
+      {"contact.stiffness_ratio", T::real, "-", 0.5, 0.5, "linear law: K_T / K_N", {}, false, true},
+      {"contact.young_modulus", T::real, "stress", 70.0e9, 70.0e9, "Hertz-Mindlin: Young modulus E of the grains", {}, true},
+      {"contact.poisson_ratio", T::real, "-", 0.3, 0.3, "Hertz-Mindlin: Poisson ratio nu of the grains"},
+      {"contact.friction", T::real, "-", 0.25, 0.3, "Coulomb friction coefficient mu between grains", {}, false, true},
+      {"contact.wall_friction", T::real, "-", 0.0, 0.0, "friction coefficient between grains and walls", {}, false, true},
+      {"contact.damping", T::real, "-", 0.1, 0.1,
+       "normal viscous damping zeta, fraction of the critical damping of the contact", {}, false, true},
+      {"contact.clip_attraction", T::boolean, "-", true, true, "clip the total normal force at zero (no attraction)"},
+      // integration
+      {"integration.time_step", T::real, "time", 0.0, 0.0, "time step (0: time_step_fraction of the shortest contact period)", {}, false, true},
+      {"integration.time_step_fraction", T::real, "-", 0.02, 0.02,
+       "time step as a fraction of the shortest contact period 2 pi sqrt(m_eff / K_N)", {}, true},
+      {"integration.skin", T::real, "a", 0.15, 0.2, "Verlet skin, in largest diameters", {}, true},
+      {"integration.threads", T::integer, "-", 0LL, 0LL, "OpenMP threads (0: OMP_NUM_THREADS or all cores)", {}, false, true},
+      // boundary
+      {"boundary.mass_factor", T::real, "-", 1.0, 1.0,
+       "mass of a mobile wall (or cell component) in units of the mass of one layer of grains, m_mean N^((d-1)/d)", {}, true},
+      {"boundary.damping_ratio", T::real, "-", 0.5, 0.5,
+       "viscous damping of a wall (or cell component), fraction of critical for the sample stiffness K_N N^((d-2)/d)",
+       {}, false, true},
+      // test
+      {"test.kind", T::text, "-", std::string("compress"), std::string("compress"),
+       "measure: measure the sample as given; compress: isotropic compression to sample.pressure until "
+       "equilibrium; run: integrate test.steps steps with the boundaries held",
+       {"measure", "compress", "run"}},
+      {"test.tolerance", T::real, "-", 1.0e-5, 1.0e-4,
+       "equilibrium tolerance: forces < tol P a^(d-1), torques < tol P a^d, stresses within tol P", {}, true},
+      {"test.max_steps", T::integer, "-", 4000000LL, 4000000LL, "budget of time steps of a test", {}, true},
+      {"test.check_interval", T::integer, "-", 200LL, 200LL, "time steps between equilibrium checks and curve rows", {}, true},
+      {"test.inertial_number", T::real, "-", 1.0e-2, 1.0e-2,
+       "compress: inertial number of the first, strain-rate-driven stage (I = rate sqrt(m/P) in 2D, "
+       "rate sqrt(m/(a P)) in 3D)", {}, true},
+      {"test.strain_rate", T::real, "1/time", 0.0, 0.0, "compress: strain rate of the first stage (0: from test.inertial_number)", {}, false, true},
+      {"test.compress_friction", T::real, "-", 0.0, 0.0,
+       "compress: friction during compression; contact.friction is set afterwards with zero tangential forces",
+       {}, false, true},
+      {"test.steps", T::integer, "-", 1000LL, 1000LL, "run: number of time steps", {}, true},
+      // output
+      {"output.vtk", T::boolean, "-", true, true, "write VTK snapshots (grains and contact forces) and a .pvd series"},
+      {"output.vtk_interval", T::integer, "-", 0LL, 0LL, "time steps between snapshots (0: first and last only)", {}, false, true},
+      {"output.save_sample", T::boolean, "-", true, true, "save the final state as DIR/final.sample"},
+      {"output.progress", T::text, "-", std::string("auto"), std::string("auto"),
+       "progress line on the terminal: auto (only when stderr is a terminal), on, off", {"auto", "on", "off"}},
+  };
+  return table;
+}
+
+const std::string& embedded_default_experiment() {
+  static const std::string text = R"(# Embedded default: prepare a small 2D packing and measure it.
+[sample]
+dim = 2
+n = 400
+pressure = 1.0
+
+[contact]
+law = "linear"
+kappa = 1.0e4
+friction = 0.25
+
+[test]
+kind = "compress"
+tolerance = 1.0e-5
+)";
+  return text;
+}
+
+}  // namespace staircase::io

@@ -1,0 +1,59 @@
+#include "staircase/io/sample_loader.hpp"
+
+#include <fmt/format.h>
+
+#include "staircase/io/errors.hpp"
+#include "staircase/io/lammps_data.hpp"
+#include "staircase/io/sample_file.hpp"
+#include "staircase/io/system_builder.hpp"
+
+namespace staircase::io {
+namespace {
+
+bool is_sample_file(const std::string& path) {
+  return path.size() >= 7 && path.compare(path.size() - 7, 7, ".sample") == 0;
+}
+
+}  // namespace
+
+int detect_sample_dimension(const std::string& path) {
+  if (is_sample_file(path)) return sample_dimension(path);
+  const LammpsData data = read_lammps_data(path);
+  for (const auto& x : data.position)
+    if (x[2] != 0.0) return 3;
+  return 2;
+}
+
+contact::ContactModel apply_contact_overrides(contact::ContactModel base, const Config& c) {
+  const contact::ContactModel fresh = contact_model_from(c);
+  const bool law_changed = c.is_set("contact.law") && fresh.elastic.index() != base.elastic.index();
+  const bool elastic_keys = c.is_set("contact.kappa") || c.is_set("contact.normal_stiffness") ||
+                            c.is_set("contact.stiffness_ratio") || c.is_set("contact.young_modulus") ||
+                            c.is_set("contact.poisson_ratio");
+  if (law_changed || (elastic_keys && fresh.elastic.index() == base.elastic.index())) base.elastic = fresh.elastic;
+  if (c.is_set("contact.friction")) base.friction_coefficient = fresh.friction_coefficient;
+  if (c.is_set("contact.wall_friction")) base.wall_friction_coefficient = fresh.wall_friction_coefficient;
+  if (c.is_set("contact.damping")) base.damping_ratio = fresh.damping_ratio;
+  if (c.is_set("contact.clip_attraction")) base.clip_attraction = fresh.clip_attraction;
+  return base;
+}
+
+template <int D>
+void load_sample_into(const std::string& path, const Config& c, dynamics::System<D>& s) {
+  const int dim = detect_sample_dimension(path);
+  if (dim != D)
+    throw InputError(fmt::format("sample.from = \"{}\": the file holds a {}D sample but the experiment is {}D "
+                                 "(sample.dim)", path, dim, D));
+  if (is_sample_file(path)) {
+    s = load_sample<D>(path);
+    s.contact = apply_contact_overrides(s.contact, c);
+  } else {
+    s = system_from_lammps<D>(read_lammps_data(path));
+    s.contact = contact_model_from(c);
+  }
+}
+
+template void load_sample_into(const std::string&, const Config&, dynamics::System<2>&);
+template void load_sample_into(const std::string&, const Config&, dynamics::System<3>&);
+
+}  // namespace staircase::io

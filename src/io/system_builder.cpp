@@ -1,0 +1,114 @@
+#include "staircase/io/system_builder.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "staircase/dynamics/integrator.hpp"
+#include "staircase/io/errors.hpp"
+#include "staircase/io/sample_loader.hpp"
+#include "staircase/prep/random_gas.hpp"
+
+namespace staircase::io {
+
+contact::ContactModel contact_model_from(const Config& c) {
+  contact::ContactModel m;
+  const int dim = c.dim();
+  if (c.text("contact.law") == "linear") {
+    double kn = c.real("contact.normal_stiffness");
+    if (kn == 0.0) {
+      kn = c.real("contact.kappa") * c.real("sample.pressure");
+      if (dim == 3) kn *= c.real("sample.diameter");
+    }
+    m.elastic = contact::LinearSpring{kn, c.real("contact.stiffness_ratio") * kn};
+  } else {
+    m.elastic = contact::HertzMindlin{c.real("contact.young_modulus"), c.real("contact.poisson_ratio")};
+  }
+  m.friction_coefficient = c.real("contact.friction");
+  m.wall_friction_coefficient = c.real("contact.wall_friction");
+  m.damping_ratio = c.real("contact.damping");
+  m.clip_attraction = c.boolean("contact.clip_attraction");
+  return m;
+}
+
+double reference_overlap(const contact::ContactModel& model, int dim, double pressure, double diameter) {
+  const double force = pressure * std::pow(diameter, dim - 1);
+  const double r_eff = diameter / 4.0;
+  return std::visit(
+      [&](const auto& law) {
+        // F_el(h) is increasing: bisection on a logarithmic bracket.
+        double lo = 0.0, hi = diameter;
+        if (law.normal(hi, r_eff).elastic_force < force) return hi;
+        for (int it = 0; it < 200; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (law.normal(mid, r_eff).elastic_force < force ? lo : hi) = mid;
+        }
+        return hi;
+      },
+      model.elastic);
+}
+
+template <int D>
+double largest_diameter(const dynamics::System<D>& s) {
+  return 2.0 * s.particles.largest_radius();
+}
+
+namespace {
+
+// Mass and damping of each mobile wall or cell component (SPEC 6: their own equations of motion).
+template <int D>
+void set_boundary_inertia(dynamics::System<D>& s, const Config& c, double pressure) {
+  const double n = static_cast<double>(s.particles.size());
+  double total_mass = 0.0;
+  for (double m : s.particles.mass) total_mass += m;
+  const double layer_mass = total_mass / n * std::pow(n, (D - 1.0) / D);
+  const double mass = c.real("boundary.mass_factor") * layer_mass;
+  const double a = largest_diameter(s);
+  const double h_ref = reference_overlap(s.contact, D, pressure, a);
+  const double k_n = std::visit([&](const auto& law) { return law.normal(h_ref, a / 4.0).normal_stiffness; },
+                                s.contact.elastic);
+  const double k_sample = k_n * std::pow(n, (D - 2.0) / D);
+  for (int k = 0; k < D; ++k) {
+    s.cell.driver[k].mass = mass;
+    s.cell.driver[k].damping = 2.0 * c.real("boundary.damping_ratio") * std::sqrt(mass * k_sample);
+  }
+}
+
+}  // namespace
+
+template <int D>
+dynamics::System<D> build_system(const Config& c) {
+  dynamics::System<D> s;
+  const std::string& from = c.text("sample.from");
+  if (from.empty()) {
+    prep::GasDef gas;
+    gas.grains = static_cast<std::size_t>(c.integer("sample.n"));
+    gas.largest_diameter = c.real("sample.diameter");
+    gas.diameter_ratio = c.real("sample.diameter_ratio");
+    gas.density = c.real("sample.density");
+    gas.solid_fraction = c.real("sample.gas_fraction");
+    gas.periodic = c.text("sample.boundary") == "periodic";
+    gas.seed = static_cast<std::uint64_t>(c.integer("sample.seed"));
+    prep::place_random_gas<D>(gas, s);
+    s.contact = contact_model_from(c);
+  } else {
+    load_sample_into<D>(from, c, s);
+  }
+  const double pressure = c.real("sample.pressure");
+  set_boundary_inertia(s, c, pressure);
+  s.neighbors.skin = c.real("integration.skin") * largest_diameter(s);
+  s.time_step = c.real("integration.time_step");
+  if (s.time_step == 0.0) {
+    // Non-linear laws stiffen with overlap: take the period at three typical deflections.
+    const double h = 3.0 * reference_overlap(s.contact, D, pressure, largest_diameter(s));
+    s.time_step = c.real("integration.time_step_fraction") * dynamics::shortest_contact_period(s, h);
+  }
+  return s;
+}
+
+template dynamics::System<2> build_system(const Config&);
+template dynamics::System<3> build_system(const Config&);
+template double largest_diameter(const dynamics::System<2>&);
+template double largest_diameter(const dynamics::System<3>&);
+
+}  // namespace staircase::io
