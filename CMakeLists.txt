@@ -24,7 +24,9 @@ pkg_check_modules(TOMLPLUSPLUS REQUIRED IMPORTED_TARGET tomlplusplus)
 
 # One interface target carries warnings and sanitizer flags for every target of ours.
 add_library(staircase_options INTERFACE)
-target_compile_options(staircase_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-unknown-pragmas)
+# -fno-math-errno -fno-trapping-math: sqrt never sets errno and a select may evaluate both sides, so
+# the branch-free contact loop vectorizes (we never read errno nor trap on floating-point exceptions).
+target_compile_options(staircase_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -fno-math-errno -fno-trapping-math)
 if(STAIRCASE_NATIVE)
   target_compile_options(staircase_options INTERFACE -march=native)
 endif()

@@ -2,8 +2,8 @@
 // A granular gas in a periodic cube (square in 2D): grains placed at random without overlap at a
 // given solid fraction, diameters uniform in [diameter_min, diameter_max], random velocities with zero
 // total momentum scaled to a given rms speed. Random sequential placement with a brute-force overlap
-// check, meant for the dilute gases (solid fraction up to about 0.35) and the few thousand grains of
-// tests and examples. Deterministic for a given seed (std::mt19937_64; the distributions are drawn
+// check, meant for dilute gases (solid fraction up to about 0.3 in 3D, 0.45 in 2D, where random
+// sequential placement starts to jam) and the few thousand grains of tests and examples. Deterministic for a given seed (std::mt19937_64; the distributions are drawn
 // by hand so that every standard library gives the same gas).
 #include <cmath>
 #include <cstdint>

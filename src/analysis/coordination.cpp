@@ -58,7 +58,9 @@ Coordination coordination(const dynamics::System<D>& s, double force_tolerance) 
   for (bool r : out.rattler) rattlers += r ? 1 : 0;
   out.grain_contacts = gg;
   out.wall_contacts = gw;
-  out.z = (2.0 * static_cast<double>(gg) + static_cast<double>(gw)) / static_cast<double>(n);
+  // Rattlers carry no force (SPEC 4): their contacts, whatever residual force they hold, are left out
+  // of z as well as of z*, so that z = (1 - x0) z* holds exactly.
+  out.z = (2.0 * static_cast<double>(gg_star) + static_cast<double>(gw_star)) / static_cast<double>(n);
   const std::size_t kept = n - rattlers;
   out.z_star = kept ? (2.0 * static_cast<double>(gg_star) + static_cast<double>(gw_star)) / static_cast<double>(kept) : 0.0;
   out.rattler_fraction = static_cast<double>(rattlers) / static_cast<double>(n);

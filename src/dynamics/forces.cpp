@@ -10,16 +10,17 @@
 namespace staircase::dynamics {
 namespace {
 
-// Per-pair results kept for the parallel gather.
+// Per-pair results of the resolve pass, read by the scatter (one thread) or gather (several) pass.
 template <int D>
 struct PairScratch {
-  std::array<std::vector<double>, D> force;
+  std::array<std::vector<double>, D> force;                  // on j
   std::array<std::vector<double>, kRotationDofs<D>> moment;  // n x F_T
-  std::vector<double> half_overlap;                          // h / 2: the lever of grain g is R_g - h / 2
+  std::vector<double> lever_i, lever_j;                      // R - h/2: distance from centre to contact point
+  std::vector<double> dissipated_damping, dissipated_friction;
   void resize(std::size_t n) {
     for (auto& a : force) a.resize(n);
     for (auto& a : moment) a.resize(n);
-    half_overlap.resize(n);
+    for (auto* v : {&lever_i, &lever_j, &dissipated_damping, &dissipated_friction}) v->resize(n);
   }
 };
 
@@ -35,118 +36,224 @@ struct KernelContext {
   bool clip;
 };
 
-// Resolves pair c; returns false when the pair is not touching (its history is then cleared).
+// The resolve pass: every candidate pair in [begin, end) in one branch-free loop over structure-of-
+// arrays data, which the compiler vectorizes (gathers for the grains' data). A pair that does not
+// touch gets zero force and a cleared history.
+//
 // The contact point is taken midway through the overlap, at R_i - h/2 from i and R_j - h/2 from j,
 // both for the relative velocity and for the torques: the two grains then share one contact point,
 // so a rigid rotation of the pair gives no tangential relative velocity (objectivity, SPEC 2.3) and
 // the pair's torques conserve angular momentum. With levers R_i and R_j (contact points h apart) a
-// rigid spin w would load the spring by K_T h |w| per unit time.
-template <int D, class Law>
-inline bool resolve_pair(const Law& law, const KernelContext<D>& k, neighbor::PairList<D>& pairs, std::size_t c,
-                         Vec<D>& force, RotVec<D>& lever_moment, double& half_overlap, double& dissipated_damping,
-                         double& dissipated_friction) {
-  const auto& p = k.p;
-  const std::uint32_t i = pairs.i[c];
-  const std::uint32_t j = pairs.j[c];
-  Vec<D> l;
-  for (int a = 0; a < D; ++a) l[a] = p.x[a][j] - p.x[a][i];
-  bool shifted = false;
-  for (int a = 0; a < D; ++a) shifted |= pairs.image[a][c] != 0;
-  if (shifted) l += k.h * pairs.image_vector(c);
-  const double ri = p.radius[i];
-  const double rj = p.radius[j];
-  const double contact_distance = ri + rj;
-  const double r2 = l.squaredNorm();
-  auto& hist = pairs.history;
-  if (r2 >= contact_distance * contact_distance) {
-    if (hist.tangential_stiffness[c] != 0.0 || hist.normal_force[c] != 0.0) hist.clear_entry(c);
-    return false;
-  }
-  const double distance = std::sqrt(r2);
-  contact::ContactKinematics<D> kin;
-  kin.normal = l / distance;
-  kin.overlap = contact_distance - distance;
-  const RotVec<D> wi = p.spin(i);
-  const RotVec<D> wj = p.spin(j);
-  half_overlap = 0.5 * kin.overlap;
-  kin.relative_velocity =
-      p.velocity(j) - p.velocity(i) - cross<D>((ri - half_overlap) * wi + (rj - half_overlap) * wj, kin.normal);
-  if (k.affine) kin.relative_velocity += k.velocity_gradient * l;
-  if constexpr (D == 3) kin.twist_angle = 0.5 * k.dt * (wi + wj).dot(kin.normal);
-  else kin.twist_angle = 0.0;
+// rigid spin w would load the spring by K_T h |w| per unit time, which is of the order of F_T itself.
+template <class T, std::size_t N>
+[[gnu::always_inline]] inline std::array<T*, N> columns(std::array<std::vector<T>, N>& arrays) {
+  std::array<T*, N> out;
+  for (std::size_t a = 0; a < N; ++a) out[a] = arrays[a].data();
+  return out;
+}
+template <class T, std::size_t N>
+[[gnu::always_inline]] inline std::array<const T*, N> columns(const std::array<std::vector<T>, N>& arrays) {
+  std::array<const T*, N> out;
+  for (std::size_t a = 0; a < N; ++a) out[a] = arrays[a].data();
+  return out;
+}
 
-  const contact::ContactParameters par{ri * rj / contact_distance,
-                                       p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]), k.friction, k.damping, k.clip};
-  Vec<D> ft = hist.tangential(c);
-  const contact::ContactOutcome<D> out =
-      contact::resolve_contact<D>(law, kin, par, k.dt, ft, hist.tangential_stiffness[c]);
-  hist.set_tangential(c, ft);
-  hist.normal_force[c] = out.normal_force;
-  hist.sliding[c] = out.sliding ? 1 : 0;
-  force = out.force;
-  lever_moment = moment<D>(kin.normal, ft);
-  dissipated_damping += out.dissipated_damping;
-  dissipated_friction += out.dissipated_friction;
-  return true;
+// Raw column pointers of everything the resolve pass reads or writes, passed by value so that the
+// compiler sees they cannot alias one another's storage (Eigen or std::vector members would hide
+// that and stop the vectorizer).
+template <int D>
+struct PairArrays {
+  static constexpr int R = kRotationDofs<D>;
+  std::array<const double*, D> x, v;
+  std::array<const double*, R> w;
+  std::array<double*, D> ft, force;
+  std::array<double*, R> moment;
+  std::array<const std::int8_t*, D> image;
+  const double* radius;
+  const std::uint32_t* i;
+  const std::uint32_t* j;
+  const double* contact_distance;
+  const double* effective_radius;
+  const double* effective_mass;
+  double* normal_force;
+  double* stiffness;
+  std::uint8_t* sliding;
+  double* lever_i;
+  double* lever_j;
+  double* damping;
+  double* friction;
+};
+
+template <int D>
+PairArrays<D> pair_arrays(const geometry::Particles<D>& p, neighbor::PairList<D>& pairs, PairScratch<D>& out) {
+  const auto& images = pairs.image;
+  PairArrays<D> a;
+  a.x = columns(p.x);
+  a.v = columns(p.v);
+  a.w = columns(p.w);
+  a.ft = columns(pairs.history.tangential_force);
+  a.force = columns(out.force);
+  a.moment = columns(out.moment);
+  a.image = columns(images);
+  a.radius = p.radius.data();
+  a.i = pairs.i.data();
+  a.j = pairs.j.data();
+  a.contact_distance = pairs.contact_distance.data();
+  a.effective_radius = pairs.effective_radius.data();
+  a.effective_mass = pairs.effective_mass.data();
+  a.normal_force = pairs.history.normal_force.data();
+  a.stiffness = pairs.history.tangential_stiffness.data();
+  a.sliding = pairs.history.sliding.data();
+  a.lever_i = out.lever_i.data();
+  a.lever_j = out.lever_j.data();
+  a.damping = out.dissipated_damping.data();
+  a.friction = out.dissipated_friction.data();
+  return a;
+}
+
+template <int D, class Law, bool Periodic, bool Affine>
+void resolve_pairs(const Law law, const PairArrays<D> arr, const SmallMat<D> h, const SmallMat<D> grad,
+                   const contact::ContactParameters common, const double dt, std::size_t begin, std::size_t end) {
+  constexpr int R = kRotationDofs<D>;
+  const auto x = arr.x, v = arr.v;
+  const auto w = arr.w;
+  const auto ft_store = arr.ft, force = arr.force;
+  const auto moment_out = arr.moment;
+  const auto image = arr.image;
+  const double* radius = arr.radius;
+  const std::uint32_t* pi = arr.i;
+  const std::uint32_t* pj = arr.j;
+  const double* contact_distance = arr.contact_distance;
+  const double* effective_radius = arr.effective_radius;
+  const double* effective_mass = arr.effective_mass;
+  double* normal_force = arr.normal_force;
+  double* stiffness = arr.stiffness;
+  std::uint8_t* sliding = arr.sliding;
+  double* lever_i = arr.lever_i;
+  double* lever_j = arr.lever_j;
+  double* damping_out = arr.damping;
+  double* friction_out = arr.friction;
+  const double mu = common.friction_coefficient, zeta = common.damping_ratio;
+  const bool clip = common.clip_attraction;
+
+#pragma omp simd
+  for (std::size_t c = begin; c < end; ++c) {
+    const std::uint32_t i = pi[c], j = pj[c];
+    KVec<D> l, vi, vj, ft;
+    KRot<D> wi, wj;
+    for (int a = 0; a < D; ++a) {
+      l[a] = x[a][j] - x[a][i];
+      vi[a] = v[a][i];
+      vj[a] = v[a][j];
+      ft[a] = ft_store[a][c];
+    }
+    for (int a = 0; a < R; ++a) {
+      wi[a] = w[a][i];
+      wj[a] = w[a][j];
+    }
+    if constexpr (Periodic) {
+      KVec<D> shift;
+      for (int a = 0; a < D; ++a) shift[a] = image[a][c];
+      l += h * shift;
+    }
+    const double reach = contact_distance[c];
+    const double r2 = l.squaredNorm();
+    const bool touch = r2 < reach * reach;
+    const double distance = std::sqrt(r2);
+    contact::ContactKinematics<D> kin;
+    kin.normal = l / distance;
+    kin.overlap = touch ? reach - distance : 0.0;
+    const double half_overlap = 0.5 * kin.overlap;
+    const double arm_i = radius[i] - half_overlap, arm_j = radius[j] - half_overlap;
+    kin.relative_velocity = vj - vi - cross<D>(arm_i * wi + arm_j * wj, kin.normal);
+    if constexpr (Affine) kin.relative_velocity += grad * l;
+    if constexpr (D == 3) kin.twist_angle = 0.5 * dt * (wi + wj).dot(kin.normal);
+    else kin.twist_angle = 0.0;
+
+    const contact::ContactParameters par{effective_radius[c], effective_mass[c], mu, zeta, clip};
+    double k_t = stiffness[c];
+    const contact::ContactOutcome<D> res = contact::resolve_contact<D>(law, kin, par, dt, ft, k_t);
+    const KRot<D> m = moment<D>(kin.normal, ft);
+    for (int a = 0; a < D; ++a) {
+      ft_store[a][c] = touch ? ft[a] : 0.0;
+      force[a][c] = touch ? res.force[a] : 0.0;
+    }
+    for (int a = 0; a < R; ++a) moment_out[a][c] = touch ? m[a] : 0.0;
+    normal_force[c] = touch ? res.normal_force : 0.0;
+    stiffness[c] = touch ? k_t : 0.0;
+    sliding[c] = (touch && res.sliding) ? 1 : 0;
+    lever_i[c] = arm_i;
+    lever_j[c] = arm_j;
+    damping_out[c] = touch ? res.dissipated_damping : 0.0;
+    friction_out[c] = touch ? res.dissipated_friction : 0.0;
+  }
+}
+
+template <int D, class Law>
+void resolve_pairs_dispatch(const Law& law, const KernelContext<D>& k, bool periodic, neighbor::PairList<D>& pairs,
+                            PairScratch<D>& out, std::size_t begin, std::size_t end) {
+  const PairArrays<D> arr = pair_arrays(k.p, pairs, out);
+  const auto h = SmallMat<D>::from(k.h);
+  const auto grad = SmallMat<D>::from(k.velocity_gradient);
+  const contact::ContactParameters common{0.0, 0.0, k.friction, k.damping, k.clip};
+  if (k.affine) resolve_pairs<D, Law, true, true>(law, arr, h, grad, common, k.dt, begin, end);
+  else if (periodic) resolve_pairs<D, Law, true, false>(law, arr, h, grad, common, k.dt, begin, end);
+  else resolve_pairs<D, Law, false, false>(law, arr, h, grad, common, k.dt, begin, end);
 }
 
 template <int D>
-inline void add_to_grain(geometry::Particles<D>& p, std::uint32_t g, const Vec<D>& f, const RotVec<D>& t) {
-  for (int a = 0; a < D; ++a) p.f[a][g] += f[a];
-  for (int a = 0; a < kRotationDofs<D>; ++a) p.torque[a][g] += t[a];
+[[gnu::always_inline]] inline void add_to_grain(geometry::Particles<D>& p, std::uint32_t g, const PairScratch<D>& sc,
+                                                std::size_t c, bool is_j) {
+  const double lever = is_j ? sc.lever_j[c] : sc.lever_i[c];
+  for (int a = 0; a < D; ++a) p.f[a][g] += is_j ? sc.force[a][c] : -sc.force[a][c];
+  for (int a = 0; a < kRotationDofs<D>; ++a) p.torque[a][g] -= lever * sc.moment[a][c];
 }
 
+// Resolve, then add each touching pair's force to its grains. One thread scatters in pair order;
+// several threads resolve in parallel and then gather per grain in pair order (Incidence), which adds
+// the same numbers in the same order: the trajectory does not depend on the thread count.
 template <int D, class Law>
 void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairScratch<D>& scratch) {
   auto& p = s.particles;
   auto& pairs = s.pairs;
   const std::size_t n_pairs = pairs.size();
-  double damping = 0.0, friction = 0.0;
+  scratch.resize(n_pairs);
+  const bool periodic = s.cell.any_periodic();
+  const double* normal_force = pairs.history.normal_force.data();
   const int threads = omp_get_max_threads();
-  if (threads <= 1 || n_pairs < 2048) {
+  if (threads <= 1 || n_pairs < 4096) {
+    resolve_pairs_dispatch<D>(law, k, periodic, pairs, scratch, 0, n_pairs);
     for (std::size_t c = 0; c < n_pairs; ++c) {
-      Vec<D> f;
-      RotVec<D> m;
-      double ho;
-      if (!resolve_pair(law, k, pairs, c, f, m, ho, damping, friction)) continue;
-      const std::uint32_t i = pairs.i[c], j = pairs.j[c];
-      add_to_grain<D>(p, i, -f, -(p.radius[i] - ho) * m);
-      add_to_grain<D>(p, j, f, -(p.radius[j] - ho) * m);
+      if (normal_force[c] == 0.0) continue;  // not touching, or touching without force: F = 0
+      add_to_grain<D>(p, pairs.i[c], scratch, c, false);
+      add_to_grain<D>(p, pairs.j[c], scratch, c, true);
     }
   } else {
-    scratch.resize(n_pairs);
     const auto& inc = s.neighbors.incidence();
     const std::size_t n = p.size();
-#pragma omp parallel reduction(+ : damping, friction)
+#pragma omp parallel
     {
-#pragma omp for schedule(static)
-      for (std::size_t c = 0; c < n_pairs; ++c) {
-        Vec<D> f;
-        RotVec<D> m;
-        double ho = 0.0;
-        if (!resolve_pair(law, k, pairs, c, f, m, ho, damping, friction)) {
-          f.setZero();
-          m.setZero();
-        }
-        for (int a = 0; a < D; ++a) scratch.force[a][c] = f[a];
-        for (int a = 0; a < kRotationDofs<D>; ++a) scratch.moment[a][c] = m[a];
-        scratch.half_overlap[c] = ho;
-      }
+      const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
+      const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
+      const std::size_t chunk = (n_pairs + team - 1) / team;
+      const std::size_t begin = std::min(n_pairs, me * chunk), end = std::min(n_pairs, begin + chunk);
+      resolve_pairs_dispatch<D>(law, k, periodic, pairs, scratch, begin, end);
+#pragma omp barrier
 #pragma omp for schedule(static)
       for (std::size_t g = 0; g < n; ++g) {
         for (std::uint32_t e = inc.offsets[g]; e < inc.offsets[g + 1]; ++e) {
           const std::uint32_t c = inc.entries[e] >> 1;
-          const bool is_j = inc.entries[e] & 1u;
-          Vec<D> f;
-          RotVec<D> m;
-          for (int a = 0; a < D; ++a) f[a] = scratch.force[a][c];
-          for (int a = 0; a < kRotationDofs<D>; ++a) m[a] = scratch.moment[a][c];
-          const double lever = p.radius[g] - scratch.half_overlap[c];
-          if (is_j) add_to_grain<D>(p, static_cast<std::uint32_t>(g), f, -lever * m);
-          else add_to_grain<D>(p, static_cast<std::uint32_t>(g), -f, -lever * m);
+          if (normal_force[c] == 0.0) continue;
+          add_to_grain<D>(p, static_cast<std::uint32_t>(g), scratch, c, (inc.entries[e] & 1u) != 0);
         }
       }
     }
+  }
+  double damping = 0.0, friction = 0.0;
+#pragma omp simd reduction(+ : damping, friction)
+  for (std::size_t c = 0; c < n_pairs; ++c) {
+    damping += scratch.dissipated_damping[c];
+    friction += scratch.dissipated_friction[c];
   }
   s.energy.damping_dissipation += damping;
   s.energy.friction_dissipation += friction;
@@ -177,11 +284,11 @@ void wall_forces(System<D>& s, const Law& law, const KernelContext<D>& k) {
     if (k.affine) v_grain += k.velocity_gradient * x;
     const Vec<D> v_wall = upper ? Vec<D>(Vec<D>::Unit(axis) * s.cell.h_dot(axis, axis)) : Vec<D>(Vec<D>::Zero());
     const RotVec<D> w = p.spin(g);
-    kin.relative_velocity = v_wall - v_grain - cross<D>(r * w, kin.normal);
-    if constexpr (D == 3) kin.twist_angle = 0.5 * k.dt * w.dot(kin.normal);
+    kin.relative_velocity = v_wall - v_grain - cross<D>(KRot<D>(r * w), kin.normal).eigen();
+    if constexpr (D == 3) kin.twist_angle = 0.5 * k.dt * w.dot(kin.normal.eigen());
     else kin.twist_angle = 0.0;
     const contact::ContactParameters par{r, p.mass[g], s.contact.wall_friction_coefficient, k.damping, k.clip};
-    Vec<D> ft = hist.tangential(c);
+    KVec<D> ft = hist.tangential(c);
     double ddamp = 0.0, dfric = 0.0;
     const contact::ContactOutcome<D> out = contact::resolve_contact<D>(law, kin, par, k.dt, ft, hist.tangential_stiffness[c]);
     ddamp += out.dissipated_damping;
@@ -189,7 +296,9 @@ void wall_forces(System<D>& s, const Law& law, const KernelContext<D>& k) {
     hist.set_tangential(c, ft);
     hist.normal_force[c] = out.normal_force;
     hist.sliding[c] = out.sliding ? 1 : 0;
-    add_to_grain<D>(p, g, -out.force, -r * moment<D>(kin.normal, ft));
+    const KRot<D> torque = -r * moment<D>(kin.normal, ft);
+    for (int a = 0; a < D; ++a) p.f[a][g] -= out.force[a];
+    for (int a = 0; a < kRotationDofs<D>; ++a) p.torque[a][g] += torque[a];
     (upper ? s.wall_force_upper : s.wall_force_lower)[axis] += out.normal_force;
     s.energy.damping_dissipation += ddamp;
     s.energy.friction_dissipation += dfric;
@@ -251,7 +360,11 @@ Mat<D> love_weber_stress(const System<D>& s) {
     const int axis = walls.wall[c] / 2;
     const Vec<D> n = Vec<D>::Unit(axis) * (walls.wall[c] % 2 == 1 ? 1.0 : -1.0);
     const Vec<D> f = fn * n + walls.history.tangential(c);
-    sum += f * (p.radius[g] * n).transpose();
+    // Lever: from the centre to the wall plane (R - h), where the wall's reaction acts; the branch
+    // vectors of a chain of grains from wall to wall then add up to the cell length, and in
+    // equilibrium sigma_kk equals the wall stress exactly.
+    const double gap = walls.wall[c] % 2 == 1 ? s.cell.h(axis, axis) - p.x[axis][g] : p.x[axis][g];
+    sum += f * (gap * n).transpose();
   }
   for (std::size_t g = 0; g < p.size(); ++g) {
     const Vec<D> v = p.velocity(g);

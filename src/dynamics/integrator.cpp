@@ -11,23 +11,6 @@ namespace staircase::dynamics {
 namespace {
 
 template <int D>
-bool needs_cell_stress(const System<D>& s) {
-  for (int a = 0; a < D; ++a)
-    if (s.cell.periodic(a) &&
-        (s.cell.driver[a].control == geometry::AxisControl::stress || s.cell.h_dot(a, a) != 0.0))
-      return true;
-  return false;
-}
-
-template <int D>
-void refresh_stress(System<D>& s) {
-  if (needs_cell_stress(s)) {
-    s.stress = love_weber_stress(s);
-    s.stress_current = true;
-  }
-}
-
-template <int D>
 Vec<D> boundary_acceleration(const System<D>& s, const Vec<D>& measured) {
   Vec<D> acc = Vec<D>::Zero();
   for (int a = 0; a < D; ++a) {
@@ -85,6 +68,34 @@ void drift(System<D>& s, const Mat<D>& h_old) {
     for (std::size_t g = 0; g < n; ++g) p.angle[g] += dt * p.w[0][g];
 }
 
+// Axes whose stress the step needs: stress-driven ones, and strain-driven ones that move (their work).
+template <int D>
+std::array<bool, D> axes_needing_stress(const System<D>& s) {
+  std::array<bool, D> need{};
+  for (int a = 0; a < D; ++a)
+    need[a] = s.cell.driver[a].control == geometry::AxisControl::stress || s.cell.driver[a].strain_rate != 0.0 ||
+              s.cell.h_dot(a, a) != 0.0;
+  return need;
+}
+
+template <int D>
+Vec<D> stress_on_axes(System<D>& s, const std::array<bool, D>& need) {
+  Vec<D> out = Vec<D>::Zero();
+  for (int a = 0; a < D; ++a) {
+    if (!need[a]) continue;
+    if (s.cell.walled(a)) {
+      out[a] = s.wall_force_upper[a] / s.cell.face_area(a);
+    } else {
+      if (!s.stress_current) {
+        s.stress = love_weber_stress(s);
+        s.stress_current = true;
+      }
+      out[a] = s.stress(a, a);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 template <int D>
@@ -110,7 +121,6 @@ void prepare(System<D>& s) {
   s.contact.validate();
   s.neighbors.rebuild(s.particles, s.cell, s.pairs, s.wall_contacts);
   evaluate_forces(s);
-  refresh_stress(s);
 }
 
 template <int D>
@@ -119,7 +129,8 @@ void step(System<D>& s) {
   const double half = 0.5 * dt;
   auto& cell = s.cell;
 
-  const Vec<D> stress_before = axis_stress(s);
+  const std::array<bool, D> need = axes_needing_stress<D>(s);
+  const Vec<D> stress_before = stress_on_axes<D>(s, need);
   kick(s, half);
   const Vec<D> acc_before = boundary_acceleration(s, stress_before);
   for (int a = 0; a < D; ++a) {
@@ -136,8 +147,7 @@ void step(System<D>& s) {
 
   if (s.neighbors.needs_rebuild(s.particles, cell)) s.neighbors.rebuild(s.particles, cell, s.pairs, s.wall_contacts);
   compute_forces(s);
-  refresh_stress(s);
-  const Vec<D> stress_after = axis_stress(s);
+  const Vec<D> stress_after = stress_on_axes<D>(s, need);
 
   kick(s, half);
   const Vec<D> acc_after = boundary_acceleration(s, stress_after);

@@ -221,7 +221,7 @@ std::string format_sample(const dynamics::System<D>& s) {
   }
   for (int a = 0; a < D; ++a) {
     const auto& d = s.cell.driver[a];
-    fmt::format_to(to, "axis {} {} {} strain_rate {:a} target_stress {:a} mass {:a} damping {:a}\n", a,
+    fmt::format_to(to, "axis {} boundary {} control {} strain_rate {:a} target_stress {:a} mass {:a} damping {:a}\n", a,
                    boundary_name(s.cell.boundary[a]), control_name(d.control), d.strain_rate, d.target_stress, d.mass,
                    d.damping);
   }
@@ -370,15 +370,19 @@ dynamics::System<D> parse_sample(std::string_view text, const std::string& sourc
     f.expect_end(expected);
   }
   for (int a = 0; a < D; ++a) {
-    const char* expected = "'axis <k> <periodic|walls> <strain_rate|stress> strain_rate <> target_stress <> mass <> damping <>'";
+    const char* expected =
+        "'axis <k> boundary <periodic|walls> control <strain_rate|stress> strain_rate <> target_stress <> mass <> "
+        "damping <>'";
     Fields f = in.line(expected);
     f.keyword("axis");
     f.keyword(std::to_string(a));
+    f.keyword("boundary");
     const std::string_view boundary = f.peek();
     if (boundary == "periodic") s.cell.boundary[a] = geometry::AxisBoundary::periodic;
     else if (boundary == "walls") s.cell.boundary[a] = geometry::AxisBoundary::walls;
     else f.fail("boundary", "'periodic' or 'walls'", boundary);
     f.word("boundary");
+    f.keyword("control");
     auto& d = s.cell.driver[a];
     const std::string_view control = f.peek();
     if (control == "strain_rate") d.control = geometry::AxisControl::strain_rate;

@@ -4,7 +4,9 @@
 // contact counts once, for its grain: z = (2 N_gg + N_gw) / N. Rattlers are removed again and again
 // until none is left: a grain is a rattler when fewer than 2 force-carrying contacts remain
 // (frictional grains), or fewer than d + 1 (frictionless). z* is the coordination of the rest, and
-// z = (1 - x0) z* with x0 the rattler fraction.
+// z = (1 - x0) z* with x0 the rattler fraction: rattlers carry no force, so z, like z*, counts only
+// the contacts between non-rattlers (and their wall contacts); grain_contacts and wall_contacts count
+// every contact above the tolerance.
 #include <cstddef>
 #include <vector>
 

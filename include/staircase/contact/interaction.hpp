@@ -10,20 +10,21 @@
 //   F_T <- transported F_T; F_T <- F_T K_T/K_T,old if K_T dropped (Mindlin rescaling);
 //   F_T <- F_T - K_T v_t dt; if |F_T| > mu F_N the spring slides back onto the Coulomb cone.
 // Dissipation is returned for the energy ledger: viscous -(F_N - F_el) v_n dt, frictional
-// (|F_T,trial| - mu F_N) mu F_N / K_T, and the energy the Mindlin rescaling removes.
+// (|F_T,trial| - mu F_N) mu F_N / K_T, and the elastic energy |F_T|^2 / (2 K_T) lost when K_T changes
+// (rescaling when it drops, F_T kept when it grows).
 #include <cmath>
 
 #include "staircase/contact/normal_response.hpp"
 #include "staircase/contact/tangential_transport.hpp"
-#include "staircase/geometry/vector_types.hpp"
+#include "staircase/geometry/small_vector.hpp"
 
 namespace staircase::contact {
 
 template <int D>
 struct ContactKinematics {
-  Vec<D> normal;             // unit vector from i to j
-  double overlap;            // h > 0 in contact
-  Vec<D> relative_velocity;  // of the contact point of j relative to that of i
+  KVec<D> normal;             // unit vector from i to j
+  double overlap;             // h > 0 in contact
+  KVec<D> relative_velocity;  // of the contact point of j relative to that of i
   double twist_angle;        // dt (w_i + w_j)/2 . n (3D), 0 in 2D
 };
 
@@ -37,48 +38,51 @@ struct ContactParameters {
 
 template <int D>
 struct ContactOutcome {
-  Vec<D> force;  // on j (on i: the opposite)
+  KVec<D> force;  // on j (on i: the opposite)
   double normal_force;
   bool sliding;
   double dissipated_damping;
   double dissipated_friction;
 };
 
+// Written without branches (selects only) so that the pair loop that inlines it vectorizes.
 template <int D, class ElasticLaw>
-inline ContactOutcome<D> resolve_contact(const ElasticLaw& law, const ContactKinematics<D>& kin,
-                                         const ContactParameters& par, double dt, Vec<D>& tangential_force,
-                                         double& previous_tangential_stiffness) {
+[[gnu::always_inline]] inline ContactOutcome<D> resolve_contact(const ElasticLaw& law, const ContactKinematics<D>& kin,
+                                                                const ContactParameters& par, double dt,
+                                                                KVec<D>& tangential_force,
+                                                                double& previous_tangential_stiffness) {
   const NormalResponse spring = law.normal(kin.overlap, par.effective_radius);
   const double v_n = kin.relative_velocity.dot(kin.normal);
   const double eta = 2.0 * par.damping_ratio * std::sqrt(par.effective_mass * spring.normal_stiffness);
-  double f_n = spring.elastic_force - eta * v_n;
-  if (par.clip_attraction && f_n < 0.0) f_n = 0.0;
+  const double f_total = spring.elastic_force - eta * v_n;
+  const double f_n = (par.clip_attraction && f_total < 0.0) ? 0.0 : f_total;
 
   ContactOutcome<D> out;
   out.dissipated_damping = -(f_n - spring.elastic_force) * v_n * dt;
-  out.dissipated_friction = 0.0;
 
   transport_tangential_force<D>(tangential_force, kin.normal, kin.twist_angle);
+  // Mindlin rescaling: when K_T drops, F_T <- F_T K_T / K_T,old, releasing (1 - ratio) of |F_T|^2 / (2 K_T,old).
   const double k_t = spring.tangential_stiffness;
-  if (k_t < previous_tangential_stiffness && previous_tangential_stiffness > 0.0) {
-    const double ratio = k_t / previous_tangential_stiffness;
-    // |F_T|^2 / (2 K_T) before and after: the rescaling releases (1 - ratio) of the old energy.
-    out.dissipated_friction += 0.5 * tangential_force.squaredNorm() / previous_tangential_stiffness * (1.0 - ratio);
-    tangential_force *= ratio;
-  }
+  const double k_old = previous_tangential_stiffness;
+  const bool softened = k_t < k_old;
+  const double ratio = softened ? k_t / k_old : 1.0;
+  // When K_T grows instead, F_T is kept and the stored |F_T|^2 / (2 K_T) drops by
+  // |F_T|^2 (1/K_T,old - 1/K_T) / 2: booked too, or the energy balance of SPEC 4 would not close.
+  const double f_t2 = tangential_force.squaredNorm();
+  const double released = softened ? 0.5 * f_t2 / k_old * (1.0 - ratio)
+                                   : (k_old > 0.0 ? 0.5 * f_t2 * (1.0 / k_old - 1.0 / k_t) : 0.0);
+  tangential_force *= ratio;
   previous_tangential_stiffness = k_t;
 
-  const Vec<D> v_t = kin.relative_velocity - v_n * kin.normal;
+  const KVec<D> v_t = kin.relative_velocity - v_n * kin.normal;
   tangential_force -= (k_t * dt) * v_t;
   const double limit = par.friction_coefficient * (f_n > 0.0 ? f_n : 0.0);
   const double trial2 = tangential_force.squaredNorm();
-  out.sliding = false;
-  if (trial2 > limit * limit) {
-    const double trial = std::sqrt(trial2);
-    if (k_t > 0.0) out.dissipated_friction += (trial - limit) * limit / k_t;
-    tangential_force *= limit / trial;
-    out.sliding = true;
-  }
+  const bool sliding = trial2 > limit * limit;
+  const double trial = std::sqrt(trial2);
+  tangential_force *= sliding ? limit / trial : 1.0;
+  out.dissipated_friction = released + ((sliding && k_t > 0.0) ? (trial - limit) * limit / k_t : 0.0);
+  out.sliding = sliding;
   out.normal_force = f_n;
   out.force = f_n * kin.normal + tangential_force;
   return out;

@@ -6,18 +6,19 @@
 // orientation relative to the pair unchanged.
 #include <cmath>
 
-#include "staircase/geometry/vector_types.hpp"
+#include "staircase/geometry/small_vector.hpp"
 
 namespace staircase::contact {
 
+// Branch-free: a zero force stays zero (after = 0 selects a unit scale).
 template <int D>
-inline void transport_tangential_force(Vec<D>& tangential_force, const Vec<D>& normal, double twist_angle) {
+[[gnu::always_inline]] inline void transport_tangential_force(KVec<D>& tangential_force, const KVec<D>& normal,
+                                                              double twist_angle) {
   const double before = tangential_force.squaredNorm();
-  if (before == 0.0) return;
   tangential_force -= normal * normal.dot(tangential_force);
-  if constexpr (D == 3) tangential_force += twist_angle * normal.cross(tangential_force);
+  if constexpr (D == 3) tangential_force += twist_angle * cross<D>(normal, tangential_force);
   const double after = tangential_force.squaredNorm();
-  if (after > 0.0) tangential_force *= std::sqrt(before / after);
+  tangential_force *= after > 0.0 ? std::sqrt(before / after) : 1.0;
 }
 
 }  // namespace staircase::contact

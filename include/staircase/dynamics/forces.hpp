@@ -17,8 +17,8 @@ template <int D>
 void evaluate_forces(System<D>& system);
 
 // Love-Weber stress (SPEC 4): (1/V) [sum over contacts F (x) l + sum over grains m dv (x) dv], with the
-// lever from a grain's centre to its wall contact point for grain-wall contacts (so that in
-// equilibrium it equals the wall stresses). Compression positive. Uses the forces of the last step.
+// lever from a grain's centre to the wall plane for grain-wall contacts (so that in equilibrium it
+// equals the wall stresses). Compression positive. Uses the forces of the last step.
 template <int D>
 Mat<D> love_weber_stress(const System<D>& system);
 

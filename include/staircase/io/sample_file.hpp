@@ -12,15 +12,18 @@
 // half-kick needs no new evaluation), the energy ledger, the neighbour skin and whether the list was
 // frozen (no contact creation).
 //
-// Continuing a run. dynamics::prepare() re-evaluates the forces, which advances every tangential
-// spring by one more increment -K_T v_t dt; after load_sample call resume() instead: it rebuilds
-// the neighbour list (carrying the loaded history by (i, j)) and keeps the saved forces. The
-// neighbour list's own state (positions at its last build) is not in the file, so a continuation
-// is bit-identical to the uninterrupted run only if the sample was written just after a rebuild:
-// checkpoint() rebuilds the list and then saves, and from then on the running system and any system
-// resumed from that file evolve identically. A sample written by save_sample() at any other moment
-// continues with the same forces and springs but rebuilds (and wraps grains) at other steps, so the
-// two runs agree only to rounding.
+// Continuing a run. A loaded system has no neighbour list yet (nor the per-build pair caches), so
+// call resume() or dynamics::prepare() before stepping it. prepare() re-evaluates the forces, which
+// advances every tangential spring by one more increment -K_T v_t dt and adds to the dissipation
+// ledger; resume() instead rebuilds the neighbour list (carrying the loaded history by (i, j)) and
+// keeps the saved forces, so the next step is the step the saved run would have taken. The
+// neighbour list's own state (positions at its last build) is not in the file: bit-identical
+// continuation holds when the sample was written just after a rebuild, which checkpoint()
+// does (it rebuilds the running system's list, a physically neutral operation, then saves); from
+// then on the running system and any system resumed from the file evolve identically. A sample
+// written by save_sample() at another moment continues with the same forces and springs, but its
+// grains are wrapped into the cell and its list rebuilt at other steps than in the saved run, so
+// the two runs may part by rounding.
 //
 // A frozen list is restored as "frozen on the loaded contacts with F_N > 0"; that is the state of
 // the saved run unless contacts frozen earlier have since opened (the engine does not expose the

@@ -53,6 +53,13 @@ struct PairList {
   std::vector<std::uint32_t> i;
   std::vector<std::uint32_t> j;
   std::array<std::vector<std::int8_t>, D> image;  // periodic image of j, in cell vectors
+  std::vector<std::uint8_t> shifted;               // image != 0 (saves reading image in the hot loop)
+  // Pair constants cached at each list build, so that the force loop reads one stream per pair
+  // instead of the two grains' radii and masses: R_i + R_j, R_i R_j / (R_i + R_j), m_i m_j / (m_i + m_j).
+  // Changing radii or masses requires a rebuild (dynamics::prepare).
+  std::vector<double> contact_distance;
+  std::vector<double> effective_radius;
+  std::vector<double> effective_mass;
   ContactHistory<D> history;
 
   std::size_t size() const { return i.size(); }

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include "temp_folder.hpp"
@@ -36,10 +35,11 @@ std::string xml_problem(const std::string& text) {
   return open.empty() ? "" : "<" + open.back() + "> never closed";
 }
 
+// The integer value of the first attribute called name.
 long attribute(const std::string& text, const std::string& name) {
-  std::smatch m;
-  if (!std::regex_search(text, m, std::regex(name + "=\"([0-9]+)\""))) return -1;
-  return std::stol(m[1]);
+  const std::size_t at = text.find(" " + name + "=\"");
+  if (at == std::string::npos) return -1;
+  return std::stol(text.substr(at + name.size() + 3));
 }
 
 // Numbers inside the DataArray called name.

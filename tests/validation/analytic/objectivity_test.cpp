@@ -109,7 +109,7 @@ TEST(TangentialTransport, RigidRotationOfLoadedPairKeepsTangentialForce3D) {
   // Time discretisation: the half-step velocities are chords of the rotation, centred on t + dt/2,
   // while the spin term w x l n uses the normal at t + dt. For an axis oblique to n the two differ
   // by d (w.n) w_perp dt / 2 in the tangent plane, a relative velocity that loads the spring at
-  // first order in dt: after a rotation theta, about 0.2 theta (w dt) K_T d / |F_T(0)|. In a
+  // first order in dt: after a rotation theta, about 0.1 theta (w dt) K_T d / |F_T(0)| here. In a
   // quasistatic run w dt is 1e-8 or less; here the overlap is large (h = 0.05, so that
   // K_T d / |F_T(0)| = 36) and a quarter turn takes 20000 steps, which leaves about 5e-4, inside
   // the 2e-3 tolerance. The lever-arm error of the 2D test would still be 3.1 |F_T(0)|.
