@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Side-by-side timing of the DEM step, staircase against LAMMPS, on the same 4000-sphere dense periodic
-# packing with the same Hertz-Mindlin law, time step, friction and skin (../shared/data). The two codes
+# packing with the same Hertz-Mindlin law, time step, friction and skin (bench/data, copied from
+# ../shared/data). The two codes
 # take turns (L S L S ...) so that both see the same machine state; the script prints each round and
 # the median ratio of microseconds per particle-step (staircase / LAMMPS). LAMMPS runs its fastest
 # style for this law, pair gran/hertz/history (-var pstyle hertzhist), on one core.
@@ -14,8 +15,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ROUNDS=${ROUNDS:-5}
 STEPS=${STEPS:-2000}
-DATA=${DATA:-../shared/data/pack3d_N4000.data}
-INPUT=${INPUT:-../shared/data/in.bench3d}
+DATA=${DATA:-bench/data/pack3d_N4000.data}
+INPUT=${INPUT:-bench/data/in.bench3d}
 [ -f "$DATA" ] || { echo "missing $DATA (set DATA=...)" >&2; exit 2; }
 [ -f "$INPUT" ] || { echo "missing $INPUT (set INPUT=...)" >&2; exit 2; }
 

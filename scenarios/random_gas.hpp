@@ -1,10 +1,13 @@
 #pragma once
 // A granular gas in a periodic cube (square in 2D): grains placed at random without overlap at a
 // given solid fraction, diameters uniform in [diameter_min, diameter_max], random velocities with zero
-// total momentum scaled to a given rms speed. Random sequential placement with a brute-force overlap
-// check, meant for dilute gases (solid fraction up to about 0.3 in 3D, 0.45 in 2D, where random
-// sequential placement starts to jam) and the few thousand grains of tests and examples. Deterministic for a given seed (std::mt19937_64; the distributions are drawn
-// by hand so that every standard library gives the same gas).
+// total momentum scaled to a given rms speed. Random sequential placement, overlaps checked on a grid
+// of bins; it jams above a solid fraction of about 0.3 in 3D (0.45 in 2D), so it is meant for the
+// dilute gases that preparation protocols start from. Deterministic for a given seed
+// (std::mt19937_64, with the uniform draws done by hand so that every standard library gives the
+// same gas).
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -49,19 +52,52 @@ dynamics::System<D> random_gas_periodic(const RandomGasDef& def, const contact::
   s.cell.h = Mat<D>::Identity() * size;
   s.cell.h_start = s.cell.h;
   s.cell.boundary.fill(geometry::AxisBoundary::periodic);
+  // Placement: a grid of bins at least one largest diameter wide, so that a trial position is
+  // checked against the grains of the 3^d bins around it only.
+  const double reach_max = def.diameter_max;
+  const int bins = std::max(1, static_cast<int>(size / reach_max));
+  const double bin_width = size / bins;
+  std::size_t total_bins = 1;
+  for (int a = 0; a < D; ++a) total_bins *= static_cast<std::size_t>(bins);
+  std::vector<std::vector<std::uint32_t>> members(total_bins);
+  auto bin_index = [&](const std::array<int, D>& b) {
+    std::size_t flat = 0;
+    for (int a = D - 1; a >= 0; --a) flat = flat * static_cast<std::size_t>(bins) + static_cast<std::size_t>(b[a]);
+    return flat;
+  };
   for (double r : radii) {
     bool placed = false;
     for (int attempt = 0; attempt < def.max_attempts_per_grain && !placed; ++attempt) {
       Vec<D> x;
-      for (int a = 0; a < D; ++a) x[a] = size * detail::uniform01(rng);
-      placed = true;
-      for (std::size_t k = 0; k < s.particles.size() && placed; ++k) {
-        Vec<D> d = x - s.particles.position(k);
-        for (int a = 0; a < D; ++a) d[a] -= size * std::round(d[a] / size);
-        const double reach = r + s.particles.radius[k];
-        placed = d.squaredNorm() >= reach * reach;
+      std::array<int, D> home{};
+      for (int a = 0; a < D; ++a) {
+        x[a] = size * detail::uniform01(rng);
+        home[a] = std::min(bins - 1, static_cast<int>(x[a] / bin_width));
       }
-      if (placed) s.particles.add(x, r, def.density);
+      placed = true;
+      // Visit the 3^d neighbouring bins (fewer when there are fewer than 3 bins along an axis).
+      const int span = std::min(bins, 3);
+      std::array<int, D> offset{};
+      for (bool more = true; more && placed;) {
+        std::array<int, D> b{};
+        for (int a = 0; a < D; ++a) b[a] = ((home[a] + offset[a] - (span > 1 ? 1 : 0)) % bins + bins) % bins;
+        for (std::uint32_t k : members[bin_index(b)]) {
+          Vec<D> d = x - s.particles.position(k);
+          for (int a = 0; a < D; ++a) d[a] -= size * std::round(d[a] / size);
+          const double reach = r + s.particles.radius[k];
+          if (d.squaredNorm() < reach * reach) {
+            placed = false;
+            break;
+          }
+        }
+        int a = 0;
+        while (a < D && ++offset[a] == span) offset[a++] = 0;
+        more = a < D;
+      }
+      if (placed) {
+        members[bin_index(home)].push_back(static_cast<std::uint32_t>(s.particles.size()));
+        s.particles.add(x, r, def.density);
+      }
     }
     if (!placed)
       throw std::runtime_error("random_gas_periodic: could not place grain " + std::to_string(s.particles.size()) +

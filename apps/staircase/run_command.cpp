@@ -1,4 +1,5 @@
 #include <cstdio>
+#include <filesystem>
 
 #include "commands.hpp"
 #include "staircase/experiment/run_experiment.hpp"
@@ -7,16 +8,33 @@
 
 namespace staircase::cli {
 
+namespace {
+
+io::Config load(const RunArgs& args, const std::vector<std::string>& sets) {
+  return args.experiment.empty() ? io::Config::parse(io::embedded_default_experiment(), "<embedded default>", sets)
+                                 : io::Config::from_file(args.experiment, sets);
+}
+
+}  // namespace
+
 int run_command(const RunArgs& args) {
-  io::Config config = args.experiment.empty()
-                          ? io::Config::parse(io::embedded_default_experiment(), "<embedded default>", args.sets)
-                          : io::Config::from_file(args.experiment, args.sets);
-  // A sample file decides the dimension unless the experiment says it.
-  if (!config.text("sample.from").empty() && !config.is_set("sample.dim")) {
-    std::vector<std::string> sets = args.sets;
-    sets.insert(sets.begin(), "sample.dim=" + std::to_string(io::detect_sample_dimension(config.text("sample.from"))));
-    config = args.experiment.empty() ? io::Config::parse(io::embedded_default_experiment(), "<embedded default>", sets)
-                                     : io::Config::from_file(args.experiment, sets);
+  io::Config config = load(args, args.sets);
+  std::vector<std::string> sets = args.sets;
+  std::string from = config.text("sample.from");
+  if (!from.empty()) {
+    // A relative path is taken from the current folder, else from the experiment file's folder.
+    const std::filesystem::path path(from);
+    if (path.is_relative() && !std::filesystem::exists(path) && !args.experiment.empty()) {
+      const auto beside = std::filesystem::path(args.experiment).parent_path() / path;
+      if (std::filesystem::exists(beside)) {
+        from = beside.lexically_normal().string();
+        sets.push_back("sample.from=\"" + from + "\"");
+      }
+    }
+    // The file decides the dimension unless the experiment says it.
+    if (!config.is_set("sample.dim"))
+      sets.insert(sets.begin(), "sample.dim=" + std::to_string(io::detect_sample_dimension(from)));
+    config = load(args, sets);
   }
   const int status = experiment::run_experiment(config, args.out);
   std::printf("staircase: results in %s (%s)\n", args.out.c_str(),

@@ -128,7 +128,7 @@ void resolve_pairs(const Law law, const PairArrays<D> arr, const SmallMat<D> h, 
   const double* effective_mass = arr.effective_mass;
   double* normal_force = arr.normal_force;
   double* stiffness = arr.stiffness;
-  std::uint8_t* sliding = arr.sliding;
+  std::uint8_t* __restrict sliding = arr.sliding;  // a char store could alias the pointer columns
   double* lever_i = arr.lever_i;
   double* lever_j = arr.lever_j;
   double* damping_out = arr.damping;

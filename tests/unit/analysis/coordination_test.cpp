@@ -166,7 +166,10 @@ TEST(Coordination, BackboneIdentityHoldsOnRandomNetworks) {
     for (const Link& l : links)
       if (!c.rattler[l.i] && !c.rattler[l.j]) ++count[l.i], ++count[l.j];
     for (const WallLink& w : walls) ++count[w.grain];
-    for (std::size_t g = 0; g < n; ++g)
-      if (!c.rattler[g]) EXPECT_GE(count[g], friction > 0.0 ? 2 : 3) << "trial " << trial << ", grain " << g;
+    for (std::size_t g = 0; g < n; ++g) {
+      if (!c.rattler[g]) {
+        EXPECT_GE(count[g], friction > 0.0 ? 2 : 3) << "trial " << trial << ", grain " << g;
+      }
+    }
   }
 }

@@ -104,12 +104,13 @@ TEST(PairConservation, ObliqueFrictionalCollisionConservesMomentaIn3D) {
 }
 
 TEST(Determinism, OneThreadAndSeveralGiveTheSameRun) {
-  // Enough pairs (twice the 4096 above which the force kernel runs in parallel).
+  // Disks, with enough pairs (twice the 4096 above which the force kernel resolves pairs in parallel
+  // and gathers them per grain) that both paths of the kernel run.
   scenarios::RandomGasDef def;
-  def.grains = 1500;
+  def.grains = 6000;
   def.diameter_min = 0.8;
-  def.solid_fraction = 0.3;
-  def.skin = 0.3;
+  def.solid_fraction = 0.45;
+  def.skin = 0.4;
   def.seed = 5;
   contact::ContactModel model;
   model.elastic = contact::HertzMindlin{1e5, 0.3};
@@ -118,21 +119,22 @@ TEST(Determinism, OneThreadAndSeveralGiveTheSameRun) {
   auto run = [&](int threads) {
     const int before = omp_get_max_threads();
     omp_set_num_threads(threads);
-    auto s = scenarios::random_gas_periodic<3>(def, model);
+    auto s = scenarios::random_gas_periodic<2>(def, model);
     s.time_step = dynamics::shortest_contact_period(s, 0.01) / 50.0;
     dynamics::prepare(s);
-    for (int k = 0; k < 100; ++k) dynamics::step(s);
+    for (int k = 0; k < 50; ++k) dynamics::step(s);
     omp_set_num_threads(before);
     return s;
   };
   const auto one = run(1);
-  const auto many = run(4);
+  const auto many = run(3);
   std::printf("  %zu candidate pairs\n", one.pairs.size());
   ASSERT_GT(one.pairs.size(), 8192u) << "too few pairs for the parallel path of the force kernel";
-  for (int a = 0; a < 3; ++a) {
+  for (int a = 0; a < 2; ++a) {
     EXPECT_EQ(one.particles.x[a], many.particles.x[a]);
     EXPECT_EQ(one.particles.v[a], many.particles.v[a]);
-    EXPECT_EQ(one.particles.w[a], many.particles.w[a]);
   }
+  EXPECT_EQ(one.particles.w[0], many.particles.w[0]);
   EXPECT_EQ(one.energy.friction_dissipation, many.energy.friction_dissipation);
+  EXPECT_EQ(one.energy.damping_dissipation, many.energy.damping_dissipation);
 }

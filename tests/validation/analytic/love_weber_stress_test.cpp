@@ -30,8 +30,11 @@ void expect_isotropic(const Mat<D>& sigma, double expected, const std::string& l
   for (int a = 0; a < D; ++a) {
     report(label + ", sigma_" + std::to_string(a) + std::to_string(a), sigma(a, a), expected);
     EXPECT_NEAR(sigma(a, a) / expected, 1.0, 1e-12) << label << ", axis " << a;
-    for (int b = 0; b < D; ++b)
-      if (a != b) EXPECT_NEAR(sigma(a, b), 0.0, 1e-12 * expected) << label;
+    for (int b = 0; b < D; ++b) {
+      if (a != b) {
+        EXPECT_NEAR(sigma(a, b), 0.0, 1e-12 * expected) << label;
+      }
+    }
   }
 }
 

@@ -137,8 +137,11 @@ void check_gross_sliding(const WallImpactDef& c, const std::string& label) {
   EXPECT_NEAR(r.spin_r_over_vn / (kSpinFactor<D> * mu1e), 1.0, 2e-3) << label;
   // Without damping the spring is on the cone from the first step. With damping the viscous force
   // jumps to eta v_n at first contact and the spring needs a few steps to catch up.
-  if (c.damping == 0.0) EXPECT_EQ(r.sticking_steps, 0) << label << ": the contact must slide at every step";
-  else EXPECT_LT(r.last_sticking_step, r.contact_steps / 50) << label << ": the contact must slide after its start";
+  if (c.damping == 0.0) {
+    EXPECT_EQ(r.sticking_steps, 0) << label << ": the contact must slide at every step";
+  } else {
+    EXPECT_LT(r.last_sticking_step, r.contact_steps / 50) << label << ": the contact must slide after its start";
+  }
 }
 
 }  // namespace
