@@ -85,6 +85,8 @@ int bench_dem_command(const BenchArgs& args) {
   for (const auto& s : args.sets) dim_given |= s.rfind("sample.dim=", 0) == 0;
   if (!dim_given) sets.insert(sets.begin(), "sample.dim=" + std::to_string(io::detect_sample_dimension(args.sample)));
   const io::Config config = io::Config::parse("", "<bench>", sets);
+  if (args.threads == 0 && config.integer("integration.threads") > 0)
+    omp_set_num_threads(static_cast<int>(config.integer("integration.threads")));
   return config.dim() == 2 ? bench<2>(config, args) : bench<3>(config, args);
 }
 

@@ -17,7 +17,9 @@ int main(int argc, char** argv) {
   auto* run_cmd = app.add_subcommand("run", "run one experiment file (the embedded default if none is given)");
   run_cmd->add_option("experiment", run.experiment, "experiment file (TOML)");
   run_cmd->add_option("--out", run.out, "result folder")->capture_default_str();
-  run_cmd->add_option("--set", run.sets, "override a key: --set section.key=value (repeatable)");
+  run_cmd->add_option("--set", run.sets, "override a key: --set section.key=value (repeatable)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 
   cli::BenchArgs bench;
   auto* bench_cmd = app.add_subcommand("bench", "timing runs");
@@ -27,7 +29,9 @@ int main(int argc, char** argv) {
   dem_cmd->add_option("--steps", bench.steps, "time steps to time")->capture_default_str();
   dem_cmd->add_option("--threads", bench.threads, "OpenMP threads (0: default)");
   dem_cmd->add_option("--dt", bench.time_step, "time step (0: from the experiment defaults)");
-  dem_cmd->add_option("--set", bench.sets, "override an experiment key (contact law, damping, skin ...)");
+  dem_cmd->add_option("--set", bench.sets, "override an experiment key (contact law, damping, skin ...)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 
   bool markdown = false;
   auto* keys_cmd = app.add_subcommand("keys", "list every experiment key with its unit, defaults and meaning");

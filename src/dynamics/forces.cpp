@@ -15,12 +15,12 @@ template <int D>
 struct PairScratch {
   std::array<std::vector<double>, D> force;                  // on j
   std::array<std::vector<double>, kRotationDofs<D>> moment;  // n x F_T
-  std::vector<double> lever_i, lever_j;                      // R - h/2: distance from centre to contact point
-  std::vector<double> dissipated_damping, dissipated_friction;
+  std::vector<double> half_overlap;                          // levers are R - h/2 (centre to contact point)
+  std::vector<std::array<double, 2>> block_dissipation;      // damping, friction per block of pairs
   void resize(std::size_t n) {
     for (auto& a : force) a.resize(n);
     for (auto& a : moment) a.resize(n);
-    for (auto* v : {&lever_i, &lever_j, &dissipated_damping, &dissipated_friction}) v->resize(n);
+    half_overlap.resize(n);
   }
 };
 
@@ -36,15 +36,6 @@ struct KernelContext {
   bool clip;
 };
 
-// The resolve pass: every candidate pair in [begin, end) in one branch-free loop over structure-of-
-// arrays data, which the compiler vectorizes (gathers for the grains' data). A pair that does not
-// touch gets zero force and a cleared history.
-//
-// The contact point is taken midway through the overlap, at R_i - h/2 from i and R_j - h/2 from j,
-// both for the relative velocity and for the torques: the two grains then share one contact point,
-// so a rigid rotation of the pair gives no tangential relative velocity (objectivity, SPEC 2.3) and
-// the pair's torques conserve angular momentum. With levers R_i and R_j (contact points h apart) a
-// rigid spin w would load the spring by K_T h |w| per unit time, which is of the order of F_T itself.
 template <class T, std::size_t N>
 [[gnu::always_inline]] inline std::array<T*, N> columns(std::array<std::vector<T>, N>& arrays) {
   std::array<T*, N> out;
@@ -78,10 +69,7 @@ struct PairArrays {
   double* normal_force;
   double* stiffness;
   std::uint8_t* sliding;
-  double* lever_i;
-  double* lever_j;
-  double* damping;
-  double* friction;
+  double* half_overlap;
 };
 
 template <int D>
@@ -104,16 +92,24 @@ PairArrays<D> pair_arrays(const geometry::Particles<D>& p, neighbor::PairList<D>
   a.normal_force = pairs.history.normal_force.data();
   a.stiffness = pairs.history.tangential_stiffness.data();
   a.sliding = pairs.history.sliding.data();
-  a.lever_i = out.lever_i.data();
-  a.lever_j = out.lever_j.data();
-  a.damping = out.dissipated_damping.data();
-  a.friction = out.dissipated_friction.data();
+  a.half_overlap = out.half_overlap.data();
   return a;
 }
 
+// The resolve pass: every candidate pair in [begin, end) in one branch-free loop over structure-of-
+// arrays data, which the compiler vectorizes (gathers for the grains' data). A pair that does not
+// touch gets zero force and a cleared history.
+//
+// The contact point is taken midway through the overlap, at R_i - h/2 from i and R_j - h/2 from j,
+// both for the relative velocity and for the torques: the two grains then share one contact point,
+// so a rigid rotation of the pair gives no tangential relative velocity (objectivity, SPEC 2.3) and
+// the pair's torques conserve angular momentum. With levers R_i and R_j (contact points h apart) a
+// rigid spin w would load the spring by K_T h |w| per unit time, which is of the order of F_T itself.
+// Returns the energy dissipated by damping and by friction during the step, summed over the pairs.
 template <int D, class Law, bool Periodic, bool Affine>
-void resolve_pairs(const Law law, const PairArrays<D> arr, const SmallMat<D> h, const SmallMat<D> grad,
-                   const contact::ContactParameters common, const double dt, std::size_t begin, std::size_t end) {
+std::array<double, 2> resolve_pairs(const Law law, const PairArrays<D> arr, const SmallMat<D> h, const SmallMat<D> grad,
+                                    const contact::ContactParameters common, const double dt, std::size_t begin,
+                                    std::size_t end) {
   constexpr int R = kRotationDofs<D>;
   const auto x = arr.x, v = arr.v;
   const auto w = arr.w;
@@ -129,14 +125,12 @@ void resolve_pairs(const Law law, const PairArrays<D> arr, const SmallMat<D> h, 
   double* normal_force = arr.normal_force;
   double* stiffness = arr.stiffness;
   std::uint8_t* __restrict sliding = arr.sliding;  // a char store could alias the pointer columns
-  double* lever_i = arr.lever_i;
-  double* lever_j = arr.lever_j;
-  double* damping_out = arr.damping;
-  double* friction_out = arr.friction;
+  double* half_overlap_out = arr.half_overlap;
+  double damping_sum = 0.0, friction_sum = 0.0;
   const double mu = common.friction_coefficient, zeta = common.damping_ratio;
   const bool clip = common.clip_attraction;
 
-#pragma omp simd
+#pragma omp simd reduction(+ : damping_sum, friction_sum)
   for (std::size_t c = begin; c < end; ++c) {
     const std::uint32_t i = pi[c], j = pj[c];
     KVec<D> l, vi, vj, ft;
@@ -182,29 +176,29 @@ void resolve_pairs(const Law law, const PairArrays<D> arr, const SmallMat<D> h, 
     normal_force[c] = touch ? res.normal_force : 0.0;
     stiffness[c] = touch ? k_t : 0.0;
     sliding[c] = (touch && res.sliding) ? 1 : 0;
-    lever_i[c] = arm_i;
-    lever_j[c] = arm_j;
-    damping_out[c] = touch ? res.dissipated_damping : 0.0;
-    friction_out[c] = touch ? res.dissipated_friction : 0.0;
+    half_overlap_out[c] = half_overlap;
+    damping_sum += touch ? res.dissipated_damping : 0.0;
+    friction_sum += touch ? res.dissipated_friction : 0.0;
   }
+  return {damping_sum, friction_sum};
 }
 
 template <int D, class Law>
-void resolve_pairs_dispatch(const Law& law, const KernelContext<D>& k, bool periodic, neighbor::PairList<D>& pairs,
+std::array<double, 2> resolve_pairs_dispatch(const Law& law, const KernelContext<D>& k, bool periodic, neighbor::PairList<D>& pairs,
                             PairScratch<D>& out, std::size_t begin, std::size_t end) {
   const PairArrays<D> arr = pair_arrays(k.p, pairs, out);
   const auto h = SmallMat<D>::from(k.h);
   const auto grad = SmallMat<D>::from(k.velocity_gradient);
   const contact::ContactParameters common{0.0, 0.0, k.friction, k.damping, k.clip};
-  if (k.affine) resolve_pairs<D, Law, true, true>(law, arr, h, grad, common, k.dt, begin, end);
-  else if (periodic) resolve_pairs<D, Law, true, false>(law, arr, h, grad, common, k.dt, begin, end);
-  else resolve_pairs<D, Law, false, false>(law, arr, h, grad, common, k.dt, begin, end);
+  if (k.affine) return resolve_pairs<D, Law, true, true>(law, arr, h, grad, common, k.dt, begin, end);
+  if (periodic) return resolve_pairs<D, Law, true, false>(law, arr, h, grad, common, k.dt, begin, end);
+  return resolve_pairs<D, Law, false, false>(law, arr, h, grad, common, k.dt, begin, end);
 }
 
 template <int D>
 [[gnu::always_inline]] inline void add_to_grain(geometry::Particles<D>& p, std::uint32_t g, const PairScratch<D>& sc,
                                                 std::size_t c, bool is_j) {
-  const double lever = is_j ? sc.lever_j[c] : sc.lever_i[c];
+  const double lever = p.radius[g] - sc.half_overlap[c];
   for (int a = 0; a < D; ++a) p.f[a][g] += is_j ? sc.force[a][c] : -sc.force[a][c];
   for (int a = 0; a < kRotationDofs<D>; ++a) p.torque[a][g] -= lever * sc.moment[a][c];
 }
@@ -219,12 +213,20 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
   const std::size_t n_pairs = pairs.size();
   scratch.resize(n_pairs);
   const bool periodic = s.cell.any_periodic();
-  const double* normal_force = pairs.history.normal_force.data();
-  const int threads = omp_get_max_threads();
-  if (threads <= 1 || n_pairs < 4096) {
-    resolve_pairs_dispatch<D>(law, k, periodic, pairs, scratch, 0, n_pairs);
+  // Pairs are resolved in fixed blocks whose dissipation sums are added in block order: the energy
+  // ledger, like the trajectory, is the same for every thread count.
+  constexpr std::size_t kBlock = 2048;
+  const std::size_t blocks = (n_pairs + kBlock - 1) / kBlock;
+  std::vector<std::array<double, 2>>& block_sums = scratch.block_dissipation;
+  block_sums.assign(blocks, {0.0, 0.0});
+  auto resolve_block = [&](std::size_t b) {
+    block_sums[b] =
+        resolve_pairs_dispatch<D>(law, k, periodic, pairs, scratch, b * kBlock, std::min(n_pairs, (b + 1) * kBlock));
+  };
+  if (omp_get_max_threads() <= 1 || n_pairs < 2 * kBlock) {
+    for (std::size_t b = 0; b < blocks; ++b) resolve_block(b);
+    // Pairs that do not touch add zeros: no branch to mispredict, and the same sums as the gather.
     for (std::size_t c = 0; c < n_pairs; ++c) {
-      if (normal_force[c] == 0.0) continue;  // not touching, or touching without force: F = 0
       add_to_grain<D>(p, pairs.i[c], scratch, c, false);
       add_to_grain<D>(p, pairs.j[c], scratch, c, true);
     }
@@ -233,30 +235,21 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
     const std::size_t n = p.size();
 #pragma omp parallel
     {
-      const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
-      const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
-      const std::size_t chunk = (n_pairs + team - 1) / team;
-      const std::size_t begin = std::min(n_pairs, me * chunk), end = std::min(n_pairs, begin + chunk);
-      resolve_pairs_dispatch<D>(law, k, periodic, pairs, scratch, begin, end);
-#pragma omp barrier
+#pragma omp for schedule(static)
+      for (std::size_t b = 0; b < blocks; ++b) resolve_block(b);
 #pragma omp for schedule(static)
       for (std::size_t g = 0; g < n; ++g) {
         for (std::uint32_t e = inc.offsets[g]; e < inc.offsets[g + 1]; ++e) {
           const std::uint32_t c = inc.entries[e] >> 1;
-          if (normal_force[c] == 0.0) continue;
           add_to_grain<D>(p, static_cast<std::uint32_t>(g), scratch, c, (inc.entries[e] & 1u) != 0);
         }
       }
     }
   }
-  double damping = 0.0, friction = 0.0;
-#pragma omp simd reduction(+ : damping, friction)
-  for (std::size_t c = 0; c < n_pairs; ++c) {
-    damping += scratch.dissipated_damping[c];
-    friction += scratch.dissipated_friction[c];
+  for (const auto& sums : block_sums) {
+    s.energy.damping_dissipation += sums[0];
+    s.energy.friction_dissipation += sums[1];
   }
-  s.energy.damping_dissipation += damping;
-  s.energy.friction_dissipation += friction;
 }
 
 template <int D, class Law>
@@ -289,10 +282,8 @@ void wall_forces(System<D>& s, const Law& law, const KernelContext<D>& k) {
     else kin.twist_angle = 0.0;
     const contact::ContactParameters par{r, p.mass[g], s.contact.wall_friction_coefficient, k.damping, k.clip};
     KVec<D> ft = hist.tangential(c);
-    double ddamp = 0.0, dfric = 0.0;
-    const contact::ContactOutcome<D> out = contact::resolve_contact<D>(law, kin, par, k.dt, ft, hist.tangential_stiffness[c]);
-    ddamp += out.dissipated_damping;
-    dfric += out.dissipated_friction;
+    const contact::ContactOutcome<D> out =
+        contact::resolve_contact<D>(law, kin, par, k.dt, ft, hist.tangential_stiffness[c]);
     hist.set_tangential(c, ft);
     hist.normal_force[c] = out.normal_force;
     hist.sliding[c] = out.sliding ? 1 : 0;
@@ -300,8 +291,8 @@ void wall_forces(System<D>& s, const Law& law, const KernelContext<D>& k) {
     for (int a = 0; a < D; ++a) p.f[a][g] -= out.force[a];
     for (int a = 0; a < kRotationDofs<D>; ++a) p.torque[a][g] += torque[a];
     (upper ? s.wall_force_upper : s.wall_force_lower)[axis] += out.normal_force;
-    s.energy.damping_dissipation += ddamp;
-    s.energy.friction_dissipation += dfric;
+    s.energy.damping_dissipation += out.dissipated_damping;
+    s.energy.friction_dissipation += out.dissipated_friction;
   }
 }
 

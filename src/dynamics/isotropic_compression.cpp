@@ -27,11 +27,13 @@ CompressionOutcome compress_isotropically(System<D>& s, const CompressionDef& de
       if (stage == CompressionStage::strain_driven) {
         const Vec<D> sigma = axis_stress(s);
         if (sigma.mean() >= def.pressure) {
-          // Hand over to stress control at the current wall velocity: no jolt.
+          // Hand over to stress control at the current wall velocity: no jolt. The driven wall's
+          // kinetic energy becomes the boundary's own: booked as work of the driver.
           for (int a = 0; a < D; ++a) {
             s.cell.driver[a].control = geometry::AxisControl::stress;
             s.cell.driver[a].target_stress = def.pressure;
           }
+          s.energy.boundary_work += boundary_kinetic_energy(s);
           stage = CompressionStage::stress_driven;
         }
       }
@@ -44,8 +46,8 @@ CompressionOutcome compress_isotropically(System<D>& s, const CompressionDef& de
       break;
     }
     if (s.steps - first_step >= def.max_steps) {
-      out.reason = fmt::format("step budget of {} exhausted before equilibrium (max force {:.3g}, max torque {:.3g}, "
-                               "stress error {:.3g}, in units of tol-scaled P)",
+      out.reason = fmt::format("step budget of {} exhausted before equilibrium (max force {:.3g} P a^(d-1), max torque "
+                               "{:.3g} P a^d, stress error {:.3g} P)",
                                def.max_steps, out.last.max_force, out.last.max_torque, out.last.stress_error);
       break;
     }
@@ -54,6 +56,7 @@ CompressionOutcome compress_isotropically(System<D>& s, const CompressionDef& de
   s.contact.friction_coefficient = def.friction_after;
   for (auto* hist : {&s.pairs.history, &s.wall_contacts.history})
     for (auto& component : hist->tangential_force) std::fill(component.begin(), component.end(), 0.0);
+  s.energy.boundary_dissipation += boundary_kinetic_energy(s);  // the boundaries are stopped
   for (int a = 0; a < D; ++a) s.cell.h_dot(a, a) = 0.0;
   evaluate_forces(s);
   out.last = check_equilibrium(s, criterion);

@@ -18,6 +18,7 @@
 #include "staircase/io/atomic_file.hpp"
 #include "staircase/io/errors.hpp"
 #include "staircase/io/json_summary.hpp"
+#include "staircase/io/lammps_data.hpp"
 #include "staircase/io/sample_file.hpp"
 #include "staircase/io/system_builder.hpp"
 #include "staircase/io/vtk_writer.hpp"
@@ -74,7 +75,7 @@ nlohmann::json summary_of(dynamics::System<D>& s, const analysis::StateMeasures<
   j["strain"] = vector_json<D>(m.strain);
   j["eps_v"] = m.volumetric_strain;
   j["kappa"] = analysis::stiffness_number(s.contact, D, pressure, a);
-  j["contact_law"] = c.text("contact.law");
+  j["contact_law"] = std::holds_alternative<contact::LinearSpring>(s.contact.elastic) ? "linear" : "hertz_mindlin";
   j["friction"] = s.contact.friction_coefficient;
   j["grain_contacts"] = m.coordination.grain_contacts;
   j["wall_contacts"] = m.coordination.wall_contacts;
@@ -108,10 +109,21 @@ std::string progress_text(const dynamics::System<D>& s, const char* stage, const
                      stage, s.steps, r.stress_error, r.max_force, 100.0 * fraction, left);
 }
 
+// The result folder, emptied of a stale summary, with the resolved configuration.
+void prepare_output(const io::Config& c, const std::filesystem::path& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw io::InputError(fmt::format("--out {}: cannot create the folder: {}", out.string(), ec.message()));
+  std::filesystem::remove(out / "summary.json", ec);  // a stale summary would claim a finished run
+  io::write_file_atomically(out / "config.resolved.toml", c.resolved_toml());
+}
+
 template <int D>
 int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   const auto start = Clock::now();
+  // Bad input (a sample that cannot be built or is inconsistent) is rejected before anything is written.
   dynamics::System<D> s = io::build_system<D>(c);
+  prepare_output(c, out);
   const double pressure = c.real("sample.pressure");
   dynamics::EquilibriumCriterion criterion;
   criterion.tolerance = c.real("test.tolerance");
@@ -123,6 +135,12 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   if (c.boolean("output.vtk")) vtk.emplace(out / "vtk", "snapshots");
   const long long vtk_interval = c.integer("output.vtk_interval");
   long long next_vtk = vtk_interval;
+  long long last_vtk_step = -1;  // a snapshot is written once per step at most
+  auto snapshot = [&](dynamics::System<D>& sys) {
+    if (!vtk || sys.steps == last_vtk_step) return;
+    vtk->add(sys.time, sys);
+    last_vtk_step = sys.steps;
+  };
 
   const std::string& kind = c.text("test.kind");
   bool complete = true;
@@ -132,7 +150,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
 
   if (kind == "measure") {
     dynamics::prepare(s);
-    if (vtk) vtk->add(s.time, s);
+    snapshot(s);
   } else if (kind == "compress") {
     has_curve = true;
     dynamics::CompressionDef def;
@@ -151,7 +169,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
     def.check_interval = c.integer("test.check_interval");
     if (vtk) {
       dynamics::prepare(s);
-      vtk->add(s.time, s);
+      snapshot(s);
     }
     const auto outcome = dynamics::compress_isotropically<D>(
         s, def, [&](dynamics::System<D>& sys, dynamics::CompressionStage stage, const dynamics::EquilibriumReport& r) {
@@ -162,8 +180,8 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
           curve.flush_if_stale();
           const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
           progress.update(progress_text(sys, name, r, def.max_steps, sys.steps, seconds));
-          if (vtk && vtk_interval > 0 && sys.steps >= next_vtk) {
-            vtk->add(sys.time, sys);
+          if (vtk_interval > 0 && sys.steps >= next_vtk) {
+            snapshot(sys);
             next_vtk += vtk_interval;
           }
         });
@@ -176,7 +194,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       s.cell.driver[k].strain_rate = 0.0;
     }
     dynamics::prepare(s);
-    if (vtk) vtk->add(s.time, s);
+    snapshot(s);
     const long long total = c.integer("test.steps");
     const long long every = c.integer("test.check_interval");
     curve.add(s, analysis::measure_state(s, criterion), "run");
@@ -189,16 +207,17 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
         const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
         progress.update(progress_text(s, "run", m.equilibrium, total, k, seconds));
       }
-      if (vtk && vtk_interval > 0 && k % vtk_interval == 0) vtk->add(s.time, s);
+      if (vtk_interval > 0 && k % vtk_interval == 0) snapshot(s);
     }
     reason = "steps done";
   }
   progress.finish();
 
   const auto measures = analysis::measure_state(s, criterion);
-  if (vtk && (kind != "measure")) vtk->add(s.time, s);
+  snapshot(s);
   if (has_curve) curve.flush();
   if (c.boolean("output.save_sample")) io::save_sample(out / "final.sample", s);
+  if (c.boolean("output.lammps_data")) io::write_lammps_data(out / "final.data", s);
   nlohmann::json summary = summary_of(s, measures, c, pressure);
   summary["test"] = kind;
   summary["complete"] = complete;
@@ -212,11 +231,9 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
 
 int run_experiment(const io::Config& c, const std::filesystem::path& out) {
   std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) throw io::InputError(fmt::format("--out {}: cannot create the folder: {}", out.string(), ec.message()));
-  std::filesystem::remove(out / "summary.json", ec);  // a stale summary would claim a finished run
+  if (std::filesystem::exists(out, ec) && !std::filesystem::is_directory(out, ec))
+    throw io::InputError(fmt::format("--out {}: exists and is not a folder", out.string()));
   if (c.integer("integration.threads") > 0) omp_set_num_threads(static_cast<int>(c.integer("integration.threads")));
-  io::write_file_atomically(out / "config.resolved.toml", c.resolved_toml());
   return c.dim() == 2 ? run_dimension<2>(c, out) : run_dimension<3>(c, out);
 }
 

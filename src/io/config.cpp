@@ -188,9 +188,10 @@ const ConfigValue& Config::value(const std::string& key, ValueType type) const {
   if (!info || info->type != type) throw std::logic_error("config: no key '" + key + "' of the requested type");
   const auto it = explicit_.find(key);
   if (it != explicit_.end()) return it->second;
-  static thread_local ConfigValue holder;
-  holder = default_for(*info);
-  return holder;
+  // The default lives in the schema table, so the reference stays valid (text() hands it out).
+  const auto dim = explicit_.find("sample.dim");
+  const bool three = dim != explicit_.end() && std::get<long long>(dim->second) == 3;
+  return three ? info->default_3d : info->default_2d;
 }
 
 double Config::real(const std::string& key) const { return std::get<double>(value(key, ValueType::real)); }

@@ -10,7 +10,7 @@ const std::vector<KeyInfo>& config_schema() {
       {"sample.from", T::text, "path", std::string(""), std::string(""),
        "start from this file: a staircase sample (.sample) or a LAMMPS data file (.data, atom_style sphere); "
        "empty: generate a random gas"},
-      {"sample.dim", T::integer, "-", 2LL, 2LL, "space dimension of a generated sample (2: disks, 3: spheres)", {}, true},
+      {"sample.dim", T::integer, "-", 2LL, 2LL, "space dimension (2: disks, 3: spheres); picks the 2D or 3D defaults; taken from sample.from when not set", {}, true},
       {"sample.n", T::integer, "-", 300LL, 1000LL, "number of grains of a generated sample", {}, true},
       {"sample.seed", T::integer, "-", 1LL, 1LL, "seed of the random generator (same seed, same sample)", {}, false, true},
       {"sample.pressure", T::real, "stress", 1.0, 1.0e5,
@@ -18,7 +18,7 @@ const std::vector<KeyInfo>& config_schema() {
       {"sample.diameter", T::real, "length", 1.0, 1.0e-3, "largest grain diameter a", {}, true},
       {"sample.diameter_ratio", T::real, "-", 0.5, 1.0,
        "smallest over largest diameter; diameters uniform in [ratio a, a]", {}, true},
-      {"sample.density", T::real, "mass/volume", 1.0, 2500.0,
+      {"sample.density", T::real, "mass/volume (mass/area in 2D)", 1.0, 2500.0,
        "grain density (per unit thickness in 2D: m = rho pi R^2)", {}, true},
       {"sample.boundary", T::text, "-", std::string("walls"), std::string("periodic"),
        "cell of a generated sample: rigid walls (fixed at 0, mobile at L) or periodic", {"walls", "periodic"}},
@@ -57,7 +57,7 @@ const std::vector<KeyInfo>& config_schema() {
        {"measure", "compress", "run"}},
       {"test.tolerance", T::real, "-", 1.0e-5, 1.0e-4,
        "equilibrium tolerance: forces < tol P a^(d-1), torques < tol P a^d, stresses within tol P", {}, true},
-      {"test.max_steps", T::integer, "-", 4000000LL, 4000000LL, "budget of time steps of a test", {}, true},
+      {"test.max_steps", T::integer, "-", 4000000LL, 4000000LL, "compress: budget of time steps before equilibrium", {}, true},
       {"test.check_interval", T::integer, "-", 200LL, 200LL, "time steps between equilibrium checks and curve rows", {}, true},
       {"test.inertial_number", T::real, "-", 1.0e-2, 1.0e-2,
        "compress: inertial number of the first, strain-rate-driven stage (I = rate sqrt(m/P) in 2D, "
@@ -71,6 +71,8 @@ const std::vector<KeyInfo>& config_schema() {
       {"output.vtk", T::boolean, "-", true, true, "write VTK snapshots (grains and contact forces) and a .pvd series"},
       {"output.vtk_interval", T::integer, "-", 0LL, 0LL, "time steps between snapshots (0: first and last only)", {}, false, true},
       {"output.save_sample", T::boolean, "-", true, true, "save the final state as DIR/final.sample"},
+      {"output.lammps_data", T::boolean, "-", false, false,
+       "also write the final grains as DIR/final.data (LAMMPS atom_style sphere, for LAMMPS, LIGGGHTS, OVITO)"},
       {"output.progress", T::text, "-", std::string("auto"), std::string("auto"),
        "progress line on the terminal: auto (only when stderr is a terminal), on, off", {"auto", "on", "off"}},
   };
@@ -78,16 +80,13 @@ const std::vector<KeyInfo>& config_schema() {
 }
 
 const std::string& embedded_default_experiment() {
-  static const std::string text = R"(# Embedded default: prepare a small 2D packing and measure it.
+  static const std::string text = R"(# Embedded default: prepare a small 2D packing (frictionless compression of 400 disks between
+# walls to P, kappa = 1e4, tolerance 1e-5), set friction 0.25 and measure it.
 [sample]
-dim = 2
 n = 400
-pressure = 1.0
 
 [contact]
-law = "linear"
 kappa = 1.0e4
-friction = 0.25
 
 [test]
 kind = "compress"

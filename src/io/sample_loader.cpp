@@ -26,11 +26,19 @@ int detect_sample_dimension(const std::string& path) {
 
 contact::ContactModel apply_contact_overrides(contact::ContactModel base, const Config& c) {
   const contact::ContactModel fresh = contact_model_from(c);
-  const bool law_changed = c.is_set("contact.law") && fresh.elastic.index() != base.elastic.index();
-  const bool elastic_keys = c.is_set("contact.kappa") || c.is_set("contact.normal_stiffness") ||
-                            c.is_set("contact.stiffness_ratio") || c.is_set("contact.young_modulus") ||
-                            c.is_set("contact.poisson_ratio");
-  if (law_changed || (elastic_keys && fresh.elastic.index() == base.elastic.index())) base.elastic = fresh.elastic;
+  if (c.is_set("contact.law") && fresh.elastic.index() != base.elastic.index()) {
+    base.elastic = fresh.elastic;  // another law: every elastic parameter from the experiment
+  } else if (auto* linear = std::get_if<contact::LinearSpring>(&base.elastic)) {
+    // Only the keys the experiment sets; the others keep the sample's values.
+    const auto& wanted = std::get<contact::LinearSpring>(fresh.elastic);
+    const double ratio = linear->normal_stiffness > 0.0 ? linear->tangential_stiffness / linear->normal_stiffness : 0.0;
+    if (c.is_set("contact.kappa") || c.is_set("contact.normal_stiffness")) linear->normal_stiffness = wanted.normal_stiffness;
+    linear->tangential_stiffness = (c.is_set("contact.stiffness_ratio") ? c.real("contact.stiffness_ratio") : ratio) *
+                                   linear->normal_stiffness;
+  } else if (auto* hertz = std::get_if<contact::HertzMindlin>(&base.elastic)) {
+    if (c.is_set("contact.young_modulus")) hertz->young_modulus = c.real("contact.young_modulus");
+    if (c.is_set("contact.poisson_ratio")) hertz->poisson_ratio = c.real("contact.poisson_ratio");
+  }
   if (c.is_set("contact.friction")) base.friction_coefficient = fresh.friction_coefficient;
   if (c.is_set("contact.wall_friction")) base.wall_friction_coefficient = fresh.wall_friction_coefficient;
   if (c.is_set("contact.damping")) base.damping_ratio = fresh.damping_ratio;

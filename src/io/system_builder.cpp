@@ -7,6 +7,7 @@
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/io/errors.hpp"
 #include "staircase/io/sample_loader.hpp"
+#include "staircase/io/system_validation.hpp"
 #include "staircase/prep/random_gas.hpp"
 
 namespace staircase::io {
@@ -95,8 +96,10 @@ dynamics::System<D> build_system(const Config& c) {
     load_sample_into<D>(from, c, s);
   }
   const double pressure = c.real("sample.pressure");
-  set_boundary_inertia(s, c, pressure);
   s.neighbors.skin = c.real("integration.skin") * largest_diameter(s);
+  // The state as a whole (grains inside the walls, cell wide enough...), before anything uses it.
+  validate_system(s, from.empty() ? std::string("the generated sample") : fmt::format("sample.from = \"{}\"", from));
+  set_boundary_inertia(s, c, pressure);
   s.time_step = c.real("integration.time_step");
   if (s.time_step == 0.0) {
     // Non-linear laws stiffen with overlap: take the period at three typical deflections.

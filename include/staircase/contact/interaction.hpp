@@ -62,15 +62,18 @@ template <int D, class ElasticLaw>
 
   transport_tangential_force<D>(tangential_force, kin.normal, kin.twist_angle);
   // Mindlin rescaling: when K_T drops, F_T <- F_T K_T / K_T,old, releasing (1 - ratio) of |F_T|^2 / (2 K_T,old).
-  const double k_t = spring.tangential_stiffness;
-  const double k_old = previous_tangential_stiffness;
-  const bool softened = k_t < k_old;
-  const double ratio = softened ? k_t / k_old : 1.0;
   // When K_T grows instead, F_T is kept and the stored |F_T|^2 / (2 K_T) drops by
   // |F_T|^2 (1/K_T,old - 1/K_T) / 2: booked too, or the energy balance of SPEC 4 would not close.
+  // (Two reciprocals serve every quotient: divisions dominate the cost of the vectorized loop.)
+  const double k_t = spring.tangential_stiffness;
+  const double k_old = previous_tangential_stiffness;
+  const double inv_old = k_old > 0.0 ? 1.0 / k_old : 0.0;
+  const double inv_new = k_t > 0.0 ? 1.0 / k_t : 0.0;
+  const bool softened = k_t < k_old;
+  const double ratio = softened ? k_t * inv_old : 1.0;
   const double f_t2 = tangential_force.squaredNorm();
-  const double released = softened ? 0.5 * f_t2 / k_old * (1.0 - ratio)
-                                   : (k_old > 0.0 ? 0.5 * f_t2 * (1.0 / k_old - 1.0 / k_t) : 0.0);
+  const double released = softened ? 0.5 * f_t2 * inv_old * (1.0 - ratio)
+                                   : (k_old > 0.0 ? 0.5 * f_t2 * (inv_old - inv_new) : 0.0);
   tangential_force *= ratio;
   previous_tangential_stiffness = k_t;
 
@@ -81,7 +84,7 @@ template <int D, class ElasticLaw>
   const bool sliding = trial2 > limit * limit;
   const double trial = std::sqrt(trial2);
   tangential_force *= sliding ? limit / trial : 1.0;
-  out.dissipated_friction = released + ((sliding && k_t > 0.0) ? (trial - limit) * limit / k_t : 0.0);
+  out.dissipated_friction = released + (sliding ? (trial - limit) * limit * inv_new : 0.0);
   out.sliding = sliding;
   out.normal_force = f_n;
   out.force = f_n * kin.normal + tangential_force;

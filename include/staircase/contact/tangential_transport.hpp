@@ -15,7 +15,7 @@ template <int D>
 [[gnu::always_inline]] inline void transport_tangential_force(KVec<D>& tangential_force, const KVec<D>& normal,
                                                               double twist_angle) {
   const double before = tangential_force.squaredNorm();
-  tangential_force -= normal * normal.dot(tangential_force);
+  tangential_force -= normal.dot(tangential_force) * normal;
   if constexpr (D == 3) tangential_force += twist_angle * cross<D>(normal, tangential_force);
   const double after = tangential_force.squaredNorm();
   tangential_force *= after > 0.0 ? std::sqrt(before / after) : 1.0;

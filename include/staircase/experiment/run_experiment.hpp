@@ -1,6 +1,7 @@
 #pragma once
-// `staircase run`: one experiment from its configuration to its result folder. Writes
-// config.resolved.toml first, then curve.csv while the test runs, VTK snapshots, final.sample and
+// `staircase run`: one experiment from its configuration to its result folder. Builds the system
+// first, so that bad input (io::InputError) leaves nothing behind, not even the folder; then writes
+// config.resolved.toml, then curve.csv while the test runs, VTK snapshots, final.sample and
 // summary.json last (all atomically), so a folder with a summary.json holds a finished run.
 #include <filesystem>
 

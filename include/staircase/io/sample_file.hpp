@@ -13,9 +13,9 @@
 // frozen (no contact creation).
 //
 // Continuing a run. A loaded system has no neighbour list yet (nor the per-build pair caches), so
-// call resume() or dynamics::prepare() before stepping it. prepare() re-evaluates the forces, which
-// advances every tangential spring by one more increment -K_T v_t dt and adds to the dissipation
-// ledger; resume() instead rebuilds the neighbour list (carrying the loaded history by (i, j)) and
+// call resume() or dynamics::prepare() before stepping it. prepare() re-evaluates the forces (springs
+// not advanced, but the damping recomputed from the stored velocities, so the forces differ from
+// the saved ones by rounding and by the half-step lag of the damping); resume() instead rebuilds the neighbour list (carrying the loaded history by (i, j)) and
 // keeps the saved forces, so the next step is the step the saved run would have taken. The
 // neighbour list's own state (positions at its last build) is not in the file: bit-identical
 // continuation holds when the sample was written just after a rebuild, which checkpoint()

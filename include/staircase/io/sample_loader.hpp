@@ -16,7 +16,8 @@ int detect_sample_dimension(const std::string& path);
 template <int D>
 void load_sample_into(const std::string& path, const Config& config, dynamics::System<D>& system);
 
-// The experiment's contact model with only its explicitly set keys applied over base.
+// The experiment's contact model with only its explicitly set keys applied over base (a different
+// contact.law replaces the elastic law with the experiment's parameters).
 contact::ContactModel apply_contact_overrides(contact::ContactModel base, const Config& config);
 
 }  // namespace staircase::io

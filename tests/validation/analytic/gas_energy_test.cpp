@@ -2,7 +2,9 @@
 // contact forces (SPEC 2.1 with zeta = 0 and mu = 0, or SPEC 2.2) the total energy
 //   E = sum (m v^2 / 2 + I w^2 / 2) + sum over contacts of the stored elastic energy
 // is a constant of the motion. Velocity Verlet is symplectic for these forces: E fluctuates by
-// O((omega_0 dt)^2) of the energy held in the contacts at any moment and does not drift. The
+// O((omega_0 dt)^2) of the energy held in the contacts at any moment. Each contact opening or
+// closing inside a step adds a small error of either sign (larger for the linear spring, whose
+// stiffness jumps at h = 0, than for Hertz, whose force is smooth there), so E wanders slowly. The
 // energy ledger (SPEC 4, energy balance) must book no dissipation and no boundary work.
 #include <gtest/gtest.h>
 
@@ -92,9 +94,10 @@ TEST(GasEnergy, FrictionlessUndampedLinearGasConservesEnergy) {
   model.elastic = contact::LinearSpring{1e4, 5e3};  // K_T is inert: mu = 0
   const GasRun r = run_gas(model, 0.0, 20.0, test_seed(20240601));
   EXPECT_GT(r.collisions, 5 * r.grains / 2) << "the gas must undergo at least 5 collisions per grain";
-  // dt = T/50: E fluctuates by ~(2 pi / 50)^2 / 8 of the energy in the contacts, well below 1e-3 of E.
-  EXPECT_LT(r.max_relative_deviation, 1e-3);
-  EXPECT_LT(r.final_relative_deviation, 1e-3);
+  // dt = T/50, about 90 collisions per grain: max |dE|/E is 5e-4 to 1.3e-3 over seeds 1-5 and 20240601.
+  // A force inconsistent with the stored energy (a wrong factor in either) misses by 1e-2 or more.
+  EXPECT_LT(r.max_relative_deviation, 3e-3);
+  EXPECT_LT(r.final_relative_deviation, 3e-3);
 }
 
 TEST(GasEnergy, FrictionlessUndampedHertzGasConservesEnergy) {
@@ -102,6 +105,7 @@ TEST(GasEnergy, FrictionlessUndampedHertzGasConservesEnergy) {
   model.elastic = contact::HertzMindlin{1.8e5, 0.3};
   const GasRun r = run_gas(model, 0.01, 20.0, test_seed(20240602));
   EXPECT_GT(r.collisions, 5 * r.grains / 2);
+  // Measured: max |dE|/E from 7e-5 to 2.2e-4 over seeds 1-5 and 20240602.
   EXPECT_LT(r.max_relative_deviation, 1e-3);
   EXPECT_LT(r.final_relative_deviation, 1e-3);
 }
@@ -110,7 +114,7 @@ TEST(GasEnergy, DampedFrictionalGasClosesEnergyLedger) {
   // Kinetic + elastic + booked viscous and frictional dissipation stays equal to E(0) while the gas
   // loses three quarters of its energy. The booking is first order in dt (the viscous force of step
   // n+1 is booked with v_(n+1/2), the grains see it during the kicks around t_(n+1)): 1.2e-3 of E(0)
-  // at T/100, 3.6e-4 at T/200.
+  // at T/100, 3.6e-4 to 6e-4 at T/200 (seeds 1-5 and 20240603).
   contact::ContactModel model;
   model.elastic = contact::LinearSpring{1e4, 5e3};
   model.friction_coefficient = 0.3;
@@ -123,7 +127,8 @@ TEST(GasEnergy, DampedFrictionalHertzGasClosesEnergyLedger) {
   // As above with Hertz-Mindlin, where K_T changes with the overlap: the energy |F_T|^2 / (2 K_T)
   // lost by the Mindlin rescaling (K_T dropping) and by keeping F_T while K_T grows is booked as
   // friction. Left out, the second one leaves about 1e-2 of E(0) unaccounted for here, whatever dt;
-  // with it, the gap is first order in dt: 3.4e-3 at T/100, 1.6e-3 at T/200.
+  // with it, the gap is first order in dt: 3.4e-3 at T/100, 1.7e-3 to 1.9e-3 at T/200 (seeds 1-5 and
+  // 20240604).
   contact::ContactModel model;
   model.elastic = contact::HertzMindlin{1.8e5, 0.3};
   model.friction_coefficient = 0.3;

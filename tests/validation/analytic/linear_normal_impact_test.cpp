@@ -53,12 +53,15 @@ LinearImpact linear_impact(double zeta, bool clip) {
   def.radius_i = 0.5;
   def.radius_j = 0.4;  // unequal, so that m* (not m) is tested
   def.approach_speed = 1.0;
-  // The kernel evaluates the viscous force of step n+1 with the half-step velocity v_(n+1/2), a lag
-  // of dt/2 that makes the damped response first order in dt: to leading order the contact behaves as
-  // if K_N and eta were both multiplied by (1 + zeta omega_0 dt), so that
-  //   d ln e = -pi zeta^2 omega_0 dt / (2 (1 - zeta^2)^(3/2))
-  // (1.3% at zeta = 0.7 with dt = T/1000, 6.5% with T/200). With dt = T/20000 this is at most 0.07%,
-  // well inside the 0.3% tolerance, which still rejects a wrong m* or eta (several per cent).
+  // The damped response is first order in dt, for two reasons. (1) The kernel evaluates the viscous
+  // force of step n+1 with the half-step velocity v_(n+1/2): to leading order the contact behaves as
+  // if K_N and eta were both multiplied by (1 + zeta omega_0 dt), which gives
+  //   d ln e = -pi zeta^2 omega_0 dt / (2 (1 - zeta^2)^(3/2)).
+  // (2) The total force jumps at first contact (to -eta v_n) and, unclipped, at separation; the step
+  // that straddles either instant gets a fraction of that jump's impulse wrong. Measured (equal disks,
+  // unclipped): with dt = T/200 e is low by 0.5% (zeta = 0.1), 1.7% (0.3), 6.7% (0.7); with T/1000
+  // by 0.09%, 0.22%, 2.1%; with T/20000 by less than 0.08%, well inside the 0.3% tolerance, which
+  // still rejects a wrong m* or eta (several per cent).
   auto s = scenarios::two_grain_collision<D>(def, model, 1.0);
   s.time_step = dynamics::shortest_contact_period(s, 0.0) / kStepsPerPeriod;
   const double m_eff = s.particles.mass[0] * s.particles.mass[1] / (s.particles.mass[0] + s.particles.mass[1]);
