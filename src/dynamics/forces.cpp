@@ -195,6 +195,76 @@ std::array<double, 2> resolve_pairs_dispatch(const Law& law, const KernelContext
   return resolve_pairs<D, Law, false, false>(law, arr, h, grad, common, k.dt, begin, end);
 }
 
+// The probe pass over pairs that were not touching at the last list build: only the distance, and
+// a cleared history and zero scratch where they still do not touch. Returns how many touch now;
+// their indices are written to touching.
+template <int D, bool Periodic>
+std::size_t probe_pairs(const PairArrays<D> arr, const SmallMat<D> h, std::size_t begin, std::size_t end,
+                        std::uint8_t* __restrict touching_flag) {
+  constexpr int R = kRotationDofs<D>;
+  const auto x = arr.x;
+  const auto ft_store = arr.ft, force = arr.force;
+  const auto moment_out = arr.moment;
+  const auto image = arr.image;
+  const std::uint32_t* pi = arr.i;
+  const std::uint32_t* pj = arr.j;
+  const double* contact_distance = arr.contact_distance;
+  double* normal_force = arr.normal_force;
+  double* stiffness = arr.stiffness;
+  std::uint8_t* __restrict sliding = arr.sliding;
+  double* half_overlap_out = arr.half_overlap;
+  std::size_t count = 0;
+#pragma omp simd reduction(+ : count)
+  for (std::size_t c = begin; c < end; ++c) {
+    const std::uint32_t i = pi[c], j = pj[c];
+    KVec<D> l;
+    for (int a = 0; a < D; ++a) l[a] = x[a][j] - x[a][i];
+    if constexpr (Periodic) {
+      KVec<D> shift;
+      for (int a = 0; a < D; ++a) shift[a] = image[a][c];
+      l += h * shift;
+    }
+    const double reach = contact_distance[c];
+    const bool touch = l.squaredNorm() < reach * reach;
+    touching_flag[c - begin] = touch ? 1 : 0;
+    count += touch ? 1 : 0;
+    for (int a = 0; a < D; ++a) {
+      ft_store[a][c] = touch ? ft_store[a][c] : 0.0;
+      force[a][c] = 0.0;
+    }
+    for (int a = 0; a < R; ++a) moment_out[a][c] = 0.0;
+    normal_force[c] = touch ? normal_force[c] : 0.0;
+    stiffness[c] = touch ? stiffness[c] : 0.0;
+    sliding[c] = touch ? sliding[c] : 0;
+    half_overlap_out[c] = 0.0;
+  }
+  return count;
+}
+
+// Pairs [begin, end) of the idle group: probed, then the few that touch resolved one by one.
+template <int D, class Law>
+std::array<double, 2> resolve_idle_block(const Law& law, const KernelContext<D>& k, bool periodic,
+                                         neighbor::PairList<D>& pairs, PairScratch<D>& out, std::size_t begin,
+                                         std::size_t end) {
+  const PairArrays<D> arr = pair_arrays(k.p, pairs, out);
+  const auto h = SmallMat<D>::from(k.h);
+  std::array<std::uint8_t, 4096> flags;
+  std::array<double, 2> sums{0.0, 0.0};
+  for (std::size_t first = begin; first < end; first += flags.size()) {
+    const std::size_t last = std::min(end, first + flags.size());
+    const std::size_t touching = periodic ? probe_pairs<D, true>(arr, h, first, last, flags.data())
+                                          : probe_pairs<D, false>(arr, h, first, last, flags.data());
+    if (touching == 0) continue;
+    for (std::size_t c = first; c < last; ++c) {
+      if (!flags[c - first]) continue;
+      const auto d = resolve_pairs_dispatch<D>(law, k, periodic, pairs, out, c, c + 1);
+      sums[0] += d[0];
+      sums[1] += d[1];
+    }
+  }
+  return sums;
+}
+
 template <int D>
 [[gnu::always_inline]] inline void add_to_grain(geometry::Particles<D>& p, std::uint32_t g, const PairScratch<D>& sc,
                                                 std::size_t c, bool is_j) {
@@ -214,19 +284,37 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
   scratch.resize(n_pairs);
   const bool periodic = s.cell.any_periodic();
   // Pairs are resolved in fixed blocks whose dissipation sums are added in block order: the energy
-  // ledger, like the trajectory, is the same for every thread count.
-  constexpr std::size_t kBlock = 2048;
-  const std::size_t blocks = (n_pairs + kBlock - 1) / kBlock;
+  // ledger, like the trajectory, is the same for every thread count. Blocks of the active group
+  // (touching at the last build) are resolved in full, blocks of the idle group probed first.
+  constexpr std::size_t kBlock = 1024;
+  const std::size_t active = std::min(pairs.active, n_pairs);
+  const std::size_t active_blocks = (active + kBlock - 1) / kBlock;
+  const std::size_t blocks = active_blocks + (n_pairs - active + kBlock - 1) / kBlock;
   std::vector<std::array<double, 2>>& block_sums = scratch.block_dissipation;
   block_sums.assign(blocks, {0.0, 0.0});
   auto resolve_block = [&](std::size_t b) {
-    block_sums[b] =
-        resolve_pairs_dispatch<D>(law, k, periodic, pairs, scratch, b * kBlock, std::min(n_pairs, (b + 1) * kBlock));
+    if (b < active_blocks) {
+      block_sums[b] = resolve_pairs_dispatch<D>(law, k, periodic, pairs, scratch, b * kBlock,
+                                                std::min(active, (b + 1) * kBlock));
+    } else {
+      const std::size_t first = active + (b - active_blocks) * kBlock;
+      block_sums[b] = resolve_idle_block<D>(law, k, periodic, pairs, scratch, first, std::min(n_pairs, first + kBlock));
+    }
+  };
+  // Idle pairs are added only when they carry a force (a rarely taken branch), after the active
+  // ones: per grain, forces arrive in pair order on every path. Pairs without force add +0, which
+  // leaves a sum's bits unchanged, so the active loop needs no branch.
+  auto add_idle_pairs = [&] {
+    const double* normal_force = pairs.history.normal_force.data();
+    for (std::size_t c = active; c < n_pairs; ++c) {
+      if (normal_force[c] == 0.0) continue;
+      add_to_grain<D>(p, pairs.i[c], scratch, c, false);
+      add_to_grain<D>(p, pairs.j[c], scratch, c, true);
+    }
   };
   if (omp_get_max_threads() <= 1 || n_pairs < 2 * kBlock) {
     for (std::size_t b = 0; b < blocks; ++b) resolve_block(b);
-    // Pairs that do not touch add zeros: no branch to mispredict, and the same sums as the gather.
-    for (std::size_t c = 0; c < n_pairs; ++c) {
+    for (std::size_t c = 0; c < active; ++c) {
       add_to_grain<D>(p, pairs.i[c], scratch, c, false);
       add_to_grain<D>(p, pairs.j[c], scratch, c, true);
     }
@@ -235,7 +323,7 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
     const std::size_t n = p.size();
 #pragma omp parallel
     {
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, 1)
       for (std::size_t b = 0; b < blocks; ++b) resolve_block(b);
 #pragma omp for schedule(static)
       for (std::size_t g = 0; g < n; ++g) {
@@ -246,6 +334,7 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
       }
     }
   }
+  add_idle_pairs();
   for (const auto& sums : block_sums) {
     s.energy.damping_dissipation += sums[0];
     s.energy.friction_dissipation += sums[1];

@@ -22,23 +22,30 @@ Vec<D> boundary_acceleration(const System<D>& s, const Vec<D>& measured) {
   return acc;
 }
 
+// Below this many grains the per-grain loops run on one thread: a parallel region costs a few
+// microseconds, more than the loop itself.
+constexpr std::size_t kParallelGrains = 1024;
+
 template <int D>
 void kick(System<D>& s, double half) {
   auto& p = s.particles;
   const std::size_t n = p.size();
-  for (int a = 0; a < D; ++a) {
-    double* v = p.v[a].data();
-    const double* f = p.f[a].data();
-    const double* im = p.inv_mass.data();
-#pragma omp parallel for schedule(static) if (n > 4096)
-    for (std::size_t g = 0; g < n; ++g) v[g] += half * f[g] * im[g];
-  }
-  for (int a = 0; a < kRotationDofs<D>; ++a) {
-    double* w = p.w[a].data();
-    const double* t = p.torque[a].data();
-    const double* ii = p.inv_inertia.data();
-#pragma omp parallel for schedule(static) if (n > 4096)
-    for (std::size_t g = 0; g < n; ++g) w[g] += half * t[g] * ii[g];
+#pragma omp parallel if (n >= kParallelGrains)
+  {
+    for (int a = 0; a < D; ++a) {
+      double* v = p.v[a].data();
+      const double* f = p.f[a].data();
+      const double* im = p.inv_mass.data();
+#pragma omp for schedule(static) nowait
+      for (std::size_t g = 0; g < n; ++g) v[g] += half * f[g] * im[g];
+    }
+    for (int a = 0; a < kRotationDofs<D>; ++a) {
+      double* w = p.w[a].data();
+      const double* t = p.torque[a].data();
+      const double* ii = p.inv_inertia.data();
+#pragma omp for schedule(static) nowait
+      for (std::size_t g = 0; g < n; ++g) w[g] += half * t[g] * ii[g];
+    }
   }
 }
 
@@ -50,17 +57,18 @@ void drift(System<D>& s, const Mat<D>& h_old) {
   const Mat<D> f = neighbor::periodic_affine_map(s.cell, h_old, s.cell.h);
   if (!f.isIdentity(0.0)) {
     const Mat<D> l = s.cell.affine_velocity_gradient();
-#pragma omp parallel for schedule(static) if (n > 4096)
+#pragma omp parallel for schedule(static) if (n >= kParallelGrains)
     for (std::size_t g = 0; g < n; ++g) {
       Vec<D> v = p.velocity(g);
       p.set_position(g, f * p.position(g) + dt * v);
       p.set_velocity(g, v - dt * (l * v));
     }
   } else {
+#pragma omp parallel if (n >= kParallelGrains)
     for (int a = 0; a < D; ++a) {
       double* x = p.x[a].data();
       const double* v = p.v[a].data();
-#pragma omp parallel for schedule(static) if (n > 4096)
+#pragma omp for schedule(static) nowait
       for (std::size_t g = 0; g < n; ++g) x[g] += dt * v[g];
     }
   }

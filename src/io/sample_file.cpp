@@ -262,7 +262,8 @@ std::string format_sample(const dynamics::System<D>& s) {
     fmt::format_to(to, "\n");
   }
   fmt::format_to(to, "pairs {}\n", pair_columns<D>());
-  for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+  // In (i, j) order: the file does not depend on how the engine groups its list.
+  for (const std::uint32_t k : s.pairs.key_order()) {
     fmt::format_to(to, "{} {}", s.pairs.i[k], s.pairs.j[k]);
     for (int a = 0; a < D; ++a) fmt::format_to(to, " {}", static_cast<int>(s.pairs.image[a][k]));
     history_entry<D>(to, s.pairs.history, k);

@@ -22,6 +22,7 @@ bool VerletList<D>::needs_rebuild(const geometry::Particles<D>& particles, const
   const Mat<D> f = periodic_affine_map(cell, h_at_build_, cell.h);
   double max_move2 = 0.0;
   const std::size_t n = particles.size();
+#pragma omp parallel for schedule(static) reduction(max : max_move2) if (n >= 1024)
   for (std::size_t k = 0; k < n; ++k) {
     double move2 = 0.0;
     for (int a = 0; a < D; ++a) {
@@ -44,16 +45,39 @@ bool VerletList<D>::needs_rebuild(const geometry::Particles<D>& particles, const
 
 namespace {
 
-// Sorted-key merge: carries each surviving contact's history from the old list into the new one.
+// Sorted-key merge: carries each surviving contact's history from the old list into the new one,
+// both walked in key order (old_order lists the old entries by key).
 template <int D, class NewList, class OldList>
-void carry_history(NewList& fresh, const OldList& old) {
+void carry_history(NewList& fresh, const OldList& old, const std::vector<std::uint32_t>& old_order) {
   fresh.history.resize(fresh.size());
   std::size_t o = 0;
   for (std::size_t k = 0; k < fresh.size(); ++k) {
     const std::uint64_t key = fresh.key(k);
-    while (o < old.size() && old.key(o) < key) ++o;
-    if (o < old.size() && old.key(o) == key) fresh.history.copy_entry(k, old.history, o);
+    while (o < old_order.size() && old.key(old_order[o]) < key) ++o;
+    if (o < old_order.size() && old.key(old_order[o]) == key) fresh.history.copy_entry(k, old.history, old_order[o]);
   }
+}
+
+std::vector<std::uint32_t> identity_order(std::size_t n) {
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = static_cast<std::uint32_t>(k);
+  return order;
+}
+
+// Stable partition of a fresh (key-sorted) list: pairs that touch now first.
+template <int D>
+void group_touching_first(PairList<D>& pairs, const geometry::Particles<D>& particles, const Mat<D>& h) {
+  std::vector<std::uint32_t> order;
+  order.reserve(pairs.size());
+  std::vector<std::uint32_t> idle;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const Vec<D> l = particles.position(pairs.j[k]) - particles.position(pairs.i[k]) + h * pairs.image_vector(k);
+    const double reach = pairs.contact_distance[k];
+    (l.squaredNorm() < reach * reach ? order : idle).push_back(static_cast<std::uint32_t>(k));
+  }
+  pairs.active = order.size();
+  order.insert(order.end(), idle.begin(), idle.end());
+  pairs.permute(order);
 }
 
 bool allowed(const std::vector<std::uint64_t>& sorted_keys, std::uint64_t key) {
@@ -179,7 +203,8 @@ void VerletList<D>::rebuild(geometry::Particles<D>& particles, const geometry::C
       fresh.effective_mass.push_back(mi * mj / (mi + mj));
     }
   }
-  carry_history<D>(fresh, pairs);
+  carry_history<D>(fresh, pairs, pairs.key_order());
+  group_touching_first<D>(fresh, particles, cell.h);
   pairs = std::move(fresh);
 
   WallContactList<D> fresh_walls;
@@ -198,19 +223,20 @@ void VerletList<D>::rebuild(geometry::Particles<D>& particles, const geometry::C
       }
     }
   }
-  carry_history<D>(fresh_walls, walls);
+  carry_history<D>(fresh_walls, walls, identity_order(walls.size()));
   walls = std::move(fresh_walls);
 
+  // Incidence of the active group only: idle pairs that come to touch are added after the gather.
   incidence_.offsets.assign(n + 1, 0);
-  for (std::size_t p = 0; p < pairs.size(); ++p) {
+  for (std::size_t p = 0; p < pairs.active; ++p) {
     ++incidence_.offsets[pairs.i[p] + 1];
     ++incidence_.offsets[pairs.j[p] + 1];
   }
   for (std::size_t k = 0; k < n; ++k) incidence_.offsets[k + 1] += incidence_.offsets[k];
-  incidence_.entries.assign(2 * pairs.size(), 0);
+  incidence_.entries.assign(2 * pairs.active, 0);
   {
     std::vector<std::uint32_t> fill(incidence_.offsets.begin(), incidence_.offsets.end() - 1);
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
+    for (std::size_t p = 0; p < pairs.active; ++p) {
       incidence_.entries[fill[pairs.i[p]]++] = static_cast<std::uint32_t>(2 * p);
       incidence_.entries[fill[pairs.j[p]]++] = static_cast<std::uint32_t>(2 * p + 1);
     }

@@ -1,8 +1,12 @@
 #pragma once
 // Candidate contacts and their history, as structure of arrays. A grain pair (i < j) is kept from
-// one neighbour-list build to the next with its tangential spring; the list is sorted by (i, j), so
-// its order, and every sum over it, is deterministic. In a periodic cell a pair is stored with the
-// image of j that is nearest to i: the branch vector is l = x_j - x_i + H image.
+// one neighbour-list build to the next with its tangential spring. The pair list has two groups:
+// pairs touching when the list was built come first ([0, active)), the others after; each group is
+// sorted by (i, j), so the order, and every sum over the list, is deterministic. The force loop
+// resolves the first group in full and only probes the second for new contacts (in a dense packing
+// about 40 % of the candidates within the skin do not touch). In a periodic cell a pair is stored
+// with the image of j that is nearest to i: the branch vector is l = x_j - x_i + H image.
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -31,6 +35,17 @@ struct ContactHistory {
     normal_force[to] = from.normal_force[k];
     tangential_stiffness[to] = from.tangential_stiffness[k];
     sliding[to] = from.sliding[k];
+  }
+  // Reorders the entries: entry k of the result is entry order[k] of this one.
+  void permute(const std::vector<std::uint32_t>& order) {
+    auto apply = [&](auto& v) {
+      auto copy = v;
+      for (std::size_t k = 0; k < order.size(); ++k) v[k] = copy[order[k]];
+    };
+    for (auto& a : tangential_force) apply(a);
+    apply(normal_force);
+    apply(tangential_stiffness);
+    apply(sliding);
   }
   void clear_entry(std::size_t k) {
     for (int d = 0; d < D; ++d) tangential_force[d][k] = 0.0;
@@ -61,8 +76,32 @@ struct PairList {
   std::vector<double> effective_radius;
   std::vector<double> effective_mass;
   ContactHistory<D> history;
+  std::size_t active = 0;  // pairs [0, active) were touching at the last build
 
   std::size_t size() const { return i.size(); }
+  // Reorders every array: pair k of the result is pair order[k] of this list.
+  void permute(const std::vector<std::uint32_t>& order) {
+    auto apply = [&](auto& v) {
+      auto copy = v;
+      for (std::size_t k = 0; k < order.size(); ++k) v[k] = copy[order[k]];
+    };
+    apply(i);
+    apply(j);
+    for (auto& a : image) apply(a);
+    apply(shifted);
+    apply(contact_distance);
+    apply(effective_radius);
+    apply(effective_mass);
+    history.permute(order);
+  }
+  // Pair indices in (i, j) order, whatever the grouping.
+  std::vector<std::uint32_t> key_order() const {
+    std::vector<std::uint32_t> order(size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<std::uint32_t>(k);
+    const auto middle = order.begin() + static_cast<std::ptrdiff_t>(std::min(active, size()));
+    std::inplace_merge(order.begin(), middle, order.end(), [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
+    return order;
+  }
   static std::uint64_t key(std::uint32_t a, std::uint32_t b) { return (std::uint64_t(a) << 32) | b; }
   std::uint64_t key(std::size_t k) const { return key(i[k], j[k]); }
   Vec<D> image_vector(std::size_t k) const {
