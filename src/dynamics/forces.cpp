@@ -301,20 +301,18 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
       block_sums[b] = resolve_idle_block<D>(law, k, periodic, pairs, scratch, first, std::min(n_pairs, first + kBlock));
     }
   };
-  // Idle pairs are added only when they carry a force (a rarely taken branch), after the active
-  // ones: per grain, forces arrive in pair order on every path. Pairs without force add +0, which
-  // leaves a sum's bits unchanged, so the active loop needs no branch.
-  auto add_idle_pairs = [&] {
-    const double* normal_force = pairs.history.normal_force.data();
-    for (std::size_t c = active; c < n_pairs; ++c) {
-      if (normal_force[c] == 0.0) continue;
-      add_to_grain<D>(p, pairs.i[c], scratch, c, false);
-      add_to_grain<D>(p, pairs.j[c], scratch, c, true);
-    }
-  };
+  // Per grain, forces are added in pair order on every path. Active pairs are added without a
+  // branch (a pair without force adds +0, which leaves a sum's bits unchanged); idle pairs only
+  // when they carry a force, a rarely taken branch.
+  const double* normal_force = pairs.history.normal_force.data();
   if (omp_get_max_threads() <= 1 || n_pairs < 2 * kBlock) {
     for (std::size_t b = 0; b < blocks; ++b) resolve_block(b);
     for (std::size_t c = 0; c < active; ++c) {
+      add_to_grain<D>(p, pairs.i[c], scratch, c, false);
+      add_to_grain<D>(p, pairs.j[c], scratch, c, true);
+    }
+    for (std::size_t c = active; c < n_pairs; ++c) {
+      if (normal_force[c] == 0.0) continue;
       add_to_grain<D>(p, pairs.i[c], scratch, c, false);
       add_to_grain<D>(p, pairs.j[c], scratch, c, true);
     }
@@ -327,14 +325,23 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
       for (std::size_t b = 0; b < blocks; ++b) resolve_block(b);
 #pragma omp for schedule(static)
       for (std::size_t g = 0; g < n; ++g) {
+        // Sums kept in registers, in the same order as the scatter (the grain's force was zeroed).
+        KVec<D> f = KVec<D>::zero();
+        KRot<D> t = KRot<D>::zero();
+        const double radius = p.radius[g];
         for (std::uint32_t e = inc.offsets[g]; e < inc.offsets[g + 1]; ++e) {
           const std::uint32_t c = inc.entries[e] >> 1;
-          add_to_grain<D>(p, static_cast<std::uint32_t>(g), scratch, c, (inc.entries[e] & 1u) != 0);
+          if (c >= active && normal_force[c] == 0.0) continue;
+          const bool is_j = (inc.entries[e] & 1u) != 0;
+          for (int a = 0; a < D; ++a) f[a] += is_j ? scratch.force[a][c] : -scratch.force[a][c];
+          const double lever = radius - scratch.half_overlap[c];
+          for (int a = 0; a < kRotationDofs<D>; ++a) t[a] -= lever * scratch.moment[a][c];
         }
+        for (int a = 0; a < D; ++a) p.f[a][g] = f[a];
+        for (int a = 0; a < kRotationDofs<D>; ++a) p.torque[a][g] = t[a];
       }
     }
   }
-  add_idle_pairs();
   for (const auto& sums : block_sums) {
     s.energy.damping_dissipation += sums[0];
     s.energy.friction_dissipation += sums[1];

@@ -14,9 +14,8 @@
 
 namespace staircase::neighbor {
 
-// For each grain, the indices of the active pairs it takes part in, ascending: lets a parallel
-// pass gather per-pair forces onto grains in a fixed order, so results do not depend on the thread
-// count. (Idle pairs, those not touching at the build, are added afterwards in pair order.)
+// For each grain, the pair indices it takes part in, ascending: lets a parallel pass gather
+// per-pair forces onto grains in a fixed order, so results do not depend on the thread count.
 struct Incidence {
   std::vector<std::uint32_t> offsets;  // size N + 1
   std::vector<std::uint32_t> entries;  // pair index * 2 + (1 if the grain is j)
