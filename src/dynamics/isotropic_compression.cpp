@@ -1,5 +1,8 @@
 #include "staircase/dynamics/isotropic_compression.hpp"
 
+#include <algorithm>
+#include <limits>
+
 #include <fmt/format.h>
 
 #include "staircase/dynamics/forces.hpp"
@@ -22,21 +25,23 @@ CompressionOutcome compress_isotropically(System<D>& s, const CompressionDef& de
   criterion.reference_pressure = def.pressure;
   const long long first_step = s.steps;
   while (true) {
+    // Stage 1 ends when the mean stress stayed above the target over a whole check interval: a
+    // jammed packing under compression, not the spike of a wall hitting a few grains of the gas.
+    double lowest_mean_stress = std::numeric_limits<double>::infinity();
     for (long long k = 0; k < def.check_interval; ++k) {
       step(s);
-      if (stage == CompressionStage::strain_driven) {
-        const Vec<D> sigma = axis_stress(s);
-        if (sigma.mean() >= def.pressure) {
-          // Hand over to stress control at the current wall velocity: no jolt. The driven wall's
-          // kinetic energy becomes the boundary's own: booked as work of the driver.
-          for (int a = 0; a < D; ++a) {
-            s.cell.driver[a].control = geometry::AxisControl::stress;
-            s.cell.driver[a].target_stress = def.pressure;
-          }
-          s.energy.boundary_work += boundary_kinetic_energy(s);
-          stage = CompressionStage::stress_driven;
-        }
+      if (stage == CompressionStage::strain_driven)
+        lowest_mean_stress = std::min(lowest_mean_stress, axis_stress(s).mean());
+    }
+    if (stage == CompressionStage::strain_driven && lowest_mean_stress >= def.pressure) {
+      // Hand over to stress control at the current wall velocity: no jolt. The driven wall's
+      // kinetic energy becomes the boundary's own: booked as work of the driver.
+      for (int a = 0; a < D; ++a) {
+        s.cell.driver[a].control = geometry::AxisControl::stress;
+        s.cell.driver[a].target_stress = def.pressure;
       }
+      s.energy.boundary_work += boundary_kinetic_energy(s);
+      stage = CompressionStage::stress_driven;
     }
     out.last = check_equilibrium(s, criterion);
     if (observer) observer(s, stage, out.last);
