@@ -10,6 +10,16 @@
 
 namespace staircase::dynamics {
 
+// Contacts per grain carrying force (walls counted once): a gas, even one hot enough to hold the
+// target pressure on the walls by collisions, has far fewer than d.
+template <int D>
+double contacts_per_grain(const System<D>& s) {
+  std::size_t touching = 0;
+  for (double f : s.pairs.history.normal_force) touching += f > 0.0 ? 2 : 0;
+  for (double f : s.wall_contacts.history.normal_force) touching += f > 0.0 ? 1 : 0;
+  return static_cast<double>(touching) / static_cast<double>(s.particles.size());
+}
+
 template <int D>
 CompressionOutcome compress_isotropically(System<D>& s, const CompressionDef& def, const CompressionObserver<D>& observer) {
   CompressionOutcome out;
@@ -25,15 +35,17 @@ CompressionOutcome compress_isotropically(System<D>& s, const CompressionDef& de
   criterion.reference_pressure = def.pressure;
   const long long first_step = s.steps;
   while (true) {
-    // Stage 1 ends when the mean stress stayed above the target over a whole check interval: a
-    // jammed packing under compression, not the spike of a wall hitting a few grains of the gas.
+    // Stage 1 ends when the mean stress stayed above the target over a whole check interval and the
+    // grains have at least d contacts each on average: a jammed packing under compression, not the
+    // spike of a wall hitting a few grains of the gas, nor a hot gas pressing on the walls.
     double lowest_mean_stress = std::numeric_limits<double>::infinity();
     for (long long k = 0; k < def.check_interval; ++k) {
       step(s);
       if (stage == CompressionStage::strain_driven)
         lowest_mean_stress = std::min(lowest_mean_stress, axis_stress(s).mean());
     }
-    if (stage == CompressionStage::strain_driven && lowest_mean_stress >= def.pressure) {
+    if (stage == CompressionStage::strain_driven && lowest_mean_stress >= def.pressure &&
+        contacts_per_grain(s) >= D) {
       // Hand over to stress control at the current wall velocity: no jolt. The driven wall's
       // kinetic energy becomes the boundary's own: booked as work of the driver.
       for (int a = 0; a < D; ++a) {

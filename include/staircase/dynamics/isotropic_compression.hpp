@@ -1,7 +1,8 @@
 #pragma once
 // Isotropic compression to a target pressure, the loading program that turns a gas into a packing
 // (SPEC 5). Stage 1 shrinks every axis at a constant strain rate until the mean stress on the
-// axes has stayed above the target for a whole check interval; stage 2 drives every axis towards the target stress (walls or cell with
+// axes has stayed above the target for a whole check interval with at least d contacts per grain
+// (a jammed packing, not a gas); stage 2 drives every axis towards the target stress (walls or cell with
 // their own mass and damping) until the equilibrium criterion holds or the step budget is spent.
 // Friction during compression is test.compress_friction (0: frictionless, as in SPEC 5); the test
 // value is set afterwards with all tangential forces zero.
