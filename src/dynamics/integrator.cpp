@@ -108,19 +108,9 @@ Vec<D> stress_on_axes(System<D>& s, const std::array<bool, D>& need) {
 
 template <int D>
 Vec<D> axis_stress(System<D>& s) {
-  Vec<D> out = Vec<D>::Zero();
-  for (int a = 0; a < D; ++a) {
-    if (s.cell.walled(a)) {
-      out[a] = s.wall_force_upper[a] / s.cell.face_area(a);
-    } else {
-      if (!s.stress_current) {
-        s.stress = love_weber_stress(s);
-        s.stress_current = true;
-      }
-      out[a] = s.stress(a, a);
-    }
-  }
-  return out;
+  std::array<bool, D> every_axis;
+  every_axis.fill(true);
+  return stress_on_axes<D>(s, every_axis);
 }
 
 template <int D>
