@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -286,10 +287,13 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
   // Pairs are resolved in fixed blocks whose dissipation sums are added in block order: the energy
   // ledger, like the trajectory, is the same for every thread count. Blocks of the active group
   // (touching at the last build) are resolved in full, blocks of the idle group probed first.
+  // Idle pairs beyond probe_end cannot touch (their gap at the build exceeds any closure since): they
+  // are skipped, their history was cleared at the build.
   constexpr std::size_t kBlock = 1024;
   const std::size_t active = std::min(pairs.active, n_pairs);
+  const std::size_t probe_end = std::max(active, pairs.probe_end(s.neighbors.gap_closure(p, s.cell)));
   const std::size_t active_blocks = (active + kBlock - 1) / kBlock;
-  const std::size_t blocks = active_blocks + (n_pairs - active + kBlock - 1) / kBlock;
+  const std::size_t blocks = active_blocks + (probe_end - active + kBlock - 1) / kBlock;
   std::vector<std::array<double, 2>>& block_sums = scratch.block_dissipation;
   block_sums.assign(blocks, {0.0, 0.0});
   auto resolve_block = [&](std::size_t b) {
@@ -298,7 +302,7 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
                                                 std::min(active, (b + 1) * kBlock));
     } else {
       const std::size_t first = active + (b - active_blocks) * kBlock;
-      block_sums[b] = resolve_idle_block<D>(law, k, periodic, pairs, scratch, first, std::min(n_pairs, first + kBlock));
+      block_sums[b] = resolve_idle_block<D>(law, k, periodic, pairs, scratch, first, std::min(probe_end, first + kBlock));
     }
   };
   // Per grain, forces are added in pair order on every path. Active pairs are added without a
@@ -311,7 +315,7 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
       add_to_grain<D>(p, pairs.i[c], scratch, c, false);
       add_to_grain<D>(p, pairs.j[c], scratch, c, true);
     }
-    for (std::size_t c = active; c < n_pairs; ++c) {
+    for (std::size_t c = active; c < probe_end; ++c) {
       if (normal_force[c] == 0.0) continue;
       add_to_grain<D>(p, pairs.i[c], scratch, c, false);
       add_to_grain<D>(p, pairs.j[c], scratch, c, true);
@@ -331,7 +335,7 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
         const double radius = p.radius[g];
         for (std::uint32_t e = inc.offsets[g]; e < inc.offsets[g + 1]; ++e) {
           const std::uint32_t c = inc.entries[e] >> 1;
-          if (c >= active && normal_force[c] == 0.0) continue;
+          if (c >= active && (c >= probe_end || normal_force[c] == 0.0)) continue;
           const bool is_j = (inc.entries[e] & 1u) != 0;
           for (int a = 0; a < D; ++a) f[a] += is_j ? scratch.force[a][c] : -scratch.force[a][c];
           const double lever = radius - scratch.half_overlap[c];

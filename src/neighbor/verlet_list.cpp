@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -17,9 +18,16 @@ Mat<D> periodic_affine_map(const geometry::Cell<D>& cell, const Mat<D>& h_from, 
 }
 
 template <int D>
-bool VerletList<D>::needs_rebuild(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell) const {
-  if (builds_ == 0 || x_at_build_[0].size() != particles.size()) return true;
+double VerletList<D>::gap_closure(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell) {
+  if (builds_ == 0 || x_at_build_[0].size() != particles.size()) return std::numeric_limits<double>::infinity();
   const Mat<D> f = periodic_affine_map(cell, h_at_build_, cell.h);
+  const double closure = 2.0 * largest_move(particles, f) + (f - Mat<D>::Identity()).norm() * (2.0 * largest_radius_ + skin);
+  closure_ = std::max(closure_, closure);  // never shrinks: a pair probed once stays probed until the next build
+  return closure_;
+}
+
+template <int D>
+double VerletList<D>::largest_move(const geometry::Particles<D>& particles, const Mat<D>& f) const {
   double max_move2 = 0.0;
   const std::size_t n = particles.size();
 #pragma omp parallel for schedule(static) reduction(max : max_move2) if (n >= 1024)
@@ -33,7 +41,14 @@ bool VerletList<D>::needs_rebuild(const geometry::Particles<D>& particles, const
     }
     max_move2 = std::max(max_move2, move2);
   }
-  const double max_move = std::sqrt(max_move2);
+  return std::sqrt(max_move2);
+}
+
+template <int D>
+bool VerletList<D>::needs_rebuild(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell) const {
+  if (builds_ == 0 || x_at_build_[0].size() != particles.size()) return true;
+  const Mat<D> f = periodic_affine_map(cell, h_at_build_, cell.h);
+  const double max_move = largest_move(particles, f);
   // A gap changes by at most the two grains' own moves plus the affine change of the branch vector.
   const double strain = (f - Mat<D>::Identity()).norm();
   if (2.0 * max_move + strain * (2.0 * largest_radius_ + skin) > skin) return true;
@@ -64,17 +79,28 @@ std::vector<std::uint32_t> identity_order(std::size_t n) {
   return order;
 }
 
-// Stable partition of a fresh (key-sorted) list: pairs that touch now first.
+// Groups a fresh (key-sorted) list: pairs that touch now first, in key order, then the others by
+// their gap (stable, so ties stay in key order). An idle pair's history is cleared: it does not
+// touch, which is what its next force evaluation would find anyway.
 template <int D>
 void group_touching_first(PairList<D>& pairs, const geometry::Particles<D>& particles, const Mat<D>& h) {
+  pairs.gap_at_build.assign(pairs.size(), 0.0);
   std::vector<std::uint32_t> order;
   order.reserve(pairs.size());
   std::vector<std::uint32_t> idle;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const Vec<D> l = particles.position(pairs.j[k]) - particles.position(pairs.i[k]) + h * pairs.image_vector(k);
     const double reach = pairs.contact_distance[k];
-    (l.squaredNorm() < reach * reach ? order : idle).push_back(static_cast<std::uint32_t>(k));
+    if (l.squaredNorm() < reach * reach) {
+      order.push_back(static_cast<std::uint32_t>(k));
+    } else {
+      pairs.gap_at_build[k] = l.norm() - reach;
+      pairs.history.clear_entry(k);
+      idle.push_back(static_cast<std::uint32_t>(k));
+    }
   }
+  std::stable_sort(idle.begin(), idle.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return pairs.gap_at_build[a] < pairs.gap_at_build[b]; });
   pairs.active = order.size();
   order.insert(order.end(), idle.begin(), idle.end());
   pairs.permute(order);
@@ -243,6 +269,7 @@ void VerletList<D>::rebuild(geometry::Particles<D>& particles, const geometry::C
 
   for (int a = 0; a < D; ++a) x_at_build_[a] = particles.x[a];
   h_at_build_ = cell.h;
+  closure_ = 0.0;
   ++builds_;
 }
 

@@ -1,11 +1,14 @@
 #pragma once
 // Candidate contacts and their history, as structure of arrays. A grain pair (i < j) is kept from
 // one neighbour-list build to the next with its tangential spring. The pair list has two groups:
-// pairs touching when the list was built come first ([0, active)), the others after; each group is
-// sorted by (i, j), so the order, and every sum over the list, is deterministic. The force loop
-// resolves the first group in full and only probes the second for new contacts (in a dense packing
-// about 40 % of the candidates within the skin do not touch). In a periodic cell a pair is stored
-// with the image of j that is nearest to i: the branch vector is l = x_j - x_i + H image.
+// pairs touching when the list was built come first ([0, active), sorted by (i, j)), then the idle
+// ones, sorted by their gap at the build (ties by (i, j)). The order depends only on the state at
+// the build, so every sum over the list is deterministic. The force loop resolves the first group in
+// full; of the idle group it only probes the pairs whose gap at the build is within the distance
+// the grains can have closed since (VerletList::gap_closure), a prefix of the group: in a dense
+// packing about 40 % of the candidates within the skin do not touch, and in a slow quasistatic test
+// most of them are never even probed. In a periodic cell a pair is stored with the image of j that
+// is nearest to i: the branch vector is l = x_j - x_i + H image.
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -75,6 +78,7 @@ struct PairList {
   std::vector<double> contact_distance;
   std::vector<double> effective_radius;
   std::vector<double> effective_mass;
+  std::vector<double> gap_at_build;  // |l| - (R_i + R_j) at the last build (0 in the active group)
   ContactHistory<D> history;
   std::size_t active = 0;  // pairs [0, active) were touching at the last build
 
@@ -92,15 +96,21 @@ struct PairList {
     apply(contact_distance);
     apply(effective_radius);
     apply(effective_mass);
+    if (gap_at_build.size() == order.size()) apply(gap_at_build);
     history.permute(order);
   }
   // Pair indices in (i, j) order, whatever the grouping.
   std::vector<std::uint32_t> key_order() const {
     std::vector<std::uint32_t> order(size());
     for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<std::uint32_t>(k);
-    const auto middle = order.begin() + static_cast<std::ptrdiff_t>(std::min(active, size()));
-    std::inplace_merge(order.begin(), middle, order.end(), [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
     return order;
+  }
+  // End of the idle pairs that may touch once gaps have closed by up to closure: [active, end).
+  std::size_t probe_end(double closure) const {
+    if (gap_at_build.size() != size()) return size();  // built by hand: probe every idle pair
+    const auto first = gap_at_build.begin() + static_cast<std::ptrdiff_t>(std::min(active, size()));
+    return static_cast<std::size_t>(std::upper_bound(first, gap_at_build.end(), closure) - gap_at_build.begin());
   }
   static std::uint64_t key(std::uint32_t a, std::uint32_t b) { return (std::uint64_t(a) << 32) | b; }
   std::uint64_t key(std::size_t k) const { return key(i[k], j[k]); }

@@ -27,6 +27,10 @@ class VerletList {
   double skin = 0.0;  // [length]
 
   bool needs_rebuild(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell) const;
+  // Largest amount by which any gap can have closed since the last build (both grains' moves
+  // relative to the affine map, plus the affine change of a branch vector), the running maximum
+  // since that build; infinite before the first build.
+  double gap_closure(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell);
   void rebuild(geometry::Particles<D>& particles, const geometry::Cell<D>& cell, PairList<D>& pairs,
                WallContactList<D>& walls);
 
@@ -40,10 +44,13 @@ class VerletList {
   bool built() const { return builds_ > 0; }
 
  private:
+  double largest_move(const geometry::Particles<D>& particles, const Mat<D>& affine_map) const;
+
   std::array<std::vector<double>, D> x_at_build_;
   Mat<D> h_at_build_ = Mat<D>::Identity();
   double largest_radius_ = 0.0;
   std::int64_t builds_ = 0;
+  double closure_ = 0.0;
   bool frozen_ = false;
   std::vector<std::uint64_t> allowed_pairs_;
   std::vector<std::uint64_t> allowed_walls_;

@@ -63,7 +63,22 @@ void check_complete_and_sorted(std::uint64_t seed) {
   auto s = gas<D>(seed, 300);
   s.neighbors.rebuild(s.particles, s.cell, s.pairs, s.wall_contacts);
   ASSERT_GT(s.pairs.size(), 100u);
-  for (std::size_t k = 1; k < s.pairs.size(); ++k) EXPECT_LT(s.pairs.key(k - 1), s.pairs.key(k)) << "at " << k;
+  // Two groups: touching pairs in (i, j) order, then idle pairs by gap at the build, ties in (i, j) order.
+  const std::size_t active = s.pairs.active;
+  for (std::size_t k = 1; k < active; ++k) EXPECT_LT(s.pairs.key(k - 1), s.pairs.key(k)) << "at " << k;
+  for (std::size_t k = active + 1; k < s.pairs.size(); ++k) {
+    EXPECT_LE(s.pairs.gap_at_build[k - 1], s.pairs.gap_at_build[k]) << "at " << k;
+    if (s.pairs.gap_at_build[k - 1] == s.pairs.gap_at_build[k]) EXPECT_LT(s.pairs.key(k - 1), s.pairs.key(k));
+  }
+  for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+    const Vec<D> l = s.particles.position(s.pairs.j[k]) - s.particles.position(s.pairs.i[k]) +
+                     s.cell.h * s.pairs.image_vector(k);
+    const double gap = l.norm() - s.pairs.contact_distance[k];
+    if (k < active) EXPECT_LT(gap, 0.0) << "active pair " << k << " does not touch";
+    else EXPECT_NEAR(s.pairs.gap_at_build[k], gap, 1e-12) << "idle pair " << k;
+  }
+  const auto order = s.pairs.key_order();
+  for (std::size_t k = 1; k < order.size(); ++k) EXPECT_LT(s.pairs.key(order[k - 1]), s.pairs.key(order[k]));
   std::set<std::tuple<std::uint32_t, std::uint32_t>> listed;
   for (std::size_t k = 0; k < s.pairs.size(); ++k) {
     EXPECT_LT(s.pairs.i[k], s.pairs.j[k]);
@@ -102,18 +117,20 @@ TEST(VerletList, KeepsHistoryAcrossRebuilds) {
     const auto key = s.pairs.key(k);
     std::size_t o = 0;
     while (o < before.size() && before.key(o) != key) ++o;
-    if (o < before.size()) {
+    if (o < before.size() && k < s.pairs.active) {
+      // A pair that touches at the new build keeps its spring.
       ++kept;
       EXPECT_EQ(s.pairs.history.tangential(k), before.history.tangential(o));
       EXPECT_EQ(s.pairs.history.normal_force[k], tag(key));
       EXPECT_EQ(s.pairs.history.tangential_stiffness[k], 3.0);
     } else {
+      // New, or not touching at the build (idle: its next evaluation would clear it anyway).
       ++fresh;
       EXPECT_EQ(s.pairs.history.tangential(k), Vec<3>::Zero());
       EXPECT_EQ(s.pairs.history.normal_force[k], 0.0);
     }
   }
-  EXPECT_GT(kept, 100u);
+  EXPECT_GT(kept, 20u) << "enough touching pairs survive the move for the check to mean something";
   EXPECT_GT(fresh, 0u) << "the move should bring some new pairs within the skin";
 }
 
