@@ -310,6 +310,8 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
   // when they carry a force, a rarely taken branch.
   const double* normal_force = pairs.history.normal_force.data();
   if (omp_get_max_threads() <= 1 || n_pairs < 2 * kBlock) {
+    for (auto& a : p.f) std::fill(a.begin(), a.end(), 0.0);
+    for (auto& a : p.torque) std::fill(a.begin(), a.end(), 0.0);
     for (std::size_t b = 0; b < blocks; ++b) resolve_block(b);
     for (std::size_t c = 0; c < active; ++c) {
       add_to_grain<D>(p, pairs.i[c], scratch, c, false);
@@ -325,11 +327,13 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
     const std::size_t n = p.size();
 #pragma omp parallel
     {
-#pragma omp for schedule(dynamic, 1)
+      // Contiguous blocks per thread: pairs are ordered by i, so a thread then gathers (below) mostly
+      // the scratch it wrote itself, instead of pulling it from the other core's cache.
+#pragma omp for schedule(static)
       for (std::size_t b = 0; b < blocks; ++b) resolve_block(b);
 #pragma omp for schedule(static)
       for (std::size_t g = 0; g < n; ++g) {
-        // Sums kept in registers, in the same order as the scatter (the grain's force was zeroed).
+        // Sums kept in registers, in the same order as the scatter (which starts from zero).
         KVec<D> f = KVec<D>::zero();
         KRot<D> t = KRot<D>::zero();
         const double radius = p.radius[g];
@@ -406,9 +410,7 @@ PairScratch<D>& scratch_for() {
 
 template <int D>
 void compute_forces(System<D>& s) {
-  auto& p = s.particles;
-  for (auto& a : p.f) std::fill(a.begin(), a.end(), 0.0);
-  for (auto& a : p.torque) std::fill(a.begin(), a.end(), 0.0);
+  auto& p = s.particles;  // forces are set by pair_forces (zeroed, or written whole by the gather)
   KernelContext<D> k{p, s.cell.h, s.cell.affine_velocity_gradient(), false, s.time_step,
                      s.contact.friction_coefficient, s.contact.damping_ratio, s.contact.clip_attraction};
   k.affine = k.velocity_gradient.squaredNorm() > 0.0;

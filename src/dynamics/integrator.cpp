@@ -76,6 +76,42 @@ void drift(System<D>& s, const Mat<D>& h_old) {
     for (std::size_t g = 0; g < n; ++g) p.angle[g] += dt * p.w[0][g];
 }
 
+// First half kick then drift; one pass over the grain arrays when the periodic map is the identity.
+template <int D>
+void kick_and_drift(System<D>& s, double half, const Mat<D>& h_old) {
+  if (!neighbor::periodic_affine_map(s.cell, h_old, s.cell.h).isIdentity(0.0)) {
+    kick(s, half);
+    drift(s, h_old);
+    return;
+  }
+  auto& p = s.particles;
+  const double dt = s.time_step;
+  const std::size_t n = p.size();
+#pragma omp parallel if (n >= kParallelGrains)
+  {
+    for (int a = 0; a < D; ++a) {
+      double* x = p.x[a].data();
+      double* v = p.v[a].data();
+      const double* f = p.f[a].data();
+      const double* im = p.inv_mass.data();
+#pragma omp for schedule(static) nowait
+      for (std::size_t g = 0; g < n; ++g) {
+        v[g] += half * f[g] * im[g];
+        x[g] += dt * v[g];
+      }
+    }
+    for (int a = 0; a < kRotationDofs<D>; ++a) {
+      double* w = p.w[a].data();
+      const double* t = p.torque[a].data();
+      const double* ii = p.inv_inertia.data();
+#pragma omp for schedule(static) nowait
+      for (std::size_t g = 0; g < n; ++g) w[g] += half * t[g] * ii[g];
+    }
+  }
+  if constexpr (D == 2)
+    for (std::size_t g = 0; g < n; ++g) p.angle[g] += dt * p.w[0][g];
+}
+
 // Axes whose stress the step needs: stress-driven ones, and strain-driven ones that move (their work).
 template <int D>
 std::array<bool, D> axes_needing_stress(const System<D>& s) {
@@ -129,17 +165,17 @@ void step(System<D>& s) {
 
   const std::array<bool, D> need = axes_needing_stress<D>(s);
   const Vec<D> stress_before = stress_on_axes<D>(s, need);
-  kick(s, half);
+  // The boundary's half kick and drift need nothing from the grains' kick: done first, so that the
+  // grains' kick and drift can share one pass over their arrays when the cell is not deforming.
   const Vec<D> acc_before = boundary_acceleration(s, stress_before);
   for (int a = 0; a < D; ++a) {
     const auto& drv = cell.driver[a];
     if (drv.control == geometry::AxisControl::stress) cell.h_dot(a, a) += half * acc_before[a];
     else cell.h_dot(a, a) = -drv.strain_rate * cell.h_start(a, a);
   }
-
   const Mat<D> h_old = cell.h;
   cell.h += dt * cell.h_dot;
-  drift(s, h_old);
+  kick_and_drift(s, half, h_old);
   s.time += dt;
   ++s.steps;
 
