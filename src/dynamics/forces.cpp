@@ -327,9 +327,8 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
     const std::size_t n = p.size();
 #pragma omp parallel
     {
-      // Contiguous blocks per thread: pairs are ordered by i, so a thread then gathers (below) mostly
-      // the scratch it wrote itself, instead of pulling it from the other core's cache.
-#pragma omp for schedule(static)
+      // Dynamic: active blocks cost more than idle ones (measured faster than contiguous halves).
+#pragma omp for schedule(dynamic, 1)
       for (std::size_t b = 0; b < blocks; ++b) resolve_block(b);
 #pragma omp for schedule(static)
       for (std::size_t g = 0; g < n; ++g) {
