@@ -305,20 +305,22 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
       block_sums[b] = resolve_idle_block<D>(law, k, periodic, pairs, scratch, first, std::min(probe_end, first + kBlock));
     }
   };
-  // Per grain, forces are added in pair order on every path. Active pairs are added without a
-  // branch (a pair without force adds +0, which leaves a sum's bits unchanged); idle pairs only
-  // when they carry a force, a rarely taken branch.
+  // Per grain, forces are added in pair order on every path: active pairs first, without a branch
+  // (a pair without force adds +0, which leaves a sum's bits unchanged), then the probed idle pairs
+  // that carry a force, a rarely taken branch.
   const double* normal_force = pairs.history.normal_force.data();
+  auto add_touching_idle_pairs = [&] {
+    for (std::size_t c = active; c < probe_end; ++c) {
+      if (normal_force[c] == 0.0) continue;
+      add_to_grain<D>(p, pairs.i[c], scratch, c, false);
+      add_to_grain<D>(p, pairs.j[c], scratch, c, true);
+    }
+  };
   if (omp_get_max_threads() <= 1 || n_pairs < 2 * kBlock) {
     for (auto& a : p.f) std::fill(a.begin(), a.end(), 0.0);
     for (auto& a : p.torque) std::fill(a.begin(), a.end(), 0.0);
     for (std::size_t b = 0; b < blocks; ++b) resolve_block(b);
     for (std::size_t c = 0; c < active; ++c) {
-      add_to_grain<D>(p, pairs.i[c], scratch, c, false);
-      add_to_grain<D>(p, pairs.j[c], scratch, c, true);
-    }
-    for (std::size_t c = active; c < probe_end; ++c) {
-      if (normal_force[c] == 0.0) continue;
       add_to_grain<D>(p, pairs.i[c], scratch, c, false);
       add_to_grain<D>(p, pairs.j[c], scratch, c, true);
     }
@@ -338,7 +340,6 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
         const double radius = p.radius[g];
         for (std::uint32_t e = inc.offsets[g]; e < inc.offsets[g + 1]; ++e) {
           const std::uint32_t c = inc.entries[e] >> 1;
-          if (c >= active && (c >= probe_end || normal_force[c] == 0.0)) continue;
           const bool is_j = (inc.entries[e] & 1u) != 0;
           for (int a = 0; a < D; ++a) f[a] += is_j ? scratch.force[a][c] : -scratch.force[a][c];
           const double lever = radius - scratch.half_overlap[c];
@@ -349,6 +350,7 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
       }
     }
   }
+  add_touching_idle_pairs();
   for (const auto& sums : block_sums) {
     s.energy.damping_dissipation += sums[0];
     s.energy.friction_dissipation += sums[1];

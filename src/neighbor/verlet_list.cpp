@@ -252,16 +252,18 @@ void VerletList<D>::rebuild(geometry::Particles<D>& particles, const geometry::C
   carry_history<D>(fresh_walls, walls, identity_order(walls.size()));
   walls = std::move(fresh_walls);
 
+  // Incidence of the active group only: the few idle pairs that come to touch are added after the
+  // gather, in pair order, which keeps each grain's sum in pair order.
   incidence_.offsets.assign(n + 1, 0);
-  for (std::size_t p = 0; p < pairs.size(); ++p) {
+  for (std::size_t p = 0; p < pairs.active; ++p) {
     ++incidence_.offsets[pairs.i[p] + 1];
     ++incidence_.offsets[pairs.j[p] + 1];
   }
   for (std::size_t k = 0; k < n; ++k) incidence_.offsets[k + 1] += incidence_.offsets[k];
-  incidence_.entries.assign(2 * pairs.size(), 0);
+  incidence_.entries.assign(2 * pairs.active, 0);
   {
     std::vector<std::uint32_t> fill(incidence_.offsets.begin(), incidence_.offsets.end() - 1);
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
+    for (std::size_t p = 0; p < pairs.active; ++p) {
       incidence_.entries[fill[pairs.i[p]]++] = static_cast<std::uint32_t>(2 * p);
       incidence_.entries[fill[pairs.j[p]]++] = static_cast<std::uint32_t>(2 * p + 1);
     }

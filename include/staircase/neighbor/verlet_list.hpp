@@ -14,8 +14,9 @@
 
 namespace staircase::neighbor {
 
-// For each grain, the pair indices it takes part in, ascending: lets a parallel pass gather
-// per-pair forces onto grains in a fixed order, so results do not depend on the thread count.
+// For each grain, the indices of the active pairs (touching at the build) it takes part in,
+// ascending: lets a parallel pass gather per-pair forces onto grains in a fixed order, so results do
+// not depend on the thread count. Idle pairs that come to touch are added afterwards in pair order.
 struct Incidence {
   std::vector<std::uint32_t> offsets;  // size N + 1
   std::vector<std::uint32_t> entries;  // pair index * 2 + (1 if the grain is j)
