@@ -278,7 +278,8 @@ template <int D>
 // several threads resolve in parallel and then gather per grain in pair order (Incidence), which adds
 // the same numbers in the same order: the trajectory does not depend on the thread count.
 template <int D, class Law>
-void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairScratch<D>& scratch) {
+void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairScratch<D>& scratch,
+                 double gap_closure) {
   auto& p = s.particles;
   auto& pairs = s.pairs;
   const std::size_t n_pairs = pairs.size();
@@ -291,7 +292,7 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
   // are skipped, their history was cleared at the build.
   constexpr std::size_t kBlock = 1024;
   const std::size_t active = std::min(pairs.active, n_pairs);
-  const std::size_t probe_end = std::max(active, pairs.probe_end(s.neighbors.gap_closure(p, s.cell)));
+  const std::size_t probe_end = std::max(active, pairs.probe_end(gap_closure));
   const std::size_t active_blocks = (active + kBlock - 1) / kBlock;
   const std::size_t blocks = active_blocks + (probe_end - active + kBlock - 1) / kBlock;
   std::vector<std::array<double, 2>>& block_sums = scratch.block_dissipation;
@@ -411,13 +412,18 @@ PairScratch<D>& scratch_for() {
 
 template <int D>
 void compute_forces(System<D>& s) {
+  compute_forces(s, s.neighbors.gap_closure(s.particles, s.cell));
+}
+
+template <int D>
+void compute_forces(System<D>& s, double gap_closure) {
   auto& p = s.particles;  // forces are set by pair_forces (zeroed, or written whole by the gather)
   KernelContext<D> k{p, s.cell.h, s.cell.affine_velocity_gradient(), false, s.time_step,
                      s.contact.friction_coefficient, s.contact.damping_ratio, s.contact.clip_attraction};
   k.affine = k.velocity_gradient.squaredNorm() > 0.0;
   std::visit(
       [&](const auto& law) {
-        pair_forces<D>(s, law, k, scratch_for<D>());
+        pair_forces<D>(s, law, k, scratch_for<D>(), gap_closure);
         wall_forces<D>(s, law, k);
       },
       s.contact.elastic);
@@ -517,6 +523,8 @@ double elastic_energy(const System<D>& s) {
 
 template void compute_forces(System<2>&);
 template void compute_forces(System<3>&);
+template void compute_forces(System<2>&, double);
+template void compute_forces(System<3>&, double);
 template void evaluate_forces(System<2>&);
 template void evaluate_forces(System<3>&);
 template Mat<2> love_weber_stress(const System<2>&);

@@ -179,8 +179,8 @@ void step(System<D>& s) {
   s.time += dt;
   ++s.steps;
 
-  if (s.neighbors.needs_rebuild(s.particles, cell)) s.neighbors.rebuild(s.particles, cell, s.pairs, s.wall_contacts);
-  compute_forces(s);
+  const double closure = s.neighbors.update(s.particles, cell, s.pairs, s.wall_contacts);
+  compute_forces(s, closure);
   const Vec<D> stress_after = stress_on_axes<D>(s, need);
 
   kick(s, half);

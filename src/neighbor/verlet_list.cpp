@@ -45,6 +45,27 @@ double VerletList<D>::largest_move(const geometry::Particles<D>& particles, cons
 }
 
 template <int D>
+double VerletList<D>::update(geometry::Particles<D>& particles, const geometry::Cell<D>& cell, PairList<D>& pairs,
+                             WallContactList<D>& walls) {
+  if (builds_ == 0 || x_at_build_[0].size() != particles.size()) {
+    rebuild(particles, cell, pairs, walls);
+    return 0.0;
+  }
+  const Mat<D> f = periodic_affine_map(cell, h_at_build_, cell.h);
+  const double max_move = largest_move(particles, f);
+  const double closure = 2.0 * max_move + (f - Mat<D>::Identity()).norm() * (2.0 * largest_radius_ + skin);
+  double wall_move = 0.0;
+  for (int k = 0; k < D; ++k)
+    if (cell.walled(k)) wall_move = std::max(wall_move, std::abs(cell.h(k, k) - h_at_build_(k, k)));
+  if (closure > skin || max_move + wall_move > skin) {  // the criterion of needs_rebuild()
+    rebuild(particles, cell, pairs, walls);
+    return 0.0;
+  }
+  closure_ = std::max(closure_, closure);
+  return closure_;
+}
+
+template <int D>
 bool VerletList<D>::needs_rebuild(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell) const {
   if (builds_ == 0 || x_at_build_[0].size() != particles.size()) return true;
   const Mat<D> f = periodic_affine_map(cell, h_at_build_, cell.h);

@@ -11,6 +11,11 @@ namespace staircase::dynamics {
 template <int D>
 void compute_forces(System<D>& system);
 
+// The same with the gap closure since the last build already known (VerletList::update), so that
+// the integrator passes over the grains once per step for both the rebuild test and the closure.
+template <int D>
+void compute_forces(System<D>& system, double gap_closure);
+
 // Forces of the current state without advancing the tangential springs (a zero-length step): for
 // a first evaluation or after the state was changed from outside the integrator.
 template <int D>

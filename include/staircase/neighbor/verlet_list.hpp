@@ -32,6 +32,10 @@ class VerletList {
   // relative to the affine map, plus the affine change of a branch vector), the running maximum
   // since that build; infinite before the first build.
   double gap_closure(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell);
+  // The integrator's per-step call: rebuilds if needs_rebuild() would say so, and returns
+  // gap_closure() (0 right after a rebuild), with one pass over the grains for both.
+  double update(geometry::Particles<D>& particles, const geometry::Cell<D>& cell, PairList<D>& pairs,
+                WallContactList<D>& walls);
   void rebuild(geometry::Particles<D>& particles, const geometry::Cell<D>& cell, PairList<D>& pairs,
                WallContactList<D>& walls);
 
