@@ -30,7 +30,8 @@ std::size_t bytes_of(const V& v) {
   return v.capacity() * sizeof(typename V::value_type);
 }
 
-// Bytes held by the state arrays and the contact lists (what a bigger packing costs).
+// Bytes held by the state arrays and the contact lists with their per-pair caches (what a bigger
+// packing costs); the force loop's per-pair scratch, (2d + 1) doubles per pair in 3D, comes on top.
 template <int D>
 std::size_t state_bytes(const dynamics::System<D>& s) {
   std::size_t b = 0;
@@ -46,6 +47,8 @@ std::size_t state_bytes(const dynamics::System<D>& s) {
   for (const auto& a : s.pairs.history.tangential_force) b += bytes_of(a);
   b += bytes_of(s.pairs.history.normal_force) + bytes_of(s.pairs.history.tangential_stiffness) +
        bytes_of(s.pairs.history.sliding);
+  b += bytes_of(s.pairs.contact_distance) + bytes_of(s.pairs.effective_radius) + bytes_of(s.pairs.effective_mass) +
+       bytes_of(s.pairs.gap_at_build);
   b += bytes_of(s.neighbors.incidence().offsets) + bytes_of(s.neighbors.incidence().entries);
   return b;
 }

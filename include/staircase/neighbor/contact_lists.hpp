@@ -71,7 +71,6 @@ struct PairList {
   std::vector<std::uint32_t> i;
   std::vector<std::uint32_t> j;
   std::array<std::vector<std::int8_t>, D> image;  // periodic image of j, in cell vectors
-  std::vector<std::uint8_t> shifted;               // image != 0 (saves reading image in the hot loop)
   // Pair constants cached at each list build, so that the force loop reads one stream per pair
   // instead of the two grains' radii and masses: R_i + R_j, R_i R_j / (R_i + R_j), m_i m_j / (m_i + m_j).
   // Changing radii or masses requires a rebuild (dynamics::prepare).
@@ -92,7 +91,6 @@ struct PairList {
     apply(i);
     apply(j);
     for (auto& a : image) apply(a);
-    apply(shifted);
     apply(contact_distance);
     apply(effective_radius);
     apply(effective_mass);
