@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "staircase/analysis/coordination.hpp"
+#include "test_seed.hpp"
 
 using namespace staircase;
 
@@ -140,10 +141,7 @@ TEST(Coordination, SlidingFractionCountsForceCarryingContacts) {
 TEST(Coordination, BackboneIdentityHoldsOnRandomNetworks) {
   // z = (1 - x0) z* exactly, and no remaining grain is below the threshold, on random graphs with
   // many low-degree grains (so that removal cascades).
-  const char* env = std::getenv("STAIRCASE_TEST_SEED");
-  const std::uint64_t seed = env ? std::strtoull(env, nullptr, 10) : 31;
-  std::printf("  seed %llu (set STAIRCASE_TEST_SEED to change it)\n", static_cast<unsigned long long>(seed));
-  std::mt19937_64 rng(seed);
+  std::mt19937_64 rng(scenarios::test_seed(31));
   for (int trial = 0; trial < 20; ++trial) {
     const std::size_t n = 60;
     std::vector<Link> links;

@@ -13,19 +13,14 @@
 #include <tuple>
 
 #include "random_gas.hpp"
+#include "test_seed.hpp"
 #include "square_lattice.hpp"
 #include "staircase/dynamics/integrator.hpp"
 
 using namespace staircase;
+using scenarios::test_seed;
 
 namespace {
-
-std::uint64_t test_seed(std::uint64_t fallback) {
-  const char* env = std::getenv("STAIRCASE_TEST_SEED");
-  const std::uint64_t seed = env ? std::strtoull(env, nullptr, 10) : fallback;
-  std::printf("  seed %llu (set STAIRCASE_TEST_SEED to change it)\n", static_cast<unsigned long long>(seed));
-  return seed;
-}
 
 // A dense-ish gas (solid fraction 0.3) so that many pairs are within the skin.
 template <int D>

@@ -16,20 +16,14 @@
 #include <set>
 
 #include "random_gas.hpp"
+#include "test_seed.hpp"
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
 
 using namespace staircase;
+using scenarios::test_seed;
 
 namespace {
-
-// Randomized tests print their seed and take another from STAIRCASE_TEST_SEED.
-std::uint64_t test_seed(std::uint64_t fallback) {
-  const char* env = std::getenv("STAIRCASE_TEST_SEED");
-  const std::uint64_t seed = env ? std::strtoull(env, nullptr, 10) : fallback;
-  std::printf("  seed %llu (set STAIRCASE_TEST_SEED to change it)\n", static_cast<unsigned long long>(seed));
-  return seed;
-}
 
 struct GasRun {
   double max_relative_deviation;  // max |E(t) - E(0)| / E(0)
