@@ -63,14 +63,19 @@ void check_complete_and_sorted(std::uint64_t seed) {
   for (std::size_t k = 1; k < active; ++k) EXPECT_LT(s.pairs.key(k - 1), s.pairs.key(k)) << "at " << k;
   for (std::size_t k = active + 1; k < s.pairs.size(); ++k) {
     EXPECT_LE(s.pairs.gap_at_build[k - 1], s.pairs.gap_at_build[k]) << "at " << k;
-    if (s.pairs.gap_at_build[k - 1] == s.pairs.gap_at_build[k]) EXPECT_LT(s.pairs.key(k - 1), s.pairs.key(k));
+    if (s.pairs.gap_at_build[k - 1] == s.pairs.gap_at_build[k]) {
+      EXPECT_LT(s.pairs.key(k - 1), s.pairs.key(k));
+    }
   }
   for (std::size_t k = 0; k < s.pairs.size(); ++k) {
     const Vec<D> l = s.particles.position(s.pairs.j[k]) - s.particles.position(s.pairs.i[k]) +
                      s.cell.h * s.pairs.image_vector(k);
     const double gap = l.norm() - s.pairs.contact_distance[k];
-    if (k < active) EXPECT_LT(gap, 0.0) << "active pair " << k << " does not touch";
-    else EXPECT_NEAR(s.pairs.gap_at_build[k], gap, 1e-12) << "idle pair " << k;
+    if (k < active) {
+      EXPECT_LT(gap, 0.0) << "active pair " << k << " does not touch";
+    } else {
+      EXPECT_NEAR(s.pairs.gap_at_build[k], gap, 1e-12) << "idle pair " << k;
+    }
   }
   const auto order = s.pairs.key_order();
   for (std::size_t k = 1; k < order.size(); ++k) EXPECT_LT(s.pairs.key(order[k - 1]), s.pairs.key(order[k]));
