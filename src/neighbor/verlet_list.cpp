@@ -18,12 +18,23 @@ Mat<D> periodic_affine_map(const geometry::Cell<D>& cell, const Mat<D>& h_from, 
 }
 
 template <int D>
-double VerletList<D>::gap_closure(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell) {
-  if (builds_ == 0 || x_at_build_[0].size() != particles.size()) return std::numeric_limits<double>::infinity();
+typename VerletList<D>::Motion VerletList<D>::motion(const geometry::Particles<D>& particles,
+                                                     const geometry::Cell<D>& cell) const {
+  Motion m;
+  if (builds_ == 0 || x_at_build_[0].size() != particles.size()) {
+    m.closure = std::numeric_limits<double>::infinity();
+    m.rebuild = true;
+    return m;
+  }
   const Mat<D> f = periodic_affine_map(cell, h_at_build_, cell.h);
-  const double closure = 2.0 * largest_move(particles, f) + (f - Mat<D>::Identity()).norm() * (2.0 * largest_radius_ + skin);
-  closure_ = std::max(closure_, closure);  // never shrinks: a pair probed once stays probed until the next build
-  return closure_;
+  const double max_move = largest_move(particles, f);
+  // A gap changes by at most the two grains' own moves plus the affine change of the branch vector.
+  m.closure = 2.0 * max_move + (f - Mat<D>::Identity()).norm() * (2.0 * largest_radius_ + skin);
+  double wall_move = 0.0;
+  for (int k = 0; k < D; ++k)
+    if (cell.walled(k)) wall_move = std::max(wall_move, std::abs(cell.h(k, k) - h_at_build_(k, k)));
+  m.rebuild = m.closure > skin || max_move + wall_move > skin;
+  return m;
 }
 
 template <int D>
@@ -45,38 +56,28 @@ double VerletList<D>::largest_move(const geometry::Particles<D>& particles, cons
 }
 
 template <int D>
+double VerletList<D>::gap_closure(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell) {
+  const Motion m = motion(particles, cell);
+  if (!std::isfinite(m.closure)) return m.closure;
+  closure_ = std::max(closure_, m.closure);  // never shrinks: a pair probed once stays probed until the next build
+  return closure_;
+}
+
+template <int D>
 double VerletList<D>::update(geometry::Particles<D>& particles, const geometry::Cell<D>& cell, PairList<D>& pairs,
                              WallContactList<D>& walls) {
-  if (builds_ == 0 || x_at_build_[0].size() != particles.size()) {
+  const Motion m = motion(particles, cell);
+  if (m.rebuild) {
     rebuild(particles, cell, pairs, walls);
-    return 0.0;
+    return 0.0;  // grains are where the list was built
   }
-  const Mat<D> f = periodic_affine_map(cell, h_at_build_, cell.h);
-  const double max_move = largest_move(particles, f);
-  const double closure = 2.0 * max_move + (f - Mat<D>::Identity()).norm() * (2.0 * largest_radius_ + skin);
-  double wall_move = 0.0;
-  for (int k = 0; k < D; ++k)
-    if (cell.walled(k)) wall_move = std::max(wall_move, std::abs(cell.h(k, k) - h_at_build_(k, k)));
-  if (closure > skin || max_move + wall_move > skin) {  // the criterion of needs_rebuild()
-    rebuild(particles, cell, pairs, walls);
-    return 0.0;
-  }
-  closure_ = std::max(closure_, closure);
+  closure_ = std::max(closure_, m.closure);
   return closure_;
 }
 
 template <int D>
 bool VerletList<D>::needs_rebuild(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell) const {
-  if (builds_ == 0 || x_at_build_[0].size() != particles.size()) return true;
-  const Mat<D> f = periodic_affine_map(cell, h_at_build_, cell.h);
-  const double max_move = largest_move(particles, f);
-  // A gap changes by at most the two grains' own moves plus the affine change of the branch vector.
-  const double strain = (f - Mat<D>::Identity()).norm();
-  if (2.0 * max_move + strain * (2.0 * largest_radius_ + skin) > skin) return true;
-  double wall_move = 0.0;
-  for (int k = 0; k < D; ++k)
-    if (cell.walled(k)) wall_move = std::max(wall_move, std::abs(cell.h(k, k) - h_at_build_(k, k)));
-  return max_move + wall_move > skin;
+  return motion(particles, cell).rebuild;
 }
 
 namespace {

@@ -49,6 +49,12 @@ class VerletList {
   bool built() const { return builds_ > 0; }
 
  private:
+  // How far the grains moved since the last build: the gap closure bound and the rebuild verdict.
+  struct Motion {
+    double closure = 0.0;
+    bool rebuild = false;
+  };
+  Motion motion(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell) const;
   double largest_move(const geometry::Particles<D>& particles, const Mat<D>& affine_map) const;
 
   std::array<std::vector<double>, D> x_at_build_;

@@ -22,6 +22,15 @@ std::string values_of(const std::string& toml) {
   return out;
 }
 
+// Two runs of the same 3D state give the same grains, solid fraction, coordination and pressure.
+void expect_same_3d_state(const nlohmann::json& a, const nlohmann::json& b) {
+  EXPECT_EQ(b["dim"], 3);
+  EXPECT_EQ(a["n"], b["n"]);
+  EXPECT_EQ(a["phi"].get<double>(), b["phi"].get<double>());
+  EXPECT_EQ(a["z"].get<double>(), b["z"].get<double>());
+  EXPECT_NEAR(a["pressure"].get<double>(), b["pressure"].get<double>(), 1e-9 * a["pressure"].get<double>());
+}
+
 // A LAMMPS data file with the fourth column (density) of its Atoms lines blanked.
 std::string without_density(const std::string& data) {
   std::istringstream in(data);
@@ -139,13 +148,7 @@ TEST_F(CliRun, SampleRoundTripKeepsTheState) {
   ASSERT_TRUE(std::filesystem::exists(*this / "out/final.sample"));
   const CliResult again = run("", {"test.kind=measure", "sample.from=out/final.sample", "output.vtk=false"}, "again");
   ASSERT_EQ(again.code, 0) << again.err;
-  const auto a = summary("out");
-  const auto b = summary("again");
-  EXPECT_EQ(b["dim"], 3);
-  EXPECT_EQ(a["n"], b["n"]);
-  EXPECT_EQ(a["phi"].get<double>(), b["phi"].get<double>());
-  EXPECT_EQ(a["z"].get<double>(), b["z"].get<double>());
-  EXPECT_NEAR(a["pressure"].get<double>(), b["pressure"].get<double>(), 1e-9 * a["pressure"].get<double>());
+  expect_same_3d_state(summary("out"), summary("again"));
 }
 
 TEST_F(CliRun, LammpsRoundTripKeepsTheState) {
@@ -158,13 +161,7 @@ TEST_F(CliRun, LammpsRoundTripKeepsTheState) {
                                    "output.save_sample=false", "output.lammps_data=true"},
                               "again");
   ASSERT_EQ(again.code, 0) << again.err;
-  const auto a = summary("out");
-  const auto b = summary("again");
-  EXPECT_EQ(b["dim"], 3);
-  EXPECT_EQ(a["n"], b["n"]);
-  EXPECT_EQ(a["phi"].get<double>(), b["phi"].get<double>());
-  EXPECT_EQ(a["z"].get<double>(), b["z"].get<double>());
-  EXPECT_NEAR(a["pressure"].get<double>(), b["pressure"].get<double>(), 1e-9 * a["pressure"].get<double>());
+  expect_same_3d_state(summary("out"), summary("again"));
   // Written from what was read, the file is a fixed point, but for the density column: it is
   // recomputed as m / V and moves by an ulp at each trip (2500 -> 2500.0000000000005 -> ...9).
   EXPECT_EQ(without_density(read_text(*this / "again/final.data")), without_density(read_text(*this / "out/final.data")));
