@@ -44,16 +44,24 @@ Coordination coordination(const dynamics::System<D>& s, double force_tolerance) 
   }
 
   std::size_t gg = 0, gw = 0, gg_star = 0, gw_star = 0, rattlers = 0;
+  out.contacts.assign(n, 0);
   for (std::size_t c = 0; c < pf.size(); ++c) {
     if (!pair_carries[c]) continue;
     ++gg;
     if (s.pairs.history.sliding[c]) ++out.sliding_contacts;
-    if (!out.rattler[s.pairs.i[c]] && !out.rattler[s.pairs.j[c]]) ++gg_star;
+    if (!out.rattler[s.pairs.i[c]] && !out.rattler[s.pairs.j[c]]) {
+      ++gg_star;
+      ++out.contacts[s.pairs.i[c]];
+      ++out.contacts[s.pairs.j[c]];
+    }
   }
   for (std::size_t c = 0; c < wf.size(); ++c) {
     if (!wall_carries[c]) continue;
     ++gw;
-    if (!out.rattler[s.wall_contacts.particle[c]]) ++gw_star;
+    if (!out.rattler[s.wall_contacts.particle[c]]) {
+      ++gw_star;
+      ++out.contacts[s.wall_contacts.particle[c]];
+    }
   }
   for (bool r : out.rattler) rattlers += r ? 1 : 0;
   out.grain_contacts = gg;

@@ -1,91 +1,172 @@
 #include "staircase/dynamics/isotropic_compression.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include <fmt/format.h>
 
+#include "staircase/dynamics/fire_relaxation.hpp"
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
 
 namespace staircase::dynamics {
 
-// Contacts per grain carrying force (walls counted once): a gas, even one hot enough to hold the
-// target pressure on the walls by collisions, has far fewer than d.
 template <int D>
 double contacts_per_grain(const System<D>& s) {
+  // A gas, even one hot enough to hold the target pressure on the walls by collisions, has far fewer than d.
   std::size_t touching = 0;
   for (double f : s.pairs.history.normal_force) touching += f > 0.0 ? 2 : 0;
   for (double f : s.wall_contacts.history.normal_force) touching += f > 0.0 ? 1 : 0;
   return static_cast<double>(touching) / static_cast<double>(s.particles.size());
 }
 
+namespace {
+
+// Stage 1 hands over to stress control when the mean stress averages this fraction of the target.
+constexpr double kHandOver = 0.9;
+// ... and the volume, over that interval, shrank at less than this fraction of the full servo rate:
+// the packing has stopped densifying (a dense flow held at the target by its dynamic pressure has not).
+constexpr double kSettledRate = 0.02;
+
 template <int D>
-CompressionOutcome compress_isotropically(System<D>& s, const CompressionDef& def, const CompressionObserver<D>& observer) {
-  CompressionOutcome out;
-  s.contact.friction_coefficient = def.friction_during;
-  for (int k = 0; k < D; ++k) {
-    s.cell.driver[k].control = geometry::AxisControl::strain_rate;
-    s.cell.driver[k].strain_rate = def.strain_rate;
+void drive_by_stress(System<D>& s, double pressure) {
+  for (int a = 0; a < D; ++a) {
+    s.cell.driver[a].control = geometry::AxisControl::stress;
+    s.cell.driver[a].target_stress = pressure;
   }
-  s.cell.h_start = s.cell.h;
-  prepare(s);
-  CompressionStage stage = CompressionStage::strain_driven;
+}
+
+// Stress on each axis without the kinetic part: the wall stress on walled axes (walls feel contacts
+// only), the contact part of the Love-Weber stress on periodic axes.
+template <int D>
+Vec<D> contact_stress_on_axes(System<D>& s) {
+  Vec<D> sigma = axis_stress(s);
+  if (s.cell.all_walled()) return sigma;
+  const auto& p = s.particles;
+  const double volume = s.cell.volume();
+  for (int a = 0; a < D; ++a) {
+    if (s.cell.walled(a)) continue;
+    double kinetic = 0.0;
+    for (std::size_t g = 0; g < p.size(); ++g) kinetic += p.mass[g] * p.v[a][g] * p.v[a][g];
+    sigma[a] -= kinetic / volume;
+  }
+  return sigma;
+}
+
+// Grains and boundaries brought to rest (their kinetic energy booked as relaxation loss), forces re-evaluated.
+template <int D>
+void stop_motion(System<D>& s) {
+  auto& p = s.particles;
+  s.energy.relaxation_dissipation += grain_kinetic_energy(s) + boundary_kinetic_energy(s);
+  for (auto& component : p.v) std::fill(component.begin(), component.end(), 0.0);
+  for (auto& component : p.w) std::fill(component.begin(), component.end(), 0.0);
+  for (int a = 0; a < D; ++a) s.cell.h_dot(a, a) = 0.0;
+  evaluate_forces(s);
+}
+
+template <int D>
+void stop_boundaries(System<D>& s) {
+  s.energy.boundary_dissipation += boundary_kinetic_energy(s);
+  for (int a = 0; a < D; ++a) s.cell.h_dot(a, a) = 0.0;
+}
+
+}  // namespace
+
+template <int D>
+StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, const StageObserver<D>& observer) {
+  StageOutcome out;
   EquilibriumCriterion criterion = def.equilibrium;
   criterion.reference_pressure = def.pressure;
+  bool strain_driven = !def.skip_strain_driven;
+  if (strain_driven) {
+    for (int k = 0; k < D; ++k) {
+      s.cell.driver[k].control = geometry::AxisControl::strain_rate;
+      s.cell.driver[k].strain_rate = def.strain_rate;
+    }
+  } else {
+    drive_by_stress(s, def.pressure);
+  }
+  const Mat<D> h_start = s.cell.h_start;
+  s.cell.h_start = s.cell.h;  // strain rates are relative to the cell at the start of the stage
+  prepare(s);
+  FireRelaxation<D> fire(s, def.fire);
   const long long first_step = s.steps;
   while (true) {
-    // Stage 1 ends when the mean stress stayed above the target over a whole check interval and the
-    // grains have at least d contacts each on average: a jammed packing under compression, not the
-    // spike of a wall hitting a few grains of the gas, nor a hot gas pressing on the walls.
-    double lowest_mean_stress = std::numeric_limits<double>::infinity();
+    // Stage 1 is a first-order stress servo on the contact part of the stress: each axis shortens at the full rate while its stress is
+    // far below the target and proportionally slower as it nears it (lengthens if it overshoots),
+    // so that the gas is compressed fast and the packing jams close to the target density instead
+    // of stopping far below it on a dynamic overshoot. It hands over to stress control once the
+    // mean stress, averaged over a check interval, reached kHandOver P with at least d contacts
+    // per grain: a packing near its target, not a hot gas pressing on the walls. The kinetic stress
+    // is left out: a gas heated by its compression (SLLOD) would otherwise hold the servo at the
+    // target by collisions alone, and a monodisperse gas held so crystallizes instead of jamming.
+    double mean_stress_sum = 0.0;
+    const double volume_before = s.cell.volume();
+    const double time_before = s.time;
     for (long long k = 0; k < def.check_interval; ++k) {
-      step(s);
-      if (stage == CompressionStage::strain_driven)
-        lowest_mean_stress = std::min(lowest_mean_stress, axis_stress(s).mean());
+      if (strain_driven) {
+        step(s);
+        const Vec<D> sigma = contact_stress_on_axes(s);
+        for (int a = 0; a < D; ++a)
+          s.cell.driver[a].strain_rate = def.strain_rate * std::clamp(1.0 - sigma[a] / def.pressure, -1.0, 1.0);
+        mean_stress_sum += sigma.mean();
+      } else if (def.relaxation == Relaxation::fire) {
+        fire.step();
+      } else {
+        step(s);
+      }
     }
-    if (stage == CompressionStage::strain_driven && lowest_mean_stress >= def.pressure &&
-        contacts_per_grain(s) >= D) {
+    const double volume_rate = std::abs(std::log(s.cell.volume() / volume_before)) / (s.time - time_before);
+    if (strain_driven && mean_stress_sum >= kHandOver * def.pressure * static_cast<double>(def.check_interval) &&
+        volume_rate <= kSettledRate * D * def.strain_rate && contacts_per_grain(s) >= D) {
       // Hand over to stress control at the current wall velocity: no jolt. The driven wall's
       // kinetic energy becomes the boundary's own: booked as work of the driver.
-      for (int a = 0; a < D; ++a) {
-        s.cell.driver[a].control = geometry::AxisControl::stress;
-        s.cell.driver[a].target_stress = def.pressure;
-      }
+      drive_by_stress(s, def.pressure);
       s.energy.boundary_work += boundary_kinetic_energy(s);
-      stage = CompressionStage::stress_driven;
+      strain_driven = false;
     }
     out.last = check_equilibrium(s, criterion);
-    if (observer) observer(s, stage, out.last);
-    if (stage == CompressionStage::stress_driven && out.last.satisfied) {
+    if (!strain_driven && out.last.satisfied) {
+      // Equilibrium is a property of the state at rest: the viscous forces of the residual motion
+      // must not hide an unbalanced force. Stop everything, re-evaluate, and check again.
+      stop_motion(s);
+      out.last = check_equilibrium(s, criterion);
+    }
+    out.steps = s.steps - first_step;
+    if (observer) observer(s, strain_driven ? "strain_driven" : "stress_driven", out.last);
+    if (!strain_driven && out.last.satisfied) {
       out.converged = true;
       out.reason = "equilibrium";
       break;
     }
-    if (s.steps - first_step >= def.max_steps) {
+    if (out.steps >= def.max_steps) {
       out.reason = fmt::format("step budget of {} exhausted before equilibrium (max force {:.3g} P a^(d-1), max torque "
                                "{:.3g} P a^d, stress error {:.3g} P)",
                                def.max_steps, out.last.max_force, out.last.max_torque, out.last.stress_error);
       break;
     }
   }
-  // Friction of the test, with all tangential springs unloaded (SPEC 5).
-  s.contact.friction_coefficient = def.friction_after;
-  for (auto* hist : {&s.pairs.history, &s.wall_contacts.history})
-    for (auto& component : hist->tangential_force) std::fill(component.begin(), component.end(), 0.0);
-  s.energy.boundary_dissipation += boundary_kinetic_energy(s);  // the boundaries are stopped
-  for (int a = 0; a < D; ++a) s.cell.h_dot(a, a) = 0.0;
-  evaluate_forces(s);
+  fire.finish();
+  stop_boundaries(s);
+  s.cell.h_start = h_start;
   out.last = check_equilibrium(s, criterion);
-  if (out.converged && !out.last.satisfied) {
-    out.converged = false;
-    out.reason = "equilibrium lost when friction was set";
-  }
-  if (observer) observer(s, CompressionStage::done, out.last);
   return out;
 }
 
-template CompressionOutcome compress_isotropically(System<2>&, const CompressionDef&, const CompressionObserver<2>&);
-template CompressionOutcome compress_isotropically(System<3>&, const CompressionDef&, const CompressionObserver<3>&);
+template <int D>
+void set_friction_unloaded(System<D>& s, double friction) {
+  s.contact.friction_coefficient = friction;
+  for (auto* hist : {&s.pairs.history, &s.wall_contacts.history})
+    for (auto& component : hist->tangential_force) std::fill(component.begin(), component.end(), 0.0);
+  if (s.neighbors.builds() > 0) evaluate_forces(s);  // a gas not yet stepped has no contacts to re-evaluate
+}
+
+template StageOutcome compress_isotropically(System<2>&, const CompressionDef&, const StageObserver<2>&);
+template StageOutcome compress_isotropically(System<3>&, const CompressionDef&, const StageObserver<3>&);
+template void set_friction_unloaded(System<2>&, double);
+template void set_friction_unloaded(System<3>&, double);
+template double contacts_per_grain(const System<2>&);
+template double contacts_per_grain(const System<3>&);
 
 }  // namespace staircase::dynamics

@@ -6,14 +6,17 @@
 #include <cmath>
 #include <optional>
 
+#include <Eigen/Eigenvalues>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "staircase/analysis/state_measures.hpp"
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
-#include "staircase/dynamics/isotropic_compression.hpp"
 #include "staircase/experiment/curve_table.hpp"
+#include "staircase/experiment/protocol_config.hpp"
+#include "staircase/analysis/bulk_measures.hpp"
 #include "staircase/experiment/progress_line.hpp"
 #include "staircase/io/atomic_file.hpp"
 #include "staircase/io/errors.hpp"
@@ -61,7 +64,19 @@ nlohmann::json summary_of(dynamics::System<D>& s, const analysis::StateMeasures<
   j["z"] = m.coordination.z;
   j["z_star"] = m.coordination.z_star;
   j["rattler_fraction"] = m.coordination.rattler_fraction;
+  const auto bulk = analysis::bulk_measures(s, m.coordination, a);
+  j["phi_bulk"] = bulk.solid_fraction;
+  j["z_bulk"] = bulk.z;
+  j["z_star_bulk"] = bulk.z_star;
+  j["rattler_fraction_bulk"] = bulk.rattler_fraction;
+  j["bulk_grains"] = bulk.grains;
   j["pressure"] = m.mean_stress;
+  {
+    // Deviation from isotropy: spread of the principal stresses over the mean (0 when isotropic).
+    const Eigen::SelfAdjointEigenSolver<Mat<D>> principal(m.love_weber);
+    const double p = m.love_weber.trace() / D;
+    j["stress_anisotropy"] = p != 0.0 ? (principal.eigenvalues().maxCoeff() - principal.eigenvalues().minCoeff()) / p : 0.0;
+  }
   j["reference_pressure"] = pressure;
   j["stress"] = matrix_json<D>(m.love_weber);
   j["axis_stress"] = vector_json<D>(m.axis_stress);
@@ -86,6 +101,7 @@ nlohmann::json summary_of(dynamics::System<D>& s, const analysis::StateMeasures<
                  {"damping_dissipation", s.energy.damping_dissipation},
                  {"friction_dissipation", s.energy.friction_dissipation},
                  {"boundary_dissipation", s.energy.boundary_dissipation},
+                 {"relaxation_dissipation", s.energy.relaxation_dissipation},
                  {"boundary_kinetic", dynamics::boundary_kinetic_energy(s)}};
   j["max_force"] = m.equilibrium.max_force;
   j["max_torque"] = m.equilibrium.max_torque;
@@ -123,6 +139,17 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   const auto start = Clock::now();
   // Bad input (a sample that cannot be built or is inconsistent) is rejected before anything is written.
   dynamics::System<D> s = io::build_system<D>(c);
+  const std::string& kind = c.text("test.kind");
+  std::optional<prep::ProtocolDef> protocol;
+  double pressure_before = 0.0;  // set_pressure: the pressure the sample carries
+  if (kind == "compress" || kind == "set_pressure") protocol = protocol_from<D>(c, s);
+  if (kind == "set_pressure") {
+    dynamics::prepare(s);
+    pressure_before = dynamics::axis_stress(s).mean();
+    if (!(pressure_before > 0.0))
+      throw io::InputError(fmt::format("test.kind = \"set_pressure\": the sample carries no pressure (mean stress {:.3g}): "
+                                       "it must be a packing, e.g. one saved by test.kind = \"compress\"", pressure_before));
+  }
   prepare_output(c, out);
   const double pressure = c.real("sample.pressure");
   dynamics::EquilibriumCriterion criterion;
@@ -142,49 +169,37 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
     last_vtk_step = sys.steps;
   };
 
-  const std::string& kind = c.text("test.kind");
   bool complete = true;
   std::string reason;
   bool has_curve = false;
+  std::string state;
   s.cell.h_start = s.cell.h;
 
   if (kind == "measure") {
     dynamics::prepare(s);
     snapshot(s);
-  } else if (kind == "compress") {
+  } else if (kind == "compress" || kind == "set_pressure") {
     has_curve = true;
-    dynamics::CompressionDef def;
-    def.pressure = pressure;
-    double rate = c.real("test.strain_rate");
-    if (rate == 0.0) {
-      const double m = mean_grain_mass(s);
-      const double a = io::largest_diameter(s);
-      rate = c.real("test.inertial_number") * (D == 2 ? std::sqrt(pressure / m) : std::sqrt(a * pressure / m));
+    const prep::ProtocolDef& def = *protocol;
+    const auto observer = [&](dynamics::System<D>& sys, std::string_view stage, const dynamics::EquilibriumReport& r) {
+      curve.add(sys, analysis::measure_state(sys, criterion), std::string(stage));
+      curve.flush_if_stale();
+      const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+      progress.update(progress_text(sys, std::string(stage).c_str(), r, def.compression.max_steps, sys.steps, seconds));
+      if (vtk_interval > 0 && sys.steps >= next_vtk) {
+        snapshot(sys);
+        next_vtk += vtk_interval;
+      }
+    };
+    dynamics::prepare(s);
+    snapshot(s);
+    prep::ProtocolOutcome outcome;
+    if (kind == "compress") {
+      outcome = prep::run_protocol<D>(s, def, observer);
+      state = std::string(prep::to_string(def.state));
+    } else {
+      outcome = prep::change_pressure<D>(s, pressure_before, def, observer);
     }
-    def.strain_rate = rate;
-    def.friction_during = c.real("test.compress_friction");
-    def.friction_after = s.contact.friction_coefficient;
-    def.equilibrium = criterion;
-    def.max_steps = c.integer("test.max_steps");
-    def.check_interval = c.integer("test.check_interval");
-    if (vtk) {
-      dynamics::prepare(s);
-      snapshot(s);
-    }
-    const auto outcome = dynamics::compress_isotropically<D>(
-        s, def, [&](dynamics::System<D>& sys, dynamics::CompressionStage stage, const dynamics::EquilibriumReport& r) {
-          const char* name = stage == dynamics::CompressionStage::strain_driven   ? "strain_driven"
-                             : stage == dynamics::CompressionStage::stress_driven ? "stress_driven"
-                                                                                  : "final";
-          curve.add(sys, analysis::measure_state(sys, criterion), name);
-          curve.flush_if_stale();
-          const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-          progress.update(progress_text(sys, name, r, def.max_steps, sys.steps, seconds));
-          if (vtk_interval > 0 && sys.steps >= next_vtk) {
-            snapshot(sys);
-            next_vtk += vtk_interval;
-          }
-        });
     complete = outcome.converged;
     reason = outcome.reason;
   } else if (kind == "run") {
@@ -220,6 +235,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   if (c.boolean("output.lammps_data")) io::write_lammps_data(out / "final.data", s);
   nlohmann::json summary = summary_of(s, measures, c, pressure);
   summary["test"] = kind;
+  if (!state.empty()) summary["state"] = state;
   summary["complete"] = complete;
   if (!reason.empty()) summary["reason"] = reason;
   summary["wall_seconds"] = std::chrono::duration<double>(Clock::now() - start).count();

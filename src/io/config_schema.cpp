@@ -22,7 +22,22 @@ const std::vector<KeyInfo>& config_schema() {
        "grain density (per unit thickness in 2D: m = rho pi R^2)", {}, true},
       {"sample.boundary", T::text, "-", std::string("walls"), std::string("periodic"),
        "cell of a generated sample: rigid walls (fixed at 0, mobile at L) or periodic", {"walls", "periodic"}},
-      {"sample.gas_fraction", T::real, "-", 0.5, 0.35, "solid fraction of the initial random gas", {}, true},
+      {"sample.state", T::text, "-", std::string("frictionless"), std::string("A"),
+       "compress: preparation route (SPEC 5): frictionless (frictionless compression, then contact.friction "
+       "with unloaded springs), A (frictionless to sample.low_pressure, then friction and compression), C (A's "
+       "frictionless packing dilated, agitated, recompressed with friction), D (compression with friction)",
+       {"frictionless", "A", "C", "D"}},
+      {"sample.low_pressure", T::real, "stress", 0.0, 1.0e4,
+       "compress, states A and C: pressure of the frictionless stage (0: sample.pressure)", {}, false, true},
+      {"sample.dilation", T::real, "-", 0.01, 0.01,
+       "compress, state C: relative decrease of the solid fraction by the homothetic dilation", {}, true},
+      {"sample.agitation_speed", T::real, "sqrt(P/rho)", 1.0, 1.0,
+       "compress, state C: rms speed of the random velocities of the agitation, in units of "
+       "sqrt(low pressure / density)", {}, true},
+      {"sample.agitation_time", T::real, "a / speed", 20.0, 20.0,
+       "compress, state C: duration of the agitation at constant volume, in flights of one diameter at "
+       "the agitation speed", {}, true},
+      {"sample.gas_fraction", T::real, "-", 0.5, 0.3, "solid fraction of the initial random gas", {}, true},
       // contact
       {"contact.law", T::text, "-", std::string("linear"), std::string("hertz_mindlin"),
        "contact law: linear Cundall-Strack springs or simplified Hertz-Mindlin", {"linear", "hertz_mindlin"}},
@@ -52,20 +67,27 @@ const std::vector<KeyInfo>& config_schema() {
        {}, false, true},
       // test
       {"test.kind", T::text, "-", std::string("compress"), std::string("compress"),
-       "measure: measure the sample as given; compress: isotropic compression to sample.pressure until "
-       "equilibrium; run: integrate test.steps steps with the boundaries held",
-       {"measure", "compress", "run"}},
+       "measure: measure the sample as given; compress: prepare a packing at sample.pressure by the route "
+       "sample.state; set_pressure: bring a packing (sample.from) to sample.pressure quasistatically; "
+       "run: integrate test.steps steps with the boundaries held",
+       {"measure", "compress", "set_pressure", "run"}},
       {"test.tolerance", T::real, "-", 1.0e-5, 1.0e-4,
        "equilibrium tolerance: forces < tol P a^(d-1), torques < tol P a^d, stresses within tol P", {}, true},
-      {"test.max_steps", T::integer, "-", 4000000LL, 4000000LL, "compress: budget of time steps before equilibrium", {}, true},
+      {"test.max_steps", T::integer, "-", 4000000LL, 4000000LL,
+       "compress, set_pressure: budget of time steps of each stage before equilibrium", {}, true},
       {"test.check_interval", T::integer, "-", 200LL, 200LL, "time steps between equilibrium checks and curve rows", {}, true},
-      {"test.inertial_number", T::real, "-", 1.0e-2, 1.0e-2,
-       "compress: inertial number of the first, strain-rate-driven stage (I = rate sqrt(m/P) in 2D, "
-       "rate sqrt(m/(a P)) in 3D)", {}, true},
+      {"test.inertial_number", T::real, "-", 5.0e-2, 5.0e-2,
+       "compress: largest inertial number of the strain-rate servo that compresses the gas (I = rate sqrt(m/P) "
+       "in 2D, rate sqrt(m/(a P)) in 3D, P the target of the stage)", {}, true},
       {"test.strain_rate", T::real, "1/time", 0.0, 0.0, "compress: strain rate of the first stage (0: from test.inertial_number)", {}, false, true},
-      {"test.compress_friction", T::real, "-", 0.0, 0.0,
-       "compress: friction during compression; contact.friction is set afterwards with zero tangential forces",
-       {}, false, true},
+      {"test.relaxation", T::text, "-", std::string("fire"), std::string("fire"),
+       "compress, set_pressure: relaxation under stress control, FIRE quench (fast) or the plain damped dynamics",
+       {"fire", "dynamics"}},
+      {"test.fire_time_step_factor", T::real, "-", 6.0, 6.0,
+       "FIRE: longest time step, in units of the integration time step", {}, true},
+      {"test.pressure_ratio", T::real, "-", 2.0, 2.0,
+       "set_pressure and state A: the pressure changes by factors of at most this, each relaxed to equilibrium",
+       {}, true},
       {"test.steps", T::integer, "-", 1000LL, 1000LL, "run: number of time steps", {}, true},
       // output
       {"output.vtk", T::boolean, "-", true, true, "write VTK snapshots (grains and contact forces) and a .pvd series"},

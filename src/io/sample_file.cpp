@@ -209,9 +209,11 @@ std::string format_sample(const dynamics::System<D>& s) {
   fmt::format_to(to, "dimension {}\n", D);
   fmt::format_to(to, "counts particles {} pairs {} wall_contacts {}\n", p.size(), s.pairs.size(), s.wall_contacts.size());
   fmt::format_to(to, "time {:a}\ntime_step {:a}\nsteps {}\n", s.time, s.time_step, s.steps);
-  fmt::format_to(to, "energy boundary_work {:a} damping_dissipation {:a} friction_dissipation {:a} boundary_dissipation {:a}\n",
+  fmt::format_to(to,
+                 "energy boundary_work {:a} damping_dissipation {:a} friction_dissipation {:a} boundary_dissipation {:a} "
+                 "relaxation_dissipation {:a}\n",
                  s.energy.boundary_work, s.energy.damping_dissipation, s.energy.friction_dissipation,
-                 s.energy.boundary_dissipation);
+                 s.energy.boundary_dissipation, s.energy.relaxation_dissipation);
   fmt::format_to(to, "neighbors skin {:a} frozen {}\n", s.neighbors.skin, s.neighbors.frozen() ? 1 : 0);
   const std::pair<const char*, const Mat<D>*> matrices[] = {{"h", &s.cell.h}, {"h_dot", &s.cell.h_dot}, {"h_start", &s.cell.h_start}};
   for (const auto& [name, m] : matrices) {
@@ -337,7 +339,7 @@ dynamics::System<D> parse_sample(std::string_view text, const std::string& sourc
     f.expect_end("'steps <count>'");
   }
   {
-    const char* expected = "'energy boundary_work <> damping_dissipation <> friction_dissipation <> boundary_dissipation <>'";
+    const char* expected = "'energy boundary_work <> damping_dissipation <> friction_dissipation <> boundary_dissipation <> relaxation_dissipation <>'";
     Fields f = in.line(expected);
     f.keyword("energy");
     f.keyword("boundary_work");
@@ -348,6 +350,8 @@ dynamics::System<D> parse_sample(std::string_view text, const std::string& sourc
     s.energy.friction_dissipation = f.real("friction_dissipation");
     f.keyword("boundary_dissipation");
     s.energy.boundary_dissipation = f.real("boundary_dissipation");
+    f.keyword("relaxation_dissipation");
+    s.energy.relaxation_dissipation = f.real("relaxation_dissipation");
     f.expect_end(expected);
   }
   bool frozen = false;

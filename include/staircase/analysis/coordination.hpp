@@ -23,6 +23,7 @@ struct Coordination {
   std::size_t sliding_contacts = 0;
   double sliding_fraction = 0.0;   // sliding / force-carrying grain-grain contacts
   std::vector<bool> rattler;
+  std::vector<int> contacts;       // per grain: force-carrying contacts counted in z (0 for rattlers)
 };
 
 inline constexpr double kDefaultForceTolerance = 1e-9;

@@ -3,41 +3,54 @@
 // (SPEC 5). Stage 1 shrinks every axis at a constant strain rate until the mean stress on the
 // axes has stayed above the target for a whole check interval with at least d contacts per grain
 // (a jammed packing, not a gas); stage 2 drives every axis towards the target stress (walls or cell with
-// their own mass and damping) until the equilibrium criterion holds or the step budget is spent.
-// Friction during compression is test.compress_friction (0: frictionless, as in SPEC 5); the test
-// value is set afterwards with all tangential forces zero.
+// their own mass and damping) and relaxes the packing, by FIRE or by the plain damped dynamics,
+// until the equilibrium criterion holds or the step budget is spent. A packing that is already
+// dense (a saved sample brought to another pressure) may skip stage 1.
 #include <functional>
 #include <string>
+#include <string_view>
 
 #include "staircase/dynamics/equilibrium.hpp"
+#include "staircase/dynamics/fire_relaxation.hpp"
 #include "staircase/dynamics/system.hpp"
 
 namespace staircase::dynamics {
 
+enum class Relaxation { fire, dynamics };
+
 struct CompressionDef {
   double pressure = 0.0;             // target P, compression positive
   double strain_rate = 0.0;          // of stage 1 [1/time]
-  double friction_during = 0.0;      // mu while compressing
-  double friction_after = 0.0;       // mu of the test that follows
-  EquilibriumCriterion equilibrium;  // with reference_pressure = pressure
-  long long max_steps = 0;
+  bool skip_strain_driven = false;   // start under stress control (the sample is already a packing)
+  Relaxation relaxation = Relaxation::fire;
+  FireParameters fire;
+  EquilibriumCriterion equilibrium;  // reference_pressure is set to pressure
+  long long max_steps = 0;           // budget of the whole compression
   long long check_interval = 200;
 };
 
-enum class CompressionStage { strain_driven, stress_driven, done };
-
-struct CompressionOutcome {
+struct StageOutcome {
   bool converged = false;
   std::string reason;  // "equilibrium" or why it stopped
   EquilibriumReport last;
+  long long steps = 0;
 };
 
-// Called every check_interval steps (and at the end) with the stage and the last equilibrium check.
+// Called every check interval (and at the end of a stage) with the stage name and the last check.
 template <int D>
-using CompressionObserver = std::function<void(System<D>&, CompressionStage, const EquilibriumReport&)>;
+using StageObserver = std::function<void(System<D>&, std::string_view stage, const EquilibriumReport&)>;
 
+// Compresses with the friction currently set in system.contact; the boundaries end at rest
+// (their kinetic energy booked as boundary dissipation), stress-driven at the target.
 template <int D>
-CompressionOutcome compress_isotropically(System<D>& system, const CompressionDef& def,
-                                          const CompressionObserver<D>& observer = {});
+StageOutcome compress_isotropically(System<D>& system, const CompressionDef& def, const StageObserver<D>& observer = {});
+
+// Sets the friction coefficient with every tangential spring unloaded (SPEC 5) and re-evaluates the forces.
+template <int D>
+void set_friction_unloaded(System<D>& system, double friction);
+
+// Contacts per grain carrying force (walls counted once).
+template <int D>
+double contacts_per_grain(const System<D>& system);
 
 }  // namespace staircase::dynamics

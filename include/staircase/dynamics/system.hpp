@@ -19,6 +19,7 @@ struct EnergyLedger {
   double damping_dissipation = 0.0;  // normal viscous damping of the contacts
   double friction_dissipation = 0.0; // Coulomb sliding, and the Mindlin rescaling of F_T
   double boundary_dissipation = 0.0; // viscous damping of the wall / cell motion
+  double relaxation_dissipation = 0.0; // kinetic energy removed by a FIRE quench (preparation only)
 };
 
 template <int D>

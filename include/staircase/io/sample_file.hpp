@@ -37,7 +37,7 @@
 
 namespace staircase::io {
 
-inline constexpr int kSampleFormatVersion = 1;
+inline constexpr int kSampleFormatVersion = 2;  // 2: energy line has relaxation_dissipation
 
 template <int D>
 std::string format_sample(const dynamics::System<D>& system);

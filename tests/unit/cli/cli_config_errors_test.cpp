@@ -93,7 +93,7 @@ TEST_F(CliConfigErrors, DimensionFour) {
 
 TEST_F(CliConfigErrors, UnknownChoice) {
   EXPECT_BAD_INPUT(run("", {"test.kind=foo"}), *this / "out", "'test.kind'", "\"foo\"",
-                   "must be one of: measure, compress, run");
+                   "must be one of: measure, compress, set_pressure, run");
 }
 
 TEST_F(CliConfigErrors, UnknownChoiceInFile) {

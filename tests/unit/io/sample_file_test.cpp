@@ -244,9 +244,9 @@ TEST(SampleFile, TruncationIsDetected) {
 
 TEST(SampleFile, OtherVersionsAndFilesAreRefusedByName) {
   const std::string text = io::format_sample(stepped_disks());
-  std::string v2 = body_of(text);
-  v2.replace(0, std::string("staircase-sample 1").size(), "staircase-sample 2");
-  expect_input_error(seal(v2), {"x.sample:1:", "format version 2: expected 1"});
+  std::string v1 = body_of(text);
+  v1.replace(0, std::string("staircase-sample 2").size(), "staircase-sample 1");
+  expect_input_error(seal(v1), {"x.sample:1:", "format version 1: expected 2"});
   expect_input_error("LAMMPS data file\n\n2 atoms\n", {"x.sample:1:", "not a staircase sample"});
 }
 
