@@ -43,12 +43,14 @@ Coordination coordination(const dynamics::System<D>& s, double force_tolerance) 
       }
   }
 
+  // Without friction every tangential trial "leaves" the cone |F_T| <= 0: no contact is said to slide.
+  const bool frictional = s.contact.friction_coefficient > 0.0;
   std::size_t gg = 0, gw = 0, gg_star = 0, gw_star = 0, rattlers = 0;
   out.contacts.assign(n, 0);
   for (std::size_t c = 0; c < pf.size(); ++c) {
     if (!pair_carries[c]) continue;
     ++gg;
-    if (s.pairs.history.sliding[c]) ++out.sliding_contacts;
+    if (frictional && s.pairs.history.sliding[c]) ++out.sliding_contacts;
     if (!out.rattler[s.pairs.i[c]] && !out.rattler[s.pairs.j[c]]) {
       ++gg_star;
       ++out.contacts[s.pairs.i[c]];

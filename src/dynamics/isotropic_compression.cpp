@@ -6,7 +6,6 @@
 
 #include <fmt/format.h>
 
-#include "staircase/dynamics/fire_relaxation.hpp"
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
 
@@ -54,17 +53,6 @@ Vec<D> contact_stress_on_axes(System<D>& s) {
   return sigma;
 }
 
-// Grains and boundaries brought to rest (their kinetic energy booked as relaxation loss), forces re-evaluated.
-template <int D>
-void stop_motion(System<D>& s) {
-  auto& p = s.particles;
-  s.energy.relaxation_dissipation += grain_kinetic_energy(s) + boundary_kinetic_energy(s);
-  for (auto& component : p.v) std::fill(component.begin(), component.end(), 0.0);
-  for (auto& component : p.w) std::fill(component.begin(), component.end(), 0.0);
-  for (int a = 0; a < D; ++a) s.cell.h_dot(a, a) = 0.0;
-  evaluate_forces(s);
-}
-
 template <int D>
 void stop_boundaries(System<D>& s) {
   s.energy.boundary_dissipation += boundary_kinetic_energy(s);
@@ -90,35 +78,29 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
   const Mat<D> h_start = s.cell.h_start;
   s.cell.h_start = s.cell.h;  // strain rates are relative to the cell at the start of the stage
   prepare(s);
-  FireRelaxation<D> fire(s, def.fire);
   const long long first_step = s.steps;
-  while (true) {
-    // Stage 1 is a first-order stress servo on the contact part of the stress: each axis shortens at the full rate while its stress is
-    // far below the target and proportionally slower as it nears it (lengthens if it overshoots),
-    // so that the gas is compressed fast and the packing jams close to the target density instead
-    // of stopping far below it on a dynamic overshoot. It hands over to stress control once the
-    // mean stress, averaged over a check interval, reached kHandOver P with at least d contacts
-    // per grain: a packing near its target, not a hot gas pressing on the walls. The kinetic stress
-    // is left out: a gas heated by its compression (SLLOD) would otherwise hold the servo at the
-    // target by collisions alone, and a monodisperse gas held so crystallizes instead of jamming.
+  // Stage 1, a first-order stress servo on the contact part of the stress: each axis shortens at
+  // the full rate while its stress is far below the target and proportionally slower as it nears
+  // it (lengthens if it overshoots), so that the gas is compressed fast and the packing jams close
+  // to the target density instead of stopping far below it on a dynamic overshoot. It hands over
+  // to stress control once the mean stress, averaged over a check interval, reached kHandOver P,
+  // the volume has stopped shrinking and there are at least d contacts per grain: a packing near
+  // its target, not a hot gas pressing on the walls. The kinetic stress is left out: a gas heated
+  // by its compression (SLLOD) would otherwise hold the servo at the target by collisions alone,
+  // and a monodisperse gas held so crystallizes instead of jamming.
+  while (strain_driven) {
     double mean_stress_sum = 0.0;
     const double volume_before = s.cell.volume();
     const double time_before = s.time;
     for (long long k = 0; k < def.check_interval; ++k) {
-      if (strain_driven) {
-        step(s);
-        const Vec<D> sigma = contact_stress_on_axes(s);
-        for (int a = 0; a < D; ++a)
-          s.cell.driver[a].strain_rate = def.strain_rate * std::clamp(1.0 - sigma[a] / def.pressure, -1.0, 1.0);
-        mean_stress_sum += sigma.mean();
-      } else if (def.relaxation == Relaxation::fire) {
-        fire.step();
-      } else {
-        step(s);
-      }
+      step(s);
+      const Vec<D> sigma = contact_stress_on_axes(s);
+      for (int a = 0; a < D; ++a)
+        s.cell.driver[a].strain_rate = def.strain_rate * std::clamp(1.0 - sigma[a] / def.pressure, -1.0, 1.0);
+      mean_stress_sum += sigma.mean();
     }
     const double volume_rate = std::abs(std::log(s.cell.volume() / volume_before)) / (s.time - time_before);
-    if (strain_driven && mean_stress_sum >= kHandOver * def.pressure * static_cast<double>(def.check_interval) &&
+    if (mean_stress_sum >= kHandOver * def.pressure * static_cast<double>(def.check_interval) &&
         volume_rate <= kSettledRate * D * def.strain_rate && contacts_per_grain(s) >= D) {
       // Hand over to stress control at the current wall velocity: no jolt. The driven wall's
       // kinetic energy becomes the boundary's own: booked as work of the driver.
@@ -127,27 +109,28 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
       strain_driven = false;
     }
     out.last = check_equilibrium(s, criterion);
-    if (!strain_driven && out.last.satisfied) {
-      // Equilibrium is a property of the state at rest: the viscous forces of the residual motion
-      // must not hide an unbalanced force. Stop everything, re-evaluate, and check again.
-      stop_motion(s);
-      out.last = check_equilibrium(s, criterion);
-    }
     out.steps = s.steps - first_step;
     if (observer) observer(s, strain_driven ? "strain_driven" : "stress_driven", out.last);
-    if (!strain_driven && out.last.satisfied) {
-      out.converged = true;
-      out.reason = "equilibrium";
-      break;
-    }
-    if (out.steps >= def.max_steps) {
-      out.reason = fmt::format("step budget of {} exhausted before equilibrium (max force {:.3g} P a^(d-1), max torque "
-                               "{:.3g} P a^d, stress error {:.3g} P)",
-                               def.max_steps, out.last.max_force, out.last.max_torque, out.last.stress_error);
-      break;
+    if (strain_driven && out.steps >= def.max_steps) {
+      out.reason = fmt::format("step budget of {} exhausted before the packing reached the target (stress error {:.3g} P)",
+                               def.max_steps, out.last.stress_error);
+      s.cell.h_start = h_start;
+      return out;
     }
   }
-  fire.finish();
+  // Stage 2: relaxation under stress control, with what is left of the budget.
+  RelaxationDef relax;
+  relax.method = def.relaxation;
+  relax.fire = def.fire;
+  relax.criterion = criterion;
+  relax.max_steps = std::max(def.check_interval, def.max_steps - out.steps);
+  relax.check_interval = def.check_interval;
+  const RelaxationOutcome relaxed = relax_to_equilibrium<D>(s, relax, [&](System<D>& sys, const EquilibriumReport& r) {
+    if (observer) observer(sys, "stress_driven", r);
+  });
+  out.converged = relaxed.converged;
+  out.reason = relaxed.reason;
+  out.steps = s.steps - first_step;
   stop_boundaries(s);
   s.cell.h_start = h_start;
   out.last = check_equilibrium(s, criterion);

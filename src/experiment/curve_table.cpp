@@ -14,11 +14,12 @@ CurveTable<D>::CurveTable(std::filesystem::path path, double reference_pressure)
   text_ += "eps_v,q_over_p,p_over_P,phi,z,z_star,rattler_fraction,sliding_fraction,kinetic_energy,"
            "elastic_energy,max_force,max_torque,in_equilibrium,sigma_xx,sigma_yy,";
   if (D == 3) text_ += "sigma_zz,";
-  text_ += "stage\n";
+  text_ += "peak_kinetic_energy,relaxation_steps,stage\n";
 }
 
 template <int D>
-void CurveTable<D>::add(const dynamics::System<D>& s, const analysis::StateMeasures<D>& m, const std::string& stage) {
+void CurveTable<D>::add(const dynamics::System<D>& s, const analysis::StateMeasures<D>& m, const std::string& stage,
+                        const RowHistory& history) {
   // Axis 1 is the last Cartesian axis (axial); 2 and 3 the others in order.
   std::string row = fmt::format("{:.10g},{},{:.10g},", s.time, s.steps, m.strain[D - 1]);
   for (int k = 0; k < D - 1; ++k) row += fmt::format("{:.10g},", m.strain[k]);
@@ -28,6 +29,7 @@ void CurveTable<D>::add(const dynamics::System<D>& s, const analysis::StateMeasu
                      m.coordination.sliding_fraction, m.kinetic_energy, m.elastic_energy, m.equilibrium.max_force,
                      m.equilibrium.max_torque, m.equilibrium.satisfied ? 1 : 0);
   for (int k = 0; k < D; ++k) row += fmt::format("{:.10g},", m.axis_stress[k]);
+  row += fmt::format("{:.6g},{},", history.peak_kinetic_energy, history.steps);
   row += stage + "\n";
   text_ += row;
   ++rows_;

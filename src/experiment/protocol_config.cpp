@@ -33,8 +33,8 @@ prep::ProtocolDef protocol_from(const io::Config& c, const dynamics::System<D>& 
   def.seed = static_cast<std::uint64_t>(c.integer("sample.seed"));
 
   auto& comp = def.compression;
-  comp.strain_rate = c.real("test.strain_rate");
-  def.inertial_number = c.real("test.inertial_number");
+  comp.strain_rate = 0.0;  // from the inertial number at each stage's pressure
+  def.inertial_number = c.real("sample.compression_inertial_number");
   def.inertial_rate_scale = D == 2 ? std::sqrt(1.0 / m) : std::sqrt(a / m);
   comp.relaxation = c.text("test.relaxation") == "fire" ? dynamics::Relaxation::fire : dynamics::Relaxation::dynamics;
   comp.fire.max_time_step_factor = c.real("test.fire_time_step_factor");

@@ -2,8 +2,10 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <optional>
 
 #include <Eigen/Eigenvalues>
@@ -14,7 +16,10 @@
 #include "staircase/analysis/state_measures.hpp"
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
+#include "staircase/experiment/convergence_estimate.hpp"
 #include "staircase/experiment/curve_table.hpp"
+#include "staircase/loading/biaxial_sic.hpp"
+#include "staircase/loading/triaxial_src.hpp"
 #include "staircase/experiment/protocol_config.hpp"
 #include "staircase/analysis/bulk_measures.hpp"
 #include "staircase/experiment/progress_line.hpp"
@@ -117,12 +122,42 @@ nlohmann::json summary_of(dynamics::System<D>& s, const analysis::StateMeasures<
 }
 
 template <int D>
-std::string progress_text(const dynamics::System<D>& s, const char* stage, const dynamics::EquilibriumReport& r,
-                          long long budget, long long used, double seconds) {
+std::string progress_text(const dynamics::System<D>& s, const std::string& stage, const dynamics::EquilibriumReport& r,
+                          double tolerance, long long budget, long long used, double seconds,
+                          ConvergenceEstimate* estimate = nullptr) {
   const double fraction = budget > 0 ? static_cast<double>(used) / static_cast<double>(budget) : 0.0;
-  const double left = fraction > 0 ? seconds * (1.0 - fraction) / fraction : 0.0;
-  return fmt::format("{} step {} | stress error {:.2e} P | max force {:.2e} | budget {:.0f}% | at most {:.0f} s left",
-                     stage, s.steps, r.stress_error, r.max_force, 100.0 * fraction, left);
+  std::string text = fmt::format("{} step {} | stress error {:.2e} P | max force {:.2e}", stage, s.steps, r.stress_error,
+                                 r.max_force);
+  if (estimate) {
+    estimate->add(stage, s.steps, seconds, std::max({r.max_force, r.max_torque, r.stress_error}) / tolerance);
+    if (const auto left = estimate->seconds_left()) text += fmt::format(" | about {:.0f} s left in this stage", *left);
+  } else if (fraction > 0.0) {
+    text += fmt::format(" | {:.0f}% | {:.0f} s left", 100.0 * fraction, seconds * (1.0 - fraction) / fraction);
+  }
+  return text;
+}
+
+// test.unload_at: comma-separated numbers, ascending.
+std::vector<double> unload_points(const io::Config& c) {
+  std::vector<double> points;
+  const std::string& text = c.text("test.unload_at");
+  std::size_t begin = 0;
+  while (begin < text.size()) {
+    const std::size_t end = std::min(text.find(',', begin), text.size());
+    std::string item = text.substr(begin, end - begin);
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    char* stop = nullptr;
+    const double x = std::strtod(item.c_str(), &stop);
+    if (item.empty() || *stop != '\0' || !std::isfinite(x) || x <= 0.0 || (!points.empty() && x <= points.back()))
+      throw io::InputError(fmt::format("test.unload_at = \"{}\": expected positive numbers in ascending order, "
+                                       "separated by commas (at \"{}\")", text, item));
+    points.push_back(x);
+    begin = end + 1;
+  }
+  if (!points.empty() && !(c.real("test.unload_by") > 0.0))
+    throw io::InputError("test.unload_at is set: test.unload_by must be > 0");
+  return points;
 }
 
 // The result folder, emptied of a stale summary, with the resolved configuration.
@@ -142,7 +177,12 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   const std::string& kind = c.text("test.kind");
   std::optional<prep::ProtocolDef> protocol;
   double pressure_before = 0.0;  // set_pressure: the pressure the sample carries
-  if (kind == "compress" || kind == "set_pressure") protocol = protocol_from<D>(c, s);
+  const bool loading_test = kind == "biaxial_sic" || kind == "triaxial_src";
+  if (kind == "compress" || kind == "set_pressure" || (loading_test && c.text("sample.from").empty()))
+    protocol = protocol_from<D>(c, s);
+  const std::vector<double> unload_at = unload_points(c);
+  if (kind == "biaxial_sic" && !s.cell.any_walls() && D == 2)
+    throw io::InputError("test.kind = \"biaxial_sic\" in 2D needs walls (sample.boundary = \"walls\")");
   if (kind == "set_pressure") {
     dynamics::prepare(s);
     pressure_before = dynamics::axis_stress(s).mean();
@@ -173,6 +213,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   std::string reason;
   bool has_curve = false;
   std::string state;
+  nlohmann::json summary_extra = nlohmann::json::object();
   s.cell.h_start = s.cell.h;
 
   if (kind == "measure") {
@@ -181,11 +222,12 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   } else if (kind == "compress" || kind == "set_pressure") {
     has_curve = true;
     const prep::ProtocolDef& def = *protocol;
+    ConvergenceEstimate estimate;
     const auto observer = [&](dynamics::System<D>& sys, std::string_view stage, const dynamics::EquilibriumReport& r) {
       curve.add(sys, analysis::measure_state(sys, criterion), std::string(stage));
       curve.flush_if_stale();
       const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-      progress.update(progress_text(sys, std::string(stage).c_str(), r, def.compression.max_steps, sys.steps, seconds));
+      progress.update(progress_text(sys, std::string(stage), r, criterion.tolerance, 0, 0, seconds, &estimate));
       if (vtk_interval > 0 && sys.steps >= next_vtk) {
         snapshot(sys);
         next_vtk += vtk_interval;
@@ -200,8 +242,96 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
     } else {
       outcome = prep::change_pressure<D>(s, pressure_before, def, observer);
     }
+    // The state as saved: friction set, boundaries at rest.
+    curve.add(s, analysis::measure_state(s, criterion), "final");
     complete = outcome.converged;
     reason = outcome.reason;
+  } else if (loading_test) {
+    has_curve = true;
+    nlohmann::json preparation;
+    if (protocol) {
+      // A generated gas: prepare the sample first (its stages are not rows of the test's curve).
+      const auto prepared = prep::run_protocol<D>(s, *protocol);
+      preparation = {{"state", std::string(prep::to_string(protocol->state))}, {"converged", prepared.converged},
+                     {"reason", prepared.reason}, {"steps", s.steps},
+                     {"phi", analysis::solid_fraction(s)}, {"z_star", analysis::coordination(s).z_star}};
+      if (!prepared.converged) {
+        complete = false;
+        reason = "preparation: " + prepared.reason;
+      }
+      if (c.boolean("output.save_sample")) io::save_sample(out / "prepared.sample", s);
+    }
+    if (complete) {
+      // The test: strains from here, its own damping, and NCC if asked.
+      s.cell.h_start = s.cell.h;
+      s.contact.damping_ratio = c.real("test.damping");
+      s.energy = {};
+      dynamics::prepare(s);
+      if (c.boolean("test.ncc")) {
+        s.neighbors.freeze(s.pairs, s.wall_contacts);
+        dynamics::prepare(s);  // the rebuild that drops every other candidate
+      }
+      snapshot(s);
+      const auto record = [&](dynamics::System<D>& sys, const std::string& stage, const RowHistory& history,
+                              double shown) {
+        const auto m = analysis::measure_state(sys, criterion);
+        curve.add(sys, m, stage, history);
+        curve.flush_if_stale();
+        const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+        progress.update(fmt::format("{} | {}", progress_text(sys, stage, m.equilibrium, criterion.tolerance, 0, 0, seconds),
+                                    kind == "biaxial_sic" ? fmt::format("q/P {:.4f}", shown) : fmt::format("eps_1 {:.5f}", shown)));
+        if (vtk_interval > 0 && sys.steps >= next_vtk) {
+          snapshot(sys);
+          next_vtk += vtk_interval;
+        }
+      };
+      if (kind == "biaxial_sic") {
+        loading::SicDef def;
+        def.pressure = pressure;
+        def.dq = c.real("test.dq_over_p") * pressure;
+        def.max_q = c.real("test.max_q_over_p") * pressure;
+        for (double u : unload_at) def.unload_at.push_back(u * pressure);
+        def.unload_by = c.real("test.unload_by") * pressure;
+        def.relaxation.method = c.text("test.relaxation") == "fire" ? dynamics::Relaxation::fire : dynamics::Relaxation::dynamics;
+        def.relaxation.fire.max_time_step_factor = c.real("test.fire_time_step_factor");
+        def.relaxation.criterion = criterion;
+        def.relaxation.max_steps = c.integer("test.max_steps");
+        def.relaxation.check_interval = c.integer("test.check_interval");
+        const auto outcome = loading::run_sic_test<D>(
+            s, def, [&](dynamics::System<D>& sys, const loading::SicPoint& point, const dynamics::EquilibriumReport&) {
+              record(sys, point.unloading ? "unloading" : "loading", {point.peak_kinetic_energy, point.relaxation_steps},
+                     point.q / pressure);
+            });
+        complete = outcome.complete;
+        reason = outcome.reason;
+        summary_extra["increments"] = outcome.increments;
+        summary_extra["last_equilibrium_q_over_p"] = outcome.last_equilibrium_q / pressure;
+      } else {
+        loading::SrcDef def;
+        def.pressure = pressure;
+        def.strain_rate = c.real("test.strain_rate");
+        if (def.strain_rate == 0.0) {
+          const double m = mean_grain_mass(s);
+          const double a = io::largest_diameter(s);
+          def.strain_rate = c.real("test.inertial_number") * (D == 2 ? std::sqrt(pressure / m) : std::sqrt(a * pressure / m));
+        }
+        def.max_axial_strain = c.real("test.max_axial_strain");
+        def.record_interval = c.real("test.record_interval");
+        def.unload_at = unload_at;
+        def.unload_by = c.real("test.unload_by");
+        def.criterion = criterion;
+        io::set_boundary_inertia(s, c.real("test.boundary_mass_factor"), c.real("test.boundary_damping_ratio"), pressure);
+        const auto outcome = loading::run_src_test<D>(
+            s, def, [&](dynamics::System<D>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
+              record(sys, point.unloading ? "unloading" : "loading", {point.peak_kinetic_energy, point.steps},
+                     point.axial_strain);
+            });
+        complete = outcome.complete;
+        reason = outcome.reason;
+        summary_extra["strain_rate"] = def.strain_rate;
+      }
+    }
+    if (!preparation.is_null()) summary_extra["preparation"] = preparation;
   } else if (kind == "run") {
     has_curve = true;
     for (int k = 0; k < D; ++k) {
@@ -220,7 +350,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
         curve.add(s, m, "run");
         curve.flush_if_stale();
         const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-        progress.update(progress_text(s, "run", m.equilibrium, total, k, seconds));
+        progress.update(progress_text(s, "run", m.equilibrium, criterion.tolerance, total, k, seconds));
       }
       if (vtk_interval > 0 && k % vtk_interval == 0) snapshot(s);
     }
@@ -236,6 +366,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   nlohmann::json summary = summary_of(s, measures, c, pressure);
   summary["test"] = kind;
   if (!state.empty()) summary["state"] = state;
+  for (const auto& [key, value] : summary_extra.items()) summary[key] = value;
   summary["complete"] = complete;
   if (!reason.empty()) summary["reason"] = reason;
   summary["wall_seconds"] = std::chrono::duration<double>(Clock::now() - start).count();

@@ -162,6 +162,9 @@ Config Config::parse(const std::string& toml_text, const std::string& origin, co
     } catch (const toml::parse_error&) {
       parsed = toml::table{{"v", text}};  // a bare word is a string: --set test.kind=measure
     }
+    // A text key takes the words as written when they parse as something else: --set test.unload_at=0.2,0.4
+    // or --set test.unload_at=0.2 are lists of numbers in text, not a number.
+    if (info->type == ValueType::text && !parsed.get("v")->is_string()) parsed = toml::table{{"v", text}};
     cfg.explicit_[key] = convert(*parsed.get("v"), *info, "--set");
     check_range(*info, cfg.explicit_[key], "--set");
   }

@@ -37,6 +37,9 @@ const std::vector<KeyInfo>& config_schema() {
       {"sample.agitation_time", T::real, "a / speed", 20.0, 20.0,
        "compress, state C: duration of the agitation at constant volume, in flights of one diameter at "
        "the agitation speed", {}, true},
+      {"sample.compression_inertial_number", T::real, "-", 5.0e-2, 5.0e-2,
+       "compress: largest inertial number of the strain-rate servo that compresses the gas (I = rate sqrt(m/P) "
+       "in 2D, rate sqrt(m/(a P)) in 3D, P the target of the stage)", {}, true},
       {"sample.gas_fraction", T::real, "-", 0.5, 0.3, "solid fraction of the initial random gas", {}, true},
       // contact
       {"contact.law", T::text, "-", std::string("linear"), std::string("hertz_mindlin"),
@@ -69,19 +72,43 @@ const std::vector<KeyInfo>& config_schema() {
       {"test.kind", T::text, "-", std::string("compress"), std::string("compress"),
        "measure: measure the sample as given; compress: prepare a packing at sample.pressure by the route "
        "sample.state; set_pressure: bring a packing (sample.from) to sample.pressure quasistatically; "
-       "run: integrate test.steps steps with the boundaries held",
-       {"measure", "compress", "set_pressure", "run"}},
+       "biaxial_sic: stress-increment biaxial test; triaxial_src: strain-rate triaxial test (both start from "
+       "sample.from, or prepare a sample first); run: integrate test.steps steps with the boundaries held",
+       {"measure", "compress", "set_pressure", "biaxial_sic", "triaxial_src", "run"}},
       {"test.tolerance", T::real, "-", 1.0e-5, 1.0e-4,
        "equilibrium tolerance: forces < tol P a^(d-1), torques < tol P a^d, stresses within tol P", {}, true},
       {"test.max_steps", T::integer, "-", 4000000LL, 4000000LL,
-       "compress, set_pressure: budget of time steps of each stage before equilibrium", {}, true},
+       "budget of time steps of each stage that must end in equilibrium (compression, pressure step, SIC increment)",
+       {}, true},
       {"test.check_interval", T::integer, "-", 200LL, 200LL, "time steps between equilibrium checks and curve rows", {}, true},
-      {"test.inertial_number", T::real, "-", 5.0e-2, 5.0e-2,
-       "compress: largest inertial number of the strain-rate servo that compresses the gas (I = rate sqrt(m/P) "
-       "in 2D, rate sqrt(m/(a P)) in 3D, P the target of the stage)", {}, true},
-      {"test.strain_rate", T::real, "1/time", 0.0, 0.0, "compress: strain rate of the first stage (0: from test.inertial_number)", {}, false, true},
+      {"test.inertial_number", T::real, "-", 1.0e-3, 1.0e-3,
+       "triaxial_src: inertial number of the axial strain rate (I = rate sqrt(m/P) in 2D, rate sqrt(m/(a P)) in 3D)",
+       {}, true},
+      {"test.strain_rate", T::real, "1/time", 0.0, 0.0,
+       "triaxial_src: axial strain rate given directly (0: from test.inertial_number)", {}, false, true},
+      {"test.max_axial_strain", T::real, "-", 0.02, 0.02, "triaxial_src: the test ends at this axial strain", {}, true},
+      {"test.record_interval", T::real, "-", 1.0e-4, 1.0e-4, "triaxial_src: axial strain between rows of curve.csv", {}, true},
+      {"test.boundary_mass_factor", T::real, "-", 0.01, 0.01,
+       "triaxial_src: mass of the lateral walls or cell components during the test, as boundary.mass_factor; "
+       "light, so that the lateral stress follows the dilatancy of the sample", {}, true},
+      {"test.boundary_damping_ratio", T::real, "-", 0.1, 0.1,
+       "triaxial_src: their damping during the test, as boundary.damping_ratio (the lateral stress lags P by "
+       "about this damping times the lateral strain rate)", {}, false, true},
+      {"test.dq_over_p", T::real, "-", 1.0e-3, 1.0e-3, "biaxial_sic: deviator increment dq / P", {}, true},
+      {"test.max_q_over_p", T::real, "-", 1.0, 1.0, "biaxial_sic: the test ends when q / P reaches this", {}, true},
+      {"test.unload_at", T::text, "-", std::string(""), std::string(""),
+       "biaxial_sic: values of q/P, triaxial_src: axial strains, where the load is reversed; comma-separated, "
+       "ascending (empty: none)"},
+      {"test.unload_by", T::real, "-", 0.0, 0.0,
+       "decrease of each unloading branch: of q/P (biaxial_sic) or of the axial strain (triaxial_src)", {}, false, true},
+      {"test.damping", T::real, "-", 0.1, 0.1,
+       "biaxial_sic, triaxial_src: normal viscous damping zeta during the test (contact.damping is that of the "
+       "preparation)", {}, false, true},
+      {"test.ncc", T::boolean, "-", false, false,
+       "biaxial_sic, triaxial_src: no contact creation, only the contacts present at the start of the test"},
       {"test.relaxation", T::text, "-", std::string("fire"), std::string("fire"),
-       "compress, set_pressure: relaxation under stress control, FIRE quench (fast) or the plain damped dynamics",
+       "relaxation to equilibrium (compress, set_pressure, biaxial_sic): FIRE quench (fast) or the plain damped "
+       "dynamics",
        {"fire", "dynamics"}},
       {"test.fire_time_step_factor", T::real, "-", 6.0, 6.0,
        "FIRE: longest time step, in units of the integration time step", {}, true},

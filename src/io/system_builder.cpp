@@ -57,24 +57,6 @@ double largest_diameter(const dynamics::System<D>& s) {
 namespace {
 
 // Mass and damping of each mobile wall or cell component (SPEC 6: their own equations of motion).
-template <int D>
-void set_boundary_inertia(dynamics::System<D>& s, const Config& c, double pressure) {
-  const double n = static_cast<double>(s.particles.size());
-  double total_mass = 0.0;
-  for (double m : s.particles.mass) total_mass += m;
-  const double layer_mass = total_mass / n * std::pow(n, (D - 1.0) / D);
-  const double mass = c.real("boundary.mass_factor") * layer_mass;
-  const double a = largest_diameter(s);
-  const double h_ref = reference_overlap(s.contact, D, pressure, a);
-  const double k_n = std::visit([&](const auto& law) { return law.normal(h_ref, a / 4.0).normal_stiffness; },
-                                s.contact.elastic);
-  const double k_sample = k_n * std::pow(n, (D - 2.0) / D);
-  for (int k = 0; k < D; ++k) {
-    s.cell.driver[k].mass = mass;
-    s.cell.driver[k].damping = 2.0 * c.real("boundary.damping_ratio") * std::sqrt(mass * k_sample);
-  }
-}
-
 }  // namespace
 
 template <int D>
@@ -99,7 +81,7 @@ dynamics::System<D> build_system(const Config& c) {
   s.neighbors.skin = c.real("integration.skin") * largest_diameter(s);
   // The state as a whole (grains inside the walls, cell wide enough...), before anything uses it.
   validate_system(s, from.empty() ? std::string("the generated sample") : fmt::format("sample.from = \"{}\"", from));
-  set_boundary_inertia(s, c, pressure);
+  set_boundary_inertia(s, c.real("boundary.mass_factor"), c.real("boundary.damping_ratio"), pressure);
   s.time_step = c.real("integration.time_step");
   if (s.time_step == 0.0) {
     // Non-linear laws stiffen with overlap: take the period at three typical deflections.
@@ -109,6 +91,26 @@ dynamics::System<D> build_system(const Config& c) {
   return s;
 }
 
+template <int D>
+void set_boundary_inertia(dynamics::System<D>& s, double mass_factor, double damping_ratio, double pressure) {
+  const double n = static_cast<double>(s.particles.size());
+  double total_mass = 0.0;
+  for (double m : s.particles.mass) total_mass += m;
+  const double layer_mass = total_mass / n * std::pow(n, (D - 1.0) / D);
+  const double mass = mass_factor * layer_mass;
+  const double a = largest_diameter(s);
+  const double h_ref = reference_overlap(s.contact, D, pressure, a);
+  const double k_n = std::visit([&](const auto& law) { return law.normal(h_ref, a / 4.0).normal_stiffness; },
+                                s.contact.elastic);
+  const double k_sample = k_n * std::pow(n, (D - 2.0) / D);
+  for (int k = 0; k < D; ++k) {
+    s.cell.driver[k].mass = mass;
+    s.cell.driver[k].damping = 2.0 * damping_ratio * std::sqrt(mass * k_sample);
+  }
+}
+
+template void set_boundary_inertia(dynamics::System<2>&, double, double, double);
+template void set_boundary_inertia(dynamics::System<3>&, double, double, double);
 template dynamics::System<2> build_system(const Config&);
 template dynamics::System<3> build_system(const Config&);
 template double largest_diameter(const dynamics::System<2>&);

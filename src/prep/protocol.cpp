@@ -1,5 +1,6 @@
 #include "staircase/prep/protocol.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -30,6 +31,9 @@ std::string_view to_string(SampleState state) {
 }
 
 namespace {
+
+// Equilibrium tolerance of the dense frictionless packing that state C starts from.
+constexpr double kDenseStateTolerance = 1e-3;
 
 // One compression stage; false (with the outcome filled) when it did not reach equilibrium.
 template <int D>
@@ -147,8 +151,12 @@ ProtocolOutcome run_protocol(dynamics::System<D>& s, const ProtocolDef& def, con
       if (low < def.pressure) out = change_pressure(s, low, def, observer, "frictional:");
       break;
     case SampleState::C: {
+      // The frictionless packing is about to be dilated and agitated: any dense one will do, so it
+      // need not be relaxed as finely as the final state.
+      ProtocolDef dense = def;
+      dense.compression.equilibrium.tolerance = std::max(def.compression.equilibrium.tolerance, kDenseStateTolerance);
       dynamics::set_friction_unloaded(s, 0.0);
-      if (!compress_stage(s, def, low, false, "frictionless:", observer, out)) return out;
+      if (!compress_stage(s, dense, low, false, "frictionless:", observer, out)) return out;
       dilate(s, def.dilation);
       ProtocolDef agitation = def;
       agitation.low_pressure = low;

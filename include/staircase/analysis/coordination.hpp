@@ -21,7 +21,7 @@ struct Coordination {
   std::size_t grain_contacts = 0;  // force-carrying grain-grain contacts
   std::size_t wall_contacts = 0;   // force-carrying grain-wall contacts
   std::size_t sliding_contacts = 0;
-  double sliding_fraction = 0.0;   // sliding / force-carrying grain-grain contacts
+  double sliding_fraction = 0.0;   // sliding / force-carrying grain-grain contacts (0 when frictionless)
   std::vector<bool> rattler;
   std::vector<int> contacts;       // per grain: force-carrying contacts counted in z (0 for rattlers)
 };

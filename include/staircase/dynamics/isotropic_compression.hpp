@@ -11,12 +11,10 @@
 #include <string_view>
 
 #include "staircase/dynamics/equilibrium.hpp"
-#include "staircase/dynamics/fire_relaxation.hpp"
+#include "staircase/dynamics/relaxation.hpp"
 #include "staircase/dynamics/system.hpp"
 
 namespace staircase::dynamics {
-
-enum class Relaxation { fire, dynamics };
 
 struct CompressionDef {
   double pressure = 0.0;             // target P, compression positive

@@ -10,11 +10,18 @@
 
 namespace staircase::experiment {
 
+// What a loading test knows about the way to a recorded state (0 where it does not apply).
+struct RowHistory {
+  double peak_kinetic_energy = 0.0;  // largest grain kinetic energy since the previous row
+  long long steps = 0;               // time steps since the previous row (SIC: of the increment)
+};
+
 template <int D>
 class CurveTable {
  public:
   CurveTable(std::filesystem::path path, double reference_pressure);
-  void add(const dynamics::System<D>& system, const analysis::StateMeasures<D>& m, const std::string& stage);
+  void add(const dynamics::System<D>& system, const analysis::StateMeasures<D>& m, const std::string& stage,
+           const RowHistory& history = {});
   void flush();            // rewrites the file now
   void flush_if_stale();   // rewrites it when the last write is older than a few seconds
   std::size_t rows() const { return rows_; }

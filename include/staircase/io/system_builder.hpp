@@ -19,6 +19,12 @@ contact::ContactModel contact_model_from(const Config& config);
 // cell damping.
 double reference_overlap(const contact::ContactModel& model, int dim, double pressure, double diameter);
 
+// Mass and damping of every mobile wall or cell component: the mass in units of one layer of grains
+// (m_mean N^((d-1)/d)), the damping a fraction of critical for the sample stiffness K_N N^((d-2)/d),
+// K_N taken at the reference overlap of the pressure.
+template <int D>
+void set_boundary_inertia(dynamics::System<D>& system, double mass_factor, double damping_ratio, double pressure);
+
 // Largest diameter of the grains (or sample.diameter when there are none).
 template <int D>
 double largest_diameter(const dynamics::System<D>& system);

@@ -44,7 +44,10 @@ TEST_F(CliConfigErrors, StringForAnIntegerViaSet) {
 }
 
 TEST_F(CliConfigErrors, NumberForAStringAndForABoolean) {
-  EXPECT_BAD_INPUT(run("", {"test.kind=3"}), *this / "out", "'test.kind'", "must be a string");
+  write_text(*this / "e.toml", "[test]\nkind = 3\n");
+  EXPECT_BAD_INPUT(run("e.toml", {}), *this / "out", "'test.kind'", "must be a string");
+  // On the command line a text key takes the words as written (test.unload_at=0.2,0.4): checked as text.
+  EXPECT_BAD_INPUT(run("", {"test.kind=3"}), *this / "out", "'test.kind' = \"3\"", "must be one of");
   EXPECT_BAD_INPUT(run("", {"output.vtk=1"}), *this / "out", "'output.vtk'", "must be true or false");
 }
 
@@ -93,7 +96,7 @@ TEST_F(CliConfigErrors, DimensionFour) {
 
 TEST_F(CliConfigErrors, UnknownChoice) {
   EXPECT_BAD_INPUT(run("", {"test.kind=foo"}), *this / "out", "'test.kind'", "\"foo\"",
-                   "must be one of: measure, compress, set_pressure, run");
+                   "must be one of: measure, compress, set_pressure, biaxial_sic, triaxial_src, run");
 }
 
 TEST_F(CliConfigErrors, UnknownChoiceInFile) {

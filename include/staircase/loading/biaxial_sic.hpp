@@ -1,0 +1,53 @@
+#pragma once
+// Stress-increment-controlled (SIC) test (SPEC 6): the lateral axes held at the stress P, the axial
+// axis (the last one) at P + q with q raised by steps dq; after each step the packing relaxes until
+// the equilibrium criterion holds, and that equilibrium state is a point of the curve. A step that
+// cannot reach equilibrium within its budget ends the test (this is how the peak is found, and the
+// rearrangements of the "staircase" show as steps that need many time steps and a burst of kinetic
+// energy). Unloading: at each of the given values of q the load is reversed, lowered by a given
+// amount in steps dq, then raised again.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "staircase/dynamics/relaxation.hpp"
+#include "staircase/dynamics/system.hpp"
+
+namespace staircase::loading {
+
+struct SicDef {
+  double pressure = 0.0;               // lateral stress P
+  double dq = 0.0;                     // load increment (> 0)
+  double max_q = 0.0;                  // the test ends when q reaches it
+  std::vector<double> unload_at;       // values of q, ascending, where the load is reversed
+  double unload_by = 0.0;              // the decrease of q of each unloading branch
+  dynamics::RelaxationDef relaxation;  // per increment; criterion reference = P
+};
+
+struct SicPoint {
+  int increment = 0;                   // 0: the initial state
+  double q = 0.0;                      // the deviator applied
+  bool unloading = false;              // on an unloading branch
+  long long relaxation_steps = 0;      // time steps this increment took
+  double peak_kinetic_energy = 0.0;    // the largest grain kinetic energy during it
+};
+
+struct SicOutcome {
+  bool complete = false;  // reached max_q
+  std::string reason;
+  int increments = 0;
+  double last_equilibrium_q = 0.0;
+};
+
+template <int D>
+using SicObserver = std::function<void(dynamics::System<D>&, const SicPoint&, const dynamics::EquilibriumReport&)>;
+
+// on_equilibrium: each equilibrium state (the initial one included); on_check: every check interval.
+template <int D>
+SicOutcome run_sic_test(dynamics::System<D>& system, const SicDef& def, const SicObserver<D>& on_equilibrium,
+                        const dynamics::CheckObserver<D>& on_check = {});
+
+// The applied q of every increment, loading and unloading branches included (the program only).
+std::vector<std::pair<double, bool>> sic_load_program(const SicDef& def);
+
+}  // namespace staircase::loading

@@ -1,0 +1,72 @@
+#include "staircase/loading/biaxial_sic.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "staircase/dynamics/integrator.hpp"
+
+namespace staircase::loading {
+
+std::vector<std::pair<double, bool>> sic_load_program(const SicDef& def) {
+  if (!(def.dq > 0.0) || !(def.max_q > 0.0)) throw std::invalid_argument("SIC: dq and max_q must be > 0");
+  // Integer multiples of dq, so that no rounding accumulates along the path.
+  std::vector<std::pair<double, bool>> program;
+  long long level = 0;
+  const long long top = static_cast<long long>(std::ceil(def.max_q / def.dq - 1e-9));
+  std::size_t next_unload = 0;
+  while (level < top) {
+    ++level;
+    program.emplace_back(std::min(static_cast<double>(level) * def.dq, def.max_q), false);
+    if (next_unload < def.unload_at.size() && static_cast<double>(level) * def.dq >= def.unload_at[next_unload] - 1e-12 * def.dq) {
+      ++next_unload;
+      const long long down = std::max(1LL, static_cast<long long>(std::llround(def.unload_by / def.dq)));
+      const long long bottom = level - std::min(down, level);
+      for (long long l = level - 1; l >= bottom; --l) program.emplace_back(static_cast<double>(l) * def.dq, true);
+      for (long long l = bottom + 1; l < level; ++l) program.emplace_back(static_cast<double>(l) * def.dq, false);
+    }
+  }
+  return program;
+}
+
+template <int D>
+SicOutcome run_sic_test(dynamics::System<D>& s, const SicDef& def, const SicObserver<D>& on_equilibrium,
+                        const dynamics::CheckObserver<D>& on_check) {
+  const auto program = sic_load_program(def);
+  SicOutcome out;
+  for (int a = 0; a < D; ++a) {
+    s.cell.driver[a].control = geometry::AxisControl::stress;
+    s.cell.driver[a].target_stress = def.pressure;
+  }
+  dynamics::prepare(s);
+  dynamics::RelaxationDef relax = def.relaxation;
+  relax.criterion.reference_pressure = def.pressure;
+  SicPoint point;
+  on_equilibrium(s, point, dynamics::check_equilibrium(s, relax.criterion));
+  for (const auto& [q, unloading] : program) {
+    ++point.increment;
+    point.q = q;
+    point.unloading = unloading;
+    s.cell.driver[D - 1].target_stress = def.pressure + q;
+    const auto relaxed = dynamics::relax_to_equilibrium<D>(s, relax, on_check);
+    point.relaxation_steps = relaxed.steps;
+    point.peak_kinetic_energy = relaxed.peak_kinetic_energy;
+    if (!relaxed.converged) {
+      out.reason = fmt::format("increment {} (q/P = {:.6g}) did not reach equilibrium: {}", point.increment,
+                               q / def.pressure, relaxed.reason);
+      return out;
+    }
+    out.increments = point.increment;
+    out.last_equilibrium_q = q;
+    on_equilibrium(s, point, relaxed.last);
+  }
+  out.complete = true;
+  out.reason = "max_q_over_p reached";
+  return out;
+}
+
+template SicOutcome run_sic_test(dynamics::System<2>&, const SicDef&, const SicObserver<2>&, const dynamics::CheckObserver<2>&);
+template SicOutcome run_sic_test(dynamics::System<3>&, const SicDef&, const SicObserver<3>&, const dynamics::CheckObserver<3>&);
+
+}  // namespace staircase::loading

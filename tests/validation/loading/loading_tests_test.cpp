@@ -1,0 +1,138 @@
+// DEM loading tests (SPEC 6, issue 4) on a small prepared 2D sample: every SIC state is an
+// equilibrium state with the lateral stress at P; the SRC lateral stress stays close to P; an
+// unloading branch is stiffer than the loading just before it; NCC and full runs coincide at very
+// small strains.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "staircase/dynamics/integrator.hpp"
+#include "staircase/experiment/protocol_config.hpp"
+#include "staircase/io/config.hpp"
+#include "staircase/io/system_builder.hpp"
+#include "staircase/loading/biaxial_sic.hpp"
+#include "staircase/loading/triaxial_src.hpp"
+#include "staircase/prep/protocol.hpp"
+
+namespace staircase {
+namespace {
+
+// 200 frictionless-prepared disks at kappa = 1e4, friction 0.25: prepared once for the whole file.
+const dynamics::System<2>& prepared_disks() {
+  static const dynamics::System<2> sample = [] {
+    const auto config = io::Config::parse("", "test", {"sample.n=200", "contact.kappa=1e4", "sample.seed=11"});
+    auto s = io::build_system<2>(config);
+    const auto outcome = prep::run_protocol<2>(s, experiment::protocol_from<2>(config, s));
+    if (!outcome.converged) throw std::runtime_error("preparation failed: " + outcome.reason);
+    s.cell.h_start = s.cell.h;
+    return s;
+  }();
+  return sample;
+}
+
+loading::SicDef sic_definition(double max_q) {
+  loading::SicDef def;
+  def.pressure = 1.0;
+  def.dq = 1e-3;
+  def.max_q = max_q;
+  def.relaxation.criterion.tolerance = 1e-5;
+  def.relaxation.max_steps = 400000;
+  def.relaxation.check_interval = 200;
+  return def;
+}
+
+struct Row {
+  double axial_strain, q, lateral;
+  bool unloading;
+};
+
+TEST(SicBiaxial, EveryRecordedStateIsAnEquilibriumWithTheLateralStressAtP) {
+  auto s = prepared_disks();
+  std::vector<dynamics::EquilibriumReport> reports;
+  std::vector<double> lateral;
+  const auto outcome = loading::run_sic_test<2>(
+      s, sic_definition(0.05), [&](dynamics::System<2>& sys, const loading::SicPoint&, const dynamics::EquilibriumReport& r) {
+        reports.push_back(r);
+        lateral.push_back(dynamics::axis_stress(sys)[0]);
+      });
+  ASSERT_TRUE(outcome.complete) << outcome.reason;
+  ASSERT_EQ(reports.size(), 51u);  // the initial state and 50 increments
+  for (std::size_t k = 0; k < reports.size(); ++k) {
+    EXPECT_TRUE(reports[k].satisfied) << "state " << k;
+    EXPECT_NEAR(lateral[k], 1.0, 1e-5) << "state " << k;
+  }
+  EXPECT_NEAR(dynamics::axis_stress(s)[1], 1.05, 1e-5);
+}
+
+// The unloading branch starts stiffer than the loading just before it: friction has mobilised
+// sliding contacts while loading, and they stick when the load is reversed.
+TEST(SicBiaxial, UnloadingStartsSteeperThanTheLoadingBeforeIt) {
+  auto s = prepared_disks();
+  loading::SicDef def = sic_definition(0.32);
+  def.unload_at = {0.3};
+  def.unload_by = 0.01;
+  std::vector<Row> rows;
+  const auto outcome = loading::run_sic_test<2>(
+      s, def, [&](dynamics::System<2>& sys, const loading::SicPoint& p, const dynamics::EquilibriumReport&) {
+        rows.push_back({sys.cell.strain()[1], p.q, 0.0, p.unloading});
+      });
+  ASSERT_TRUE(outcome.complete) << outcome.reason;
+  std::size_t first_unloading = 0;
+  while (first_unloading < rows.size() && !rows[first_unloading].unloading) ++first_unloading;
+  ASSERT_GT(first_unloading, 5u);
+  ASSERT_LT(first_unloading + 5, rows.size());
+  const Row& peak = rows[first_unloading - 1];
+  const Row& before = rows[first_unloading - 6];
+  const Row& after = rows[first_unloading + 4];  // five increments down
+  const double loading_slope = (peak.q - before.q) / (peak.axial_strain - before.axial_strain);
+  const double unloading_slope = (peak.q - after.q) / (peak.axial_strain - after.axial_strain);
+  EXPECT_GT(loading_slope, 0.0);
+  EXPECT_GT(unloading_slope, 1.2 * loading_slope) << "loading " << loading_slope << ", unloading " << unloading_slope;
+}
+
+std::vector<Row> src_rows(dynamics::System<2> s, bool ncc, double max_strain, double rate) {
+  if (ncc) {
+    dynamics::prepare(s);
+    s.neighbors.freeze(s.pairs, s.wall_contacts);
+  }
+  io::set_boundary_inertia(s, 0.01, 0.1, 1.0);
+  loading::SrcDef def;
+  def.pressure = 1.0;
+  def.strain_rate = rate;
+  def.max_axial_strain = max_strain;
+  def.record_interval = max_strain / 20.0;
+  def.criterion.tolerance = 1e-5;
+  std::vector<Row> rows;
+  const auto outcome = loading::run_src_test<2>(
+      s, def, [&](dynamics::System<2>& sys, const loading::SrcPoint& p, const dynamics::EquilibriumReport&) {
+        const auto sigma = dynamics::axis_stress(sys);
+        rows.push_back({p.axial_strain, sigma[1] - sigma[0], sigma[0], p.unloading});
+      });
+  EXPECT_TRUE(outcome.complete);
+  return rows;
+}
+
+// I = rate sqrt(m / P); with m of order 0.5 (mean disk mass) the rate 1e-3 gives I of about 7e-4.
+constexpr double kSlowRate = 1e-3;
+
+// The light, lightly damped lateral walls follow the dilatancy: the lateral stress stays within 1 %
+// of P (it lags by about the wall damping times the lateral strain rate, 0.1 to 0.5 % here).
+TEST(SrcTriaxial, LateralStressStaysCloseToP) {
+  const auto rows = src_rows(prepared_disks(), false, 2e-3, kSlowRate);
+  ASSERT_GE(rows.size(), 20u);
+  for (std::size_t k = 1; k < rows.size(); ++k) EXPECT_NEAR(rows[k].lateral, 1.0, 0.01) << "row " << k;
+  EXPECT_GT(rows.back().q, 0.1);  // the sample carries a deviator
+}
+
+// At a strain of 0.2 / kappa NCC changes nothing (to 1e-3); at 1 / kappa the full run already has
+// about 0.5 % more deviator: a frictionless-prepared packing has many gaps that close that early.
+TEST(SrcTriaxial, NccAndFullCoincideAtVerySmallStrains) {
+  const auto full = src_rows(prepared_disks(), false, 2e-5, 0.01 * kSlowRate);
+  const auto ncc = src_rows(prepared_disks(), true, 2e-5, 0.01 * kSlowRate);
+  ASSERT_EQ(full.size(), ncc.size());
+  for (std::size_t k = 0; k < full.size(); ++k) EXPECT_NEAR(full[k].q, ncc[k].q, 1e-3 * (1.0 + std::abs(full[k].q))) << k;
+}
+
+}  // namespace
+}  // namespace staircase
