@@ -24,6 +24,8 @@ namespace {
 
 // Stage 1 hands over to stress control when the mean stress averages this fraction of the target.
 constexpr double kHandOver = 0.9;
+// Weight of the newest stress in the servo's exponential average (see compress_isotropically).
+constexpr double kServoSmoothing = 0.01;
 // ... and the volume, over that interval, shrank at less than this fraction of the full servo rate:
 // the packing has stopped densifying (a dense flow held at the target by its dynamic pressure has not).
 constexpr double kSettledRate = 0.02;
@@ -88,20 +90,36 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
   // its target, not a hot gas pressing on the walls. The kinetic stress is left out: a gas heated
   // by its compression (SLLOD) would otherwise hold the servo at the target by collisions alone,
   // and a monodisperse gas held so crystallizes instead of jamming.
+  // The servo reads the stress through an exponential average over about 1 / kServoSmoothing steps:
+  // in a periodic cell the affine map loads every contact at once, so the stress answers the rate
+  // within the same step, and an unfiltered servo near a stiff packing flips its rate every step
+  // (observed: 4000 beads held at 15 % of the target for millions of steps).
+  Vec<D> smoothed = contact_stress_on_axes(s);
   while (strain_driven) {
     double mean_stress_sum = 0.0;
+    double lowest_mean_stress = std::numeric_limits<double>::infinity();
     const double volume_before = s.cell.volume();
     const double time_before = s.time;
     for (long long k = 0; k < def.check_interval; ++k) {
       step(s);
       const Vec<D> sigma = contact_stress_on_axes(s);
-      for (int a = 0; a < D; ++a)
-        s.cell.driver[a].strain_rate = def.strain_rate * std::clamp(1.0 - sigma[a] / def.pressure, -1.0, 1.0);
+      smoothed += kServoSmoothing * (sigma - smoothed);
+      if (def.servo)
+        for (int a = 0; a < D; ++a)
+          s.cell.driver[a].strain_rate = def.strain_rate * std::clamp(1.0 - smoothed[a] / def.pressure, -1.0, 1.0);
       mean_stress_sum += sigma.mean();
+      lowest_mean_stress = std::min(lowest_mean_stress, sigma.mean());
     }
     const double volume_rate = std::abs(std::log(s.cell.volume() / volume_before)) / (s.time - time_before);
-    if (mean_stress_sum >= kHandOver * def.pressure * static_cast<double>(def.check_interval) &&
-        volume_rate <= kSettledRate * D * def.strain_rate && contacts_per_grain(s) >= D) {
+    // Servo: the packing has settled near the target. Constant rate: the contact stress stayed above
+    // the target over the whole interval (a jammed packing under compression, not a wall or a cell
+    // face hitting a few grains of the gas).
+    const bool jammed =
+        contacts_per_grain(s) >= D &&
+        (def.servo ? mean_stress_sum >= kHandOver * def.pressure * static_cast<double>(def.check_interval) &&
+                         volume_rate <= kSettledRate * D * def.strain_rate
+                   : lowest_mean_stress >= def.pressure);
+    if (jammed) {
       // Hand over to stress control at the current wall velocity: no jolt. The driven wall's
       // kinetic energy becomes the boundary's own: booked as work of the driver.
       drive_by_stress(s, def.pressure);
