@@ -22,13 +22,14 @@ double contacts_per_grain(const System<D>& s) {
 
 namespace {
 
-// Stage 1 hands over to stress control when the mean stress averages this fraction of the target.
+// The servo stage hands over to stress control when the mean stress averages this fraction of the
+// target over a check interval ...
 constexpr double kHandOver = 0.9;
-// Weight of the newest stress in the servo's exponential average (see compress_isotropically).
-constexpr double kServoSmoothing = 0.01;
 // ... and the volume, over that interval, shrank at less than this fraction of the full servo rate:
 // the packing has stopped densifying (a dense flow held at the target by its dynamic pressure has not).
 constexpr double kSettledRate = 0.02;
+// Weight of the newest stress in the servo's exponential average (see compress_isotropically).
+constexpr double kServoSmoothing = 0.01;
 
 template <int D>
 void drive_by_stress(System<D>& s, double pressure) {
@@ -81,13 +82,14 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
   s.cell.h_start = s.cell.h;  // strain rates are relative to the cell at the start of the stage
   prepare(s);
   const long long first_step = s.steps;
-  // Stage 1, a first-order stress servo on the contact part of the stress: each axis shortens at
-  // the full rate while its stress is far below the target and proportionally slower as it nears
-  // it (lengthens if it overshoots), so that the gas is compressed fast and the packing jams close
-  // to the target density instead of stopping far below it on a dynamic overshoot. It hands over
-  // to stress control once the mean stress, averaged over a check interval, reached kHandOver P,
-  // the volume has stopped shrinking and there are at least d contacts per grain: a packing near
-  // its target, not a hot gas pressing on the walls. The kinetic stress is left out: a gas heated
+  // Stage 1, a first-order stress servo on the contact part of the stress (or a constant rate,
+  // def.servo = false): each axis shortens at the full rate while its stress is far below the
+  // target and proportionally slower as it nears it (lengthens if it overshoots), so that the gas
+  // is compressed fast and the packing jams close to the target density instead of stopping far
+  // below it on a dynamic overshoot. It hands over to stress control once the mean stress,
+  // averaged over a check interval, reached kHandOver P, the volume has stopped shrinking and
+  // there are at least d contacts per grain: a packing near its target, not a hot gas pressing on
+  // the walls. The kinetic stress is left out: a gas heated
   // by its compression (SLLOD) would otherwise hold the servo at the target by collisions alone,
   // and a monodisperse gas held so crystallizes instead of jamming.
   // The servo reads the stress through an exponential average over about 1 / kServoSmoothing steps:
