@@ -4,7 +4,9 @@
 // small strains.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "staircase/dynamics/integrator.hpp"
@@ -14,6 +16,7 @@
 #include "staircase/loading/biaxial_sic.hpp"
 #include "staircase/loading/triaxial_src.hpp"
 #include "staircase/prep/protocol.hpp"
+#include "square_lattice.hpp"
 
 namespace staircase {
 namespace {
@@ -91,6 +94,42 @@ TEST(SicBiaxial, UnloadingStartsSteeperThanTheLoadingBeforeIt) {
   EXPECT_GT(unloading_slope, 1.2 * loading_slope) << "loading " << loading_slope << ", unloading " << unloading_slope;
 }
 
+// A square lattice of n x n equal disks between walls, each contact (n - 1 between grains and 2 with
+// the walls per column) a linear spring K_N: an axial stress increment dq shortens each column by
+// (n + 1) dq (L_x / n) / K_N and leaves the lateral walls where they are. The SIC path reproduces
+// it to the accuracy of the equilibrium tolerance (1e-5 P a on the forces, 1e-3 of the strain).
+TEST(SicBiaxial, SquareLatticeFollowsTheSpringsInSeries) {
+  constexpr int n = 4;
+  constexpr double kn = 1e4;
+  contact::ContactModel model;
+  model.elastic = contact::LinearSpring{kn, 0.5 * kn};
+  model.friction_coefficient = 0.25;
+  model.damping_ratio = 0.1;
+  auto s = scenarios::square_lattice<2>({n, 0.5, 1e-4, 1.0, 0.0, true}, model);
+  dynamics::prepare(s);
+  const double pressure = dynamics::axis_stress(s)[1];
+  for (int a = 0; a < 2; ++a) {
+    s.cell.driver[a].mass = 4.0;
+    s.cell.driver[a].damping = 2.0 * 0.5 * std::sqrt(4.0 * kn);
+  }
+  s.time_step = 0.02 * 2.0 * 3.14159265358979 * std::sqrt(0.5 * s.particles.mass[0] / kn);
+  loading::SicDef def = sic_definition(0.01 * pressure);
+  def.pressure = pressure;
+  def.dq = 1e-3 * pressure;
+  def.relaxation.criterion.tolerance = 1e-6;
+  const double width = s.cell.h(0, 0), height = s.cell.h(1, 1);
+  double axial = 0.0, lateral = 0.0;
+  const auto outcome = loading::run_sic_test<2>(
+      s, def, [&](dynamics::System<2>& sys, const loading::SicPoint&, const dynamics::EquilibriumReport&) {
+        axial = sys.cell.strain()[1];
+        lateral = sys.cell.strain()[0];
+      });
+  ASSERT_TRUE(outcome.complete) << outcome.reason;
+  const double expected = (n + 1) * (def.max_q * width / n) / kn / height;
+  EXPECT_NEAR(axial, expected, 1e-3 * expected);
+  EXPECT_NEAR(lateral, 0.0, 1e-3 * expected);
+}
+
 std::vector<Row> src_rows(dynamics::System<2> s, bool ncc, double max_strain, double rate) {
   if (ncc) {
     dynamics::prepare(s);
@@ -133,6 +172,20 @@ TEST(SrcTriaxial, NccAndFullCoincideAtVerySmallStrains) {
   const auto ncc = src_rows(prepared_disks(), true, 5e-6, 0.0025 * kSlowRate);
   ASSERT_EQ(full.size(), ncc.size());
   for (std::size_t k = 0; k < full.size(); ++k) EXPECT_NEAR(full[k].q, ncc[k].q, 1e-3 * (1.0 + std::abs(full[k].q))) << k;
+}
+
+// Quasistatic limit (SPEC 3): halving the inertial number changes the deviator by little up to a
+// small strain: within 0.02 P at each recorded strain up to 2e-3 for I about 7e-5 and 3.5e-5
+// (measured 0.012 P). At I = 7e-4 and 3.5e-4 the curves differ by 0.4 P: a wall moving at
+// v = epsdot L into a packing of kappa = 1e4 adds a stress of order rho c v = I sqrt(kappa) L / a P.
+TEST(SrcTriaxial, CurveConvergesAsTheInertialNumberDecreases) {
+  const auto fast = src_rows(prepared_disks(), false, 2e-3, 0.1 * kSlowRate);
+  const auto slow = src_rows(prepared_disks(), false, 2e-3, 0.05 * kSlowRate);
+  ASSERT_EQ(fast.size(), slow.size());
+  double worst = 0.0;
+  for (std::size_t k = 1; k < fast.size(); ++k) worst = std::max(worst, std::abs(fast[k].q - slow[k].q));
+  RecordProperty("largest_q_difference", std::to_string(worst));
+  EXPECT_LT(worst, 0.02);
 }
 
 }  // namespace
