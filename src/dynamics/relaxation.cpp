@@ -8,13 +8,6 @@
 #include "staircase/dynamics/integrator.hpp"
 
 namespace staircase::dynamics {
-namespace {
-
-// The kinetic energy is sampled every this many steps for its peak (a pass over the grains).
-constexpr long long kKineticSampling = 10;
-
-}  // namespace
-
 template <int D>
 void stop_motion(System<D>& s) {
   auto& p = s.particles;
@@ -35,7 +28,7 @@ RelaxationOutcome relax_to_equilibrium(System<D>& s, const RelaxationDef& def, c
     for (long long k = 0; k < def.check_interval; ++k) {
       if (def.method == Relaxation::fire) fire.step();
       else step(s);
-      if (k % kKineticSampling == 0) out.peak_kinetic_energy = std::max(out.peak_kinetic_energy, grain_kinetic_energy(s));
+      if (k % kKineticSamplingSteps == 0) out.peak_kinetic_energy = std::max(out.peak_kinetic_energy, grain_kinetic_energy(s));
     }
     out.last = check_equilibrium(s, def.criterion);
     if (out.last.satisfied) {

@@ -6,14 +6,9 @@
 
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
+#include "staircase/dynamics/relaxation.hpp"
 
 namespace staircase::loading {
-namespace {
-
-constexpr long long kKineticSampling = 10;
-
-}  // namespace
-
 template <int D>
 SrcOutcome run_src_test(dynamics::System<D>& s, const SrcDef& def, const SrcObserver<D>& on_record) {
   if (!(def.strain_rate > 0.0) || !(def.max_axial_strain > 0.0) || !(def.record_interval > 0.0))
@@ -41,7 +36,7 @@ SrcOutcome run_src_test(dynamics::System<D>& s, const SrcDef& def, const SrcObse
   while (true) {
     dynamics::step(s);
     ++steps_since;
-    if (steps_since % kKineticSampling == 0)
+    if (steps_since % dynamics::kKineticSamplingSteps == 0)
       point.peak_kinetic_energy = std::max(point.peak_kinetic_energy, dynamics::grain_kinetic_energy(s));
     const double e = strain();
     const bool crossed = unloading ? e <= last_recorded - def.record_interval : e >= last_recorded + def.record_interval;

@@ -9,6 +9,7 @@
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/io/errors.hpp"
+#include "staircase/prep/unit_random.hpp"
 
 namespace staircase::prep {
 
@@ -65,13 +66,13 @@ void dilate(dynamics::System<D>& s, double dilation) {
   s.cell.h_dot.setZero();
 }
 
-// Random grain velocities of the given rms speed (zero total momentum in a periodic cell), from a
-// Mersenne twister turned into doubles bit by bit, as for the gas: the same on every library.
+// Random grain velocities of the given rms speed (zero total momentum in a periodic cell), drawn as
+// for the gas (unit_random): the same on every library.
 template <int D>
 void agitate(dynamics::System<D>& s, double speed, std::uint64_t seed) {
   auto& p = s.particles;
   std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
-  auto unit = [&] { return 2.0 * (static_cast<double>(rng() >> 11) * 0x1.0p-53) - 1.0; };
+  auto unit = [&] { return 2.0 * unit_random(rng) - 1.0; };
   Vec<D> momentum = Vec<D>::Zero();
   double mass = 0.0;
   for (std::size_t g = 0; g < p.size(); ++g) {

@@ -7,14 +7,9 @@
 #include <fmt/format.h>
 
 #include "staircase/io/errors.hpp"
+#include "staircase/prep/unit_random.hpp"
 
 namespace staircase::prep {
-namespace {
-
-double unit_random(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
-}  // namespace
-
 template <int D>
 void place_random_gas(const GasDef& def, dynamics::System<D>& s) {
   if (def.grains < 2) throw io::InputError(fmt::format("sample.n = {}: a sample needs at least 2 grains", def.grains));

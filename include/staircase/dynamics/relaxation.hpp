@@ -16,6 +16,9 @@ namespace staircase::dynamics {
 
 enum class Relaxation { fire, dynamics };
 
+// Peak kinetic energies are sampled every this many steps (a pass over the grains each time).
+inline constexpr long long kKineticSamplingSteps = 10;
+
 struct RelaxationDef {
   Relaxation method = Relaxation::fire;
   FireParameters fire;
