@@ -95,9 +95,13 @@ void FireRelaxation<D>::step() {
   if (sums.power > 0.0) {
     // Turn the velocity towards the force, keeping its length in the kinetic-energy metric.
     const double toward = sums.force_norm2 > 0.0 ? alpha_ * std::sqrt(sums.velocity_norm2 / sums.force_norm2) : 0.0;
-    mix_velocities(s, load, 1.0 - alpha_, toward);
-    // Mixing shortens the velocity a little (it is a chord, not an arc): book what it removes.
-    s.energy.relaxation_dissipation += kinetic_before - 0.5 * fire_sums(s, load).velocity_norm2;
+    const double keep = 1.0 - alpha_;
+    mix_velocities(s, load, keep, toward);
+    // Mixing shortens the velocity a little (it is a chord, not an arc): book what it removes,
+    // |keep v + toward M^-1 F|_M^2 = keep^2 |v|^2 + 2 keep toward F.v + toward^2 |F|^2.
+    const double kinetic_after = 0.5 * (keep * keep * sums.velocity_norm2 + 2.0 * keep * toward * sums.power +
+                                        toward * toward * sums.force_norm2);
+    s.energy.relaxation_dissipation += kinetic_before - kinetic_after;
     if (++positive_steps_ > par_.delay_steps) {
       s.time_step = std::min(s.time_step * par_.increase, par_.max_time_step_factor * base_time_step_);
       alpha_ *= par_.alpha_decay;

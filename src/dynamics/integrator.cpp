@@ -26,6 +26,19 @@ Vec<D> boundary_acceleration(const System<D>& s, const Vec<D>& measured) {
 // microseconds, more than the loop itself.
 constexpr std::size_t kParallelGrains = 1024;
 
+// Half kick of the spins; called inside a parallel region, its loops are shared among the threads.
+template <int D>
+void kick_spins(geometry::Particles<D>& p, double half) {
+  const std::size_t n = p.size();
+  for (int a = 0; a < kRotationDofs<D>; ++a) {
+    double* w = p.w[a].data();
+    const double* t = p.torque[a].data();
+    const double* ii = p.inv_inertia.data();
+#pragma omp for schedule(static) nowait
+    for (std::size_t g = 0; g < n; ++g) w[g] += half * t[g] * ii[g];
+  }
+}
+
 template <int D>
 void kick(System<D>& s, double half) {
   auto& p = s.particles;
@@ -39,13 +52,7 @@ void kick(System<D>& s, double half) {
 #pragma omp for schedule(static) nowait
       for (std::size_t g = 0; g < n; ++g) v[g] += half * f[g] * im[g];
     }
-    for (int a = 0; a < kRotationDofs<D>; ++a) {
-      double* w = p.w[a].data();
-      const double* t = p.torque[a].data();
-      const double* ii = p.inv_inertia.data();
-#pragma omp for schedule(static) nowait
-      for (std::size_t g = 0; g < n; ++g) w[g] += half * t[g] * ii[g];
-    }
+    kick_spins(p, half);
   }
 }
 
@@ -100,13 +107,7 @@ void kick_and_drift(System<D>& s, double half, const Mat<D>& h_old) {
         x[g] += dt * v[g];
       }
     }
-    for (int a = 0; a < kRotationDofs<D>; ++a) {
-      double* w = p.w[a].data();
-      const double* t = p.torque[a].data();
-      const double* ii = p.inv_inertia.data();
-#pragma omp for schedule(static) nowait
-      for (std::size_t g = 0; g < n; ++g) w[g] += half * t[g] * ii[g];
-    }
+    kick_spins(p, half);
   }
   if constexpr (D == 2)
     for (std::size_t g = 0; g < n; ++g) p.angle[g] += dt * p.w[0][g];

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include <fmt/format.h>
 
@@ -82,14 +81,13 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
   s.cell.h_start = s.cell.h;  // strain rates are relative to the cell at the start of the stage
   prepare(s);
   const long long first_step = s.steps;
-  // Stage 1, a first-order stress servo on the contact part of the stress (or a constant rate,
-  // def.servo = false): each axis shortens at the full rate while its stress is far below the
-  // target and proportionally slower as it nears it (lengthens if it overshoots), so that the gas
-  // is compressed fast and the packing jams close to the target density instead of stopping far
-  // below it on a dynamic overshoot. It hands over to stress control once the mean stress,
-  // averaged over a check interval, reached kHandOver P, the volume has stopped shrinking and
-  // there are at least d contacts per grain: a packing near its target, not a hot gas pressing on
-  // the walls. The kinetic stress is left out: a gas heated
+  // Stage 1, a first-order stress servo on the contact part of the stress: each axis shortens at
+  // the full rate while its stress is far below the target and proportionally slower as it nears
+  // it (lengthens if it overshoots), so that the gas is compressed fast and the packing jams close
+  // to the target density instead of stopping far below it on a dynamic overshoot. It hands over
+  // to stress control once the mean stress, averaged over a check interval, reached kHandOver P,
+  // the volume has stopped shrinking and there are at least d contacts per grain: a packing near
+  // its target, not a hot gas pressing on the walls. The kinetic stress is left out: a gas heated
   // by its compression (SLLOD) would otherwise hold the servo at the target by collisions alone,
   // and a monodisperse gas held so crystallizes instead of jamming.
   // The servo reads the stress through an exponential average over about 1 / kServoSmoothing steps:
@@ -99,29 +97,20 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
   Vec<D> smoothed = contact_stress_on_axes(s);
   while (strain_driven) {
     double mean_stress_sum = 0.0;
-    double lowest_mean_stress = std::numeric_limits<double>::infinity();
     const double volume_before = s.cell.volume();
     const double time_before = s.time;
     for (long long k = 0; k < def.check_interval; ++k) {
       step(s);
       const Vec<D> sigma = contact_stress_on_axes(s);
       smoothed += kServoSmoothing * (sigma - smoothed);
-      if (def.servo)
-        for (int a = 0; a < D; ++a)
-          s.cell.driver[a].strain_rate = def.strain_rate * std::clamp(1.0 - smoothed[a] / def.pressure, -1.0, 1.0);
+      for (int a = 0; a < D; ++a)
+        s.cell.driver[a].strain_rate = def.strain_rate * std::clamp(1.0 - smoothed[a] / def.pressure, -1.0, 1.0);
       mean_stress_sum += sigma.mean();
-      lowest_mean_stress = std::min(lowest_mean_stress, sigma.mean());
     }
     const double volume_rate = std::abs(std::log(s.cell.volume() / volume_before)) / (s.time - time_before);
-    // Servo: the packing has settled near the target. Constant rate: the contact stress stayed above
-    // the target over the whole interval (a jammed packing under compression, not a wall or a cell
-    // face hitting a few grains of the gas).
-    const bool jammed =
-        contacts_per_grain(s) >= D &&
-        (def.servo ? mean_stress_sum >= kHandOver * def.pressure * static_cast<double>(def.check_interval) &&
-                         volume_rate <= kSettledRate * D * def.strain_rate
-                   : lowest_mean_stress >= def.pressure);
-    if (jammed) {
+    if (contacts_per_grain(s) >= D &&
+        mean_stress_sum >= kHandOver * def.pressure * static_cast<double>(def.check_interval) &&
+        volume_rate <= kSettledRate * D * def.strain_rate) {
       // Hand over to stress control at the current wall velocity: no jolt. The driven wall's
       // kinetic energy becomes the boundary's own: booked as work of the driver.
       drive_by_stress(s, def.pressure);

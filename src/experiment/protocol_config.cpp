@@ -24,8 +24,7 @@ prep::ProtocolDef protocol_from(const io::Config& c, const dynamics::System<D>& 
     throw io::InputError(fmt::format("test.pressure_ratio = {} must be greater than 1", def.pressure_ratio));
   def.dilation = c.real("sample.dilation");
   if (!(def.dilation < 0.5)) throw io::InputError(fmt::format("sample.dilation = {} must be below 0.5", def.dilation));
-  double m = 0.0;
-  for (double x : s.particles.mass) m += x / static_cast<double>(s.particles.size());
+  const double m = io::mean_grain_mass(s);
   const double a = io::largest_diameter(s);
   const double density = s.particles.mass[0] / geometry::Particles<D>::grain_volume(s.particles.radius[0]);
   def.agitation_speed = c.real("sample.agitation_speed") * std::sqrt(low / density);

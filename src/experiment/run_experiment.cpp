@@ -52,13 +52,6 @@ nlohmann::json vector_json(const Vec<D>& v) {
 }
 
 template <int D>
-double mean_grain_mass(const dynamics::System<D>& s) {
-  double m = 0.0;
-  for (double x : s.particles.mass) m += x;
-  return m / static_cast<double>(s.particles.size());
-}
-
-template <int D>
 nlohmann::json summary_of(dynamics::System<D>& s, const analysis::StateMeasures<D>& m, const io::Config& c,
                           double pressure) {
   const double a = io::largest_diameter(s);
@@ -311,7 +304,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
         def.pressure = pressure;
         def.strain_rate = c.real("test.strain_rate");
         if (def.strain_rate == 0.0) {
-          const double m = mean_grain_mass(s);
+          const double m = io::mean_grain_mass(s);
           const double a = io::largest_diameter(s);
           def.strain_rate = c.real("test.inertial_number") * (D == 2 ? std::sqrt(pressure / m) : std::sqrt(a * pressure / m));
         }

@@ -111,6 +111,15 @@ void set_boundary_inertia(dynamics::System<D>& s, double mass_factor, double dam
 
 template void set_boundary_inertia(dynamics::System<2>&, double, double, double);
 template void set_boundary_inertia(dynamics::System<3>&, double, double, double);
+template <int D>
+double mean_grain_mass(const dynamics::System<D>& s) {
+  double m = 0.0;
+  for (double x : s.particles.mass) m += x;
+  return m / static_cast<double>(s.particles.size());
+}
+
+template double mean_grain_mass(const dynamics::System<2>&);
+template double mean_grain_mass(const dynamics::System<3>&);
 template dynamics::System<2> build_system(const Config&);
 template dynamics::System<3> build_system(const Config&);
 template double largest_diameter(const dynamics::System<2>&);

@@ -18,11 +18,7 @@ namespace staircase::dynamics {
 
 struct CompressionDef {
   double pressure = 0.0;             // target P, compression positive
-  double strain_rate = 0.0;          // of stage 1 [1/time]: the full rate of the servo, or the constant rate
-  // Stage 1 as a stress servo (slows down near the target; suits polydisperse disks, which cannot
-  // crystallize) or at a constant rate up to the target (fast through the freezing range, as a
-  // monodisperse gas needs to reach random close packing, SPEC 5).
-  bool servo = true;
+  double strain_rate = 0.0;          // full rate of the stage-1 servo [1/time]
   bool skip_strain_driven = false;   // start under stress control (the sample is already a packing)
   Relaxation relaxation = Relaxation::fire;
   FireParameters fire;

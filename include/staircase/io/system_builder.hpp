@@ -25,6 +25,10 @@ double reference_overlap(const contact::ContactModel& model, int dim, double pre
 template <int D>
 void set_boundary_inertia(dynamics::System<D>& system, double mass_factor, double damping_ratio, double pressure);
 
+// Mean grain mass, the m of the inertial number (SPEC 3).
+template <int D>
+double mean_grain_mass(const dynamics::System<D>& system);
+
 // Largest diameter of the grains (or sample.diameter when there are none).
 template <int D>
 double largest_diameter(const dynamics::System<D>& system);
