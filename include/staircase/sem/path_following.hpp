@@ -1,0 +1,66 @@
+#pragma once
+// The loading path of a 2D walled sample by the static elastoplastic method (SPEC 7.3): the
+// lateral stress held at P, the deviator q raised (or lowered) through a continuous sequence of
+// equilibrium states of the contact network, without dynamics. Between two events the response is
+// linear, dU = K(status)^-1 b dq, so the path is followed from event to event: a sticking contact
+// reaching the Coulomb cone, a sliding contact sticking again (found by the status iteration), a
+// contact opening, an open contact closing again. Statuses are made consistent with each increment
+// (guess, solve, check, flip); positions, normals, levers and forces are updated as the path goes,
+// and the small out-of-balance forces that the finite steps leave are removed by Newton corrections
+// with the same tangent matrix. No contact is created (exact in the rigid limit).
+//
+// The path ends at q1, where no stable equilibrium is left on the network: the second-order work
+// b . dU along the consistent response turns negative, the consistent system is singular, the
+// response diverges (its axial compliance exceeds divergence_factor times the initial one), or no
+// consistent set of statuses exists. The outcome says which.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "staircase/sem/stiffness_matrix.hpp"
+
+namespace staircase::sem {
+
+struct SemDef {
+  double pressure = 0.0;           // lateral stress P, and the axial stress at q = 0
+  double max_q = 0.0;              // the path ends there if q1 is not reached before
+  double record_dq = 0.0;          // a state is recorded at every multiple of it (and at the end)
+  std::vector<double> unload_at;   // values of q where the load is reversed
+  double unload_by = 0.0;          // by how much q is lowered on each unloading branch
+  StiffnessParts parts;
+  double tolerance = 1e-5;         // out-of-balance force allowed, in units of P a (grains) and P L (walls)
+  double divergence_factor = 1e4;  // q1 when the axial compliance exceeds this many times the initial one
+  long long max_events = 10000000;
+};
+
+struct SemPoint {
+  double q = 0.0;
+  bool unloading = false;
+  long long events = 0;             // events since the start of the path
+  std::size_t sliding = 0;          // sliding contacts (frictional ones)
+  std::size_t open = 0;             // contacts of the initial network now open
+  double path_stiffness = 0.0;      // (dU . K dU) / |dU|^2 along the response, in units of the mean K_N
+  double second_order_work = 0.0;   // dF_ext . dU over the last event-to-event segment [energy]
+  double residual = 0.0;            // largest out-of-balance force after the corrections (units above)
+};
+
+struct SemOutcome {
+  bool reached_max_q = false;
+  double q1 = 0.0;                  // the last q of a stable equilibrium (max_q if reached)
+  std::string reason;               // why the path ended
+  long long events = 0;
+  std::size_t sliding = 0;
+  std::size_t open = 0;
+  long long factorizations = 0;
+  long long status_flips = 0;       // contacts whose status the consistency iteration changed
+  std::vector<double> stiffness_history;  // path stiffness of the last segments before the end (oldest first)
+  std::vector<double> q_history;          // the q of those segments
+};
+
+using SemObserver = std::function<void(dynamics::System<2>&, const SemPoint&)>;
+
+// From an equilibrium state of s (forces evaluated, at rest) with the walls stress-controlled;
+// s is left in the last equilibrium state, its contact history written back.
+SemOutcome follow_path(dynamics::System<2>& s, const SemDef& def, const SemObserver& on_record);
+
+}  // namespace staircase::sem

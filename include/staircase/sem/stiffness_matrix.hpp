@@ -1,0 +1,57 @@
+#pragma once
+// The stiffness matrix of the contact network, K = -d f_int / dU, so that dF_ext = K dU (SPEC 7.2),
+// assembled from each contact's status, and the generalized forces that go with it.
+//
+// Per contact, with du = sum_k c_k U_k (ContactTerms), the frame Q = (n, t) and the incremental
+// law dF = -D Q du in that frame:
+//   spring part     c_k^T Q^T D Q c_l, with D = diag(K_N, K_T) (sticking),
+//                   [[K_N, 0], [s mu K_N, 0]] (sliding, non-associated: dF_T = s mu dF_N),
+//                   k_a (1, s mu)(1, s mu)^T, k_a = K_N K_T / (K_T + mu^2 K_N) (sliding, associated);
+//   geometric part  (2D grain pairs) -(F_N/d) G_phi G_phi^T + (F_T/d) G_N G_phi^T + (F_T/2) E G_N^T:
+//                   the turn of the normal with the branch vector, and (last term) the change of the
+//                   levers R - h/2 with the overlap, E = 1 on both rotations (see docs/theory.md);
+//   load part       the stress-controlled walls: the load sigma_k A_k on wall k changes with the
+//                   positions of the other walls, d(sigma_k A_k)/dw_m = sigma_k A_k / H_mm.
+// Open contacts contribute nothing. Each part can be switched off for study.
+#include <Eigen/SparseCore>
+
+#include "staircase/sem/contact_network.hpp"
+
+namespace staircase::sem {
+
+enum class SlidingRule { non_associated, associated };
+
+struct StiffnessParts {
+  bool spring = true;
+  bool geometric = true;
+  bool load = true;
+  SlidingRule sliding_rule = SlidingRule::non_associated;
+};
+
+// Stiffnesses of one contact in its current state.
+struct ContactStiffness {
+  double normal;      // K_N
+  double tangential;  // K_T
+};
+
+template <int D>
+ContactStiffness contact_stiffness(const dynamics::System<D>& system, const ContactNetwork<D>& network, std::size_t c,
+                                   double overlap);
+
+// 2D: the normal force of contact c in its current geometry, F_el(h - h_p).
+double normal_force(const dynamics::System<2>& system, const ContactNetwork<2>& network, std::size_t c,
+                    const ContactGeometry<2>& g);
+
+// The assembled matrix on network.dofs. The pattern depends only on the network's contacts (open
+// ones included, as explicit zeros), so that a symbolic factorization stays valid along a path.
+// wall_stress: the stress applied on each stress-controlled axis (load part).
+template <int D>
+Eigen::SparseMatrix<double> assemble_stiffness(const dynamics::System<D>& system, const ContactNetwork<D>& network,
+                                               const StiffnessParts& parts, const Vec<D>& wall_stress);
+
+// 2D: the generalized force of the contacts on the DOFs plus the external load of the walls,
+// -sigma_k A_k on the mobile wall of axis k: zero in equilibrium.
+Eigen::VectorXd out_of_balance(const dynamics::System<2>& system, const ContactNetwork<2>& network,
+                               const Vec<2>& wall_stress);
+
+}  // namespace staircase::sem

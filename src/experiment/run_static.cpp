@@ -1,0 +1,181 @@
+#include "staircase/experiment/run_static.hpp"
+
+#include <chrono>
+#include <optional>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "staircase/analysis/state_measures.hpp"
+#include "staircase/dynamics/integrator.hpp"
+#include "staircase/experiment/curve_table.hpp"
+#include "staircase/experiment/progress_line.hpp"
+#include "staircase/experiment/protocol_config.hpp"
+#include "staircase/experiment/run_experiment.hpp"
+#include "staircase/experiment/state_summary.hpp"
+#include "staircase/experiment/unload_points.hpp"
+#include "staircase/io/atomic_file.hpp"
+#include "staircase/io/errors.hpp"
+#include "staircase/io/json_summary.hpp"
+#include "staircase/io/sample_file.hpp"
+#include "staircase/io/system_builder.hpp"
+#include "staircase/sem/elastic_moduli.hpp"
+#include "staircase/sem/path_following.hpp"
+
+namespace staircase::experiment {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+nlohmann::json moduli_json(const sem::ElasticModuli& m) {
+  nlohmann::json tensor = nlohmann::json::array();
+  for (int a = 0; a < m.stiffness.rows(); ++a) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int b = 0; b < m.stiffness.cols(); ++b) row.push_back(m.stiffness(a, b));
+    tensor.push_back(row);
+  }
+  return {{"bulk_modulus", m.bulk_modulus},
+          {"shear_modulus", m.shear_modulus},
+          {"deviatoric_shear_modulus", m.deviatoric_shear_modulus},
+          {"young_modulus", m.young_modulus},
+          {"poisson_ratio", m.poisson_ratio},
+          {"stiffness_tensor", tensor},
+          {"stiffness_tensor_notation", m.periodic ? "Voigt, engineering shear strains" : "normal components, walls"},
+          {"network_grains", m.grains},
+          {"network_contacts", m.contacts}};
+}
+
+sem::SemDef sem_definition(const io::Config& c, double pressure, const std::vector<double>& unload_at) {
+  sem::SemDef def;
+  def.pressure = pressure;
+  def.max_q = c.real("test.max_q_over_p") * pressure;
+  def.record_dq = c.real("test.dq_over_p") * pressure;
+  for (double u : unload_at) def.unload_at.push_back(u * pressure);
+  def.unload_by = c.real("test.unload_by") * pressure;
+  def.parts.spring = c.boolean("test.stiffness_spring");
+  def.parts.geometric = c.boolean("test.stiffness_geometric");
+  def.parts.load = c.boolean("test.stiffness_load");
+  def.parts.sliding_rule = c.text("test.sliding_rule") == "associated" ? sem::SlidingRule::associated
+                                                                       : sem::SlidingRule::non_associated;
+  def.tolerance = c.real("test.tolerance");
+  def.divergence_factor = c.real("test.sem_divergence");
+  def.max_events = c.integer("test.max_events");
+  return def;
+}
+
+template <int D>
+int run_dimension(const io::Config& c, const std::filesystem::path& out) {
+  const auto start = Clock::now();
+  const std::string& kind = c.text("test.kind");
+  dynamics::System<D> s = io::build_system<D>(c);
+  if (kind == "sem" && (D != 2 || !s.cell.all_walled()))
+    throw io::InputError("test.kind = \"sem\" follows the biaxial path of a 2D sample with walls "
+                         "(sample.dim = 2, sample.boundary = \"walls\")");
+  const bool prepare_first = c.text("sample.from").empty();
+  std::optional<prep::ProtocolDef> protocol;
+  if (prepare_first) protocol = protocol_from<D>(c, s);
+  const std::vector<double> unload_at = unload_points(c);
+
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw io::InputError(fmt::format("--out {}: cannot create the folder: {}", out.string(), ec.message()));
+  std::filesystem::remove(out / "summary.json", ec);
+  io::write_file_atomically(out / "config.resolved.toml", c.resolved_toml());
+
+  const double pressure = c.real("sample.pressure");
+  dynamics::EquilibriumCriterion criterion;
+  criterion.tolerance = c.real("test.tolerance");
+  criterion.reference_pressure = pressure;
+  nlohmann::json extra = nlohmann::json::object();
+  bool complete = true;
+  std::string reason;
+  if (protocol) {
+    const auto prepared = prep::run_protocol<D>(s, *protocol);
+    extra["preparation"] = {{"state", std::string(prep::to_string(protocol->state))}, {"converged", prepared.converged},
+                            {"reason", prepared.reason}, {"steps", s.steps}, {"phi", analysis::solid_fraction(s)},
+                            {"z_star", analysis::coordination(s).z_star}};
+    if (!prepared.converged) {
+      complete = false;
+      reason = "preparation: " + prepared.reason;
+    }
+    if (c.boolean("output.save_sample")) io::save_sample(out / "prepared.sample", s);
+  }
+  s.cell.h_start = s.cell.h;
+  s.energy = {};
+  dynamics::prepare(s);
+
+  if (complete && kind == "moduli") {
+    const auto t0 = Clock::now();
+    try {
+      for (const auto& [key, value] : moduli_json(sem::elastic_moduli<D>(s)).items()) extra[key] = value;
+    } catch (const std::runtime_error& e) {
+      complete = false;
+      reason = e.what();
+    }
+    extra["moduli_seconds"] = seconds_since(t0);
+    if (complete) reason = "moduli computed";
+  } else if (complete && kind == "sem") {
+    if constexpr (D == 2) {
+      ProgressLine progress(c.text("output.progress"));
+      CurveTable<2> curve(out / "curve.csv", pressure,
+                          {"events", "sliding_contacts", "open_contacts", "min_eigenvalue", "second_order_work",
+                           "out_of_balance"});
+      const sem::SemDef def = sem_definition(c, pressure, unload_at);
+      const auto t0 = Clock::now();
+      double sem_only = 0.0;  // wall time without the measurements of the recorded states
+      auto last = Clock::now();
+      const auto outcome = sem::follow_path(s, def, [&](dynamics::System<2>& sys, const sem::SemPoint& point) {
+        sem_only += seconds_since(last);
+        const auto m = analysis::measure_state(sys, criterion);
+        curve.add(sys, m, point.unloading ? "unloading" : "loading", {},
+                  {static_cast<double>(point.events), static_cast<double>(point.sliding), static_cast<double>(point.open),
+                   point.path_stiffness, point.second_order_work, point.residual});
+        curve.flush_if_stale();
+        progress.update(fmt::format("sem | q/P {:.4f} | events {} | sliding {} | open {}", point.q / pressure,
+                                    point.events, point.sliding, point.open));
+        last = Clock::now();
+      });
+      sem_only += seconds_since(last);
+      progress.finish();
+      curve.flush();
+      extra["sem_seconds"] = sem_only;
+      extra["sem_wall_seconds"] = seconds_since(t0);
+      extra["q1_over_p"] = outcome.q1 / pressure;
+      extra["q1_reached"] = !outcome.reached_max_q;
+      extra["q1_reason"] = outcome.reason;
+      extra["events"] = outcome.events;
+      extra["sliding_contacts"] = outcome.sliding;
+      extra["open_contacts"] = outcome.open;
+      extra["factorizations"] = outcome.factorizations;
+      extra["status_flips"] = outcome.status_flips;
+      extra["sliding_rule"] = c.text("test.sliding_rule");
+      nlohmann::json history = nlohmann::json::array();
+      for (std::size_t k = 0; k < outcome.stiffness_history.size(); ++k)
+        history.push_back({{"q_over_p", outcome.q_history[k] / pressure}, {"min_eigenvalue", outcome.stiffness_history[k]}});
+      extra["min_eigenvalue_history"] = history;
+      complete = outcome.reached_max_q || outcome.reason.find("budget") == std::string::npos;
+      reason = outcome.reached_max_q ? outcome.reason : "q1: " + outcome.reason;
+    }
+  }
+
+  const auto measures = analysis::measure_state(s, criterion);
+  if (c.boolean("output.save_sample")) io::save_sample(out / "final.sample", s);
+  nlohmann::json summary = summary_of(s, measures, c, pressure);
+  summary["test"] = kind;
+  for (const auto& [key, value] : extra.items()) summary[key] = value;
+  summary["complete"] = complete;
+  if (!reason.empty()) summary["reason"] = reason;
+  summary["wall_seconds"] = seconds_since(start);
+  io::write_json_file(out / "summary.json", summary);
+  return complete ? 0 : kRunIncomplete;
+}
+
+}  // namespace
+
+int run_static_experiment(const io::Config& c, const std::filesystem::path& out) {
+  return c.dim() == 2 ? run_dimension<2>(c, out) : run_dimension<3>(c, out);
+}
+
+}  // namespace staircase::experiment

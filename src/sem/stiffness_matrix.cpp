@@ -1,0 +1,125 @@
+#include "staircase/sem/stiffness_matrix.hpp"
+
+#include <variant>
+#include <vector>
+
+namespace staircase::sem {
+
+template <int D>
+ContactStiffness contact_stiffness(const dynamics::System<D>& s, const ContactNetwork<D>& net, std::size_t c,
+                                   double overlap) {
+  const double h = overlap - net.plastic_overlap[c];
+  const auto response = std::visit([&](const auto& law) { return law.normal(h > 0.0 ? h : 0.0, net.effective_radius[c]); },
+                                   s.contact.elastic);
+  return {response.normal_stiffness, response.tangential_stiffness};
+}
+
+double normal_force(const dynamics::System<2>& s, const ContactNetwork<2>& net, std::size_t c, const ContactGeometry<2>& g) {
+  const double h = g.overlap - net.plastic_overlap[c];
+  if (!(h > 0.0)) return 0.0;
+  return std::visit([&](const auto& law) { return law.normal(h, net.effective_radius[c]).elastic_force; }, s.contact.elastic);
+}
+
+template <int D>
+Eigen::SparseMatrix<double> assemble_stiffness(const dynamics::System<D>& s, const ContactNetwork<D>& net,
+                                               const StiffnessParts& parts, const Vec<D>& wall_stress) {
+  using Local = Eigen::Matrix<double, D, D>;
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(net.size() * 64);
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    const ContactGeometry<D> g = contact_geometry(s, net, c);
+    const ContactTerms<D> terms = contact_terms(net, c, g);
+    const bool open = net.status[c] == ContactStatus::open;
+    // Q: rows n, then an orthonormal tangent basis (t in 2D).
+    Local q;
+    q.row(0) = g.normal.transpose();
+    if constexpr (D == 2) {
+      q(1, 0) = -g.normal[1];
+      q(1, 1) = g.normal[0];
+    } else {
+      const Vec<D> helper = std::abs(g.normal[0]) < 0.9 ? Vec<D>::UnitX() : Vec<D>::UnitY();
+      const Vec<D> t1 = g.normal.cross(helper).normalized();
+      q.row(1) = t1.transpose();
+      q.row(2) = g.normal.cross(t1).transpose();
+    }
+    Local law = Local::Zero();
+    if (!open && parts.spring) {
+      const ContactStiffness k = contact_stiffness(s, net, c, g.overlap);
+      const double mu = net.friction[c];
+      if (net.status[c] == ContactStatus::sticking) {
+        law = Local::Identity() * k.tangential;
+        law(0, 0) = k.normal;
+      } else if constexpr (D == 2) {
+        const double smu = net.slide_sign[c] * mu;
+        if (parts.sliding_rule == SlidingRule::non_associated || mu == 0.0) {
+          law(0, 0) = k.normal;
+          law(1, 0) = smu * k.normal;
+        } else {
+          const double ka = k.normal * k.tangential / (k.tangential + mu * mu * k.normal);
+          law << ka, ka * smu, ka * smu, ka * smu * smu;
+        }
+      } else {
+        law(0, 0) = k.normal;  // 3D sliding: the normal spring only (moduli use sticking contacts)
+      }
+    }
+    std::array<Vec<D>, ContactTerms<D>::kMax> local;
+    for (int a = 0; a < terms.count; ++a) local[a] = q * terms.coefficient[a];
+    for (int a = 0; a < terms.count; ++a) {
+      const Vec<D> row = law.transpose() * local[a];  // (D Q c_a)^T as a vector, row form
+      for (int b = 0; b < terms.count; ++b) entries.emplace_back(terms.dof[a], terms.dof[b], row.dot(local[b]));
+    }
+    if constexpr (D == 2) {
+      if (!open && parts.geometric && !net.is_wall(c)) {
+        const double f_n = normal_force(s, net, c, g);
+        const double f_t = net.tangential_force[c];
+        const double inv_d = 1.0 / g.distance;
+        for (int a = 0; a < terms.count; ++a) {
+          const double gn_a = terms.is_translation[a] ? local[a][0] : 0.0;
+          const double gphi_a = terms.is_translation[a] ? local[a][1] : 0.0;
+          const double e_a = terms.is_rotation[a] ? 1.0 : 0.0;
+          for (int b = 0; b < terms.count; ++b) {
+            const double gn_b = terms.is_translation[b] ? local[b][0] : 0.0;
+            const double gphi_b = terms.is_translation[b] ? local[b][1] : 0.0;
+            const double v = -f_n * inv_d * gphi_a * gphi_b + f_t * inv_d * gn_a * gphi_b + 0.5 * f_t * e_a * gn_b;
+            if (v != 0.0) entries.emplace_back(terms.dof[a], terms.dof[b], v);
+          }
+        }
+      }
+    }
+  }
+  if (parts.load) {
+    for (int k = 0; k < D; ++k) {
+      if (net.dofs.wall[k] < 0) continue;
+      const double load = wall_stress[k] * s.cell.face_area(k);
+      for (int m = 0; m < D; ++m)
+        if (m != k && net.dofs.wall[m] >= 0) entries.emplace_back(net.dofs.wall[k], net.dofs.wall[m], load / s.cell.h(m, m));
+    }
+  }
+  Eigen::SparseMatrix<double> k(net.dofs.size, net.dofs.size);
+  k.setFromTriplets(entries.begin(), entries.end());
+  return k;
+}
+
+Eigen::VectorXd out_of_balance(const dynamics::System<2>& s, const ContactNetwork<2>& net, const Vec<2>& wall_stress) {
+  Eigen::VectorXd r = Eigen::VectorXd::Zero(net.dofs.size);
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    if (net.status[c] == ContactStatus::open) continue;
+    const ContactGeometry<2> g = contact_geometry(s, net, c);
+    const ContactTerms<2> terms = contact_terms(net, c, g);
+    const Vec<2> t(-g.normal[1], g.normal[0]);
+    const Vec<2> force = normal_force(s, net, c, g) * g.normal + net.tangential_force[c] * t;
+    for (int a = 0; a < terms.count; ++a) r[terms.dof[a]] += terms.coefficient[a].dot(force);
+  }
+  for (int k = 0; k < 2; ++k)
+    if (net.dofs.wall[k] >= 0) r[net.dofs.wall[k]] -= wall_stress[k] * s.cell.face_area(k);
+  return r;
+}
+
+template ContactStiffness contact_stiffness(const dynamics::System<2>&, const ContactNetwork<2>&, std::size_t, double);
+template ContactStiffness contact_stiffness(const dynamics::System<3>&, const ContactNetwork<3>&, std::size_t, double);
+template Eigen::SparseMatrix<double> assemble_stiffness(const dynamics::System<2>&, const ContactNetwork<2>&,
+                                                        const StiffnessParts&, const Vec<2>&);
+template Eigen::SparseMatrix<double> assemble_stiffness(const dynamics::System<3>&, const ContactNetwork<3>&,
+                                                        const StiffnessParts&, const Vec<3>&);
+
+}  // namespace staircase::sem
