@@ -8,6 +8,8 @@ namespace staircase::cli {
 struct RunArgs {
   std::string experiment;  // empty: the embedded default experiment
   std::string out = "results";
+  bool out_given = false;  // --out on the command line (with --resume, the default is the resumed folder)
+  std::string resume;      // --resume DIR: continue the run whose checkpoint is in DIR
   std::vector<std::string> sets;
 };
 int run_command(const RunArgs& args);

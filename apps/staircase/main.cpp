@@ -16,7 +16,10 @@ int main(int argc, char** argv) {
   cli::RunArgs run;
   auto* run_cmd = app.add_subcommand("run", "run one experiment file (the embedded default if none is given)");
   run_cmd->add_option("experiment", run.experiment, "experiment file (TOML)");
-  run_cmd->add_option("--out", run.out, "result folder")->capture_default_str();
+  auto* out_option = run_cmd->add_option("--out", run.out, "result folder")->capture_default_str();
+  run_cmd->add_option("--resume", run.resume,
+                      "continue the killed biaxial_sic or triaxial_src run in this folder from its checkpoint "
+                      "(same experiment and --set options; --out defaults to it)");
   run_cmd->add_option("--set", run.sets, "override a key: --set section.key=value (repeatable)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
@@ -39,6 +42,7 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+    run.out_given = out_option->count() > 0;
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }

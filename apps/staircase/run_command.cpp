@@ -36,8 +36,9 @@ int run_command(const RunArgs& args) {
       sets.insert(sets.begin(), "sample.dim=" + std::to_string(io::detect_sample_dimension(from)));
     config = load(args, sets);
   }
-  const int status = experiment::run_experiment(config, args.out);
-  std::printf("staircase: results in %s (%s)\n", args.out.c_str(),
+  const std::string out = !args.resume.empty() && !args.out_given ? args.resume : args.out;
+  const int status = experiment::run_experiment(config, out, args.resume);
+  std::printf("staircase: results in %s (%s)\n", out.c_str(),
               status == 0 ? "complete" : "incomplete: see summary.json");
   return status;
 }

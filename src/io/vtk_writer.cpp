@@ -184,6 +184,12 @@ VtkSeries::VtkSeries(std::filesystem::path folder, std::string name)
   std::filesystem::create_directories(folder_);
 }
 
+VtkSeries::VtkSeries(std::filesystem::path folder, std::string name, std::vector<double> times)
+    : VtkSeries(std::move(folder), std::move(name)) {
+  times_ = std::move(times);
+  write_collection();
+}
+
 std::string VtkSeries::snapshot_name(std::string_view part, std::size_t index) {
   return fmt::format("{}_{:04d}.vtp", part, index);
 }

@@ -32,19 +32,34 @@ std::vector<std::pair<double, bool>> sic_load_program(const SicDef& def) {
 
 template <int D>
 SicOutcome run_sic_test(dynamics::System<D>& s, const SicDef& def, const SicObserver<D>& on_equilibrium,
-                        const dynamics::CheckObserver<D>& on_check) {
+                        const dynamics::CheckObserver<D>& on_check, const SicCheckpointHook<D>& at_increment_end,
+                        const SicProgress* resume_from) {
   const auto program = sic_load_program(def);
   SicOutcome out;
   for (int a = 0; a < D; ++a) {
     s.cell.driver[a].control = geometry::AxisControl::stress;
     s.cell.driver[a].target_stress = def.pressure;
   }
-  dynamics::prepare(s);
   dynamics::RelaxationDef relax = def.relaxation;
   relax.criterion.reference_pressure = def.pressure;
   SicPoint point;
-  on_equilibrium(s, point, dynamics::check_equilibrium(s, relax.criterion));
-  for (const auto& [q, unloading] : program) {
+  if (resume_from) {
+    if (resume_from->increment < 0 || static_cast<std::size_t>(resume_from->increment) > program.size())
+      throw std::invalid_argument(fmt::format("SIC: cannot resume after increment {} of a program of {}",
+                                              resume_from->increment, program.size()));
+    point.increment = resume_from->increment;
+    if (point.increment > 0) {
+      out.increments = point.increment;
+      out.last_equilibrium_q = program[static_cast<std::size_t>(point.increment) - 1].first;
+      s.cell.driver[D - 1].target_stress = def.pressure + out.last_equilibrium_q;
+    }
+  } else {
+    dynamics::prepare(s);
+    on_equilibrium(s, point, dynamics::check_equilibrium(s, relax.criterion));
+    if (at_increment_end) at_increment_end(s, SicProgress{point.increment});
+  }
+  for (std::size_t k = static_cast<std::size_t>(point.increment); k < program.size(); ++k) {
+    const auto [q, unloading] = program[k];
     ++point.increment;
     point.q = q;
     point.unloading = unloading;
@@ -60,13 +75,16 @@ SicOutcome run_sic_test(dynamics::System<D>& s, const SicDef& def, const SicObse
     out.increments = point.increment;
     out.last_equilibrium_q = q;
     on_equilibrium(s, point, relaxed.last);
+    if (at_increment_end) at_increment_end(s, SicProgress{point.increment});
   }
   out.complete = true;
   out.reason = "max_q_over_p reached";
   return out;
 }
 
-template SicOutcome run_sic_test(dynamics::System<2>&, const SicDef&, const SicObserver<2>&, const dynamics::CheckObserver<2>&);
-template SicOutcome run_sic_test(dynamics::System<3>&, const SicDef&, const SicObserver<3>&, const dynamics::CheckObserver<3>&);
+template SicOutcome run_sic_test(dynamics::System<2>&, const SicDef&, const SicObserver<2>&, const dynamics::CheckObserver<2>&,
+                                 const SicCheckpointHook<2>&, const SicProgress*);
+template SicOutcome run_sic_test(dynamics::System<3>&, const SicDef&, const SicObserver<3>&, const dynamics::CheckObserver<3>&,
+                                 const SicCheckpointHook<3>&, const SicProgress*);
 
 }  // namespace staircase::loading

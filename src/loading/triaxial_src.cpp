@@ -10,7 +10,8 @@
 
 namespace staircase::loading {
 template <int D>
-SrcOutcome run_src_test(dynamics::System<D>& s, const SrcDef& def, const SrcObserver<D>& on_record) {
+SrcOutcome run_src_test(dynamics::System<D>& s, const SrcDef& def, const SrcObserver<D>& on_record,
+                        const SrcCheckpointHook<D>& after_record, const SrcProgress* resume_from) {
   if (!(def.strain_rate > 0.0) || !(def.max_axial_strain > 0.0) || !(def.record_interval > 0.0))
     throw std::invalid_argument("SRC: strain rate, maximum strain and record interval must be > 0");
   SrcOutcome out;
@@ -23,16 +24,25 @@ SrcOutcome run_src_test(dynamics::System<D>& s, const SrcDef& def, const SrcObse
   axial.strain_rate = def.strain_rate;
   dynamics::EquilibriumCriterion criterion = def.criterion;
   criterion.reference_pressure = def.pressure;
-  dynamics::prepare(s);
   SrcPoint point;
-  on_record(s, point, dynamics::check_equilibrium(s, criterion));
-
   auto strain = [&] { return s.cell.strain()[D - 1]; };
   std::size_t next_unload = 0;
   double reverse_at = 0.0;  // while unloading: the strain where loading resumes
   bool unloading = false;
   double last_recorded = 0.0;
   long long steps_since = 0;
+  const auto progress = [&] { return SrcProgress{last_recorded, next_unload, unloading, reverse_at}; };
+  if (resume_from) {
+    last_recorded = resume_from->last_recorded;
+    next_unload = resume_from->next_unload;
+    unloading = resume_from->unloading;
+    reverse_at = resume_from->reverse_at;
+    axial.strain_rate = unloading ? -def.strain_rate : def.strain_rate;
+  } else {
+    dynamics::prepare(s);
+    on_record(s, point, dynamics::check_equilibrium(s, criterion));
+    if (after_record) after_record(s, progress());
+  }
   while (true) {
     dynamics::step(s);
     ++steps_since;
@@ -63,13 +73,16 @@ SrcOutcome run_src_test(dynamics::System<D>& s, const SrcDef& def, const SrcObse
       unloading = !unloading;
       axial.strain_rate = unloading ? -def.strain_rate : def.strain_rate;
     }
+    if ((crossed || turn) && after_record) after_record(s, progress());
   }
   out.complete = true;
   out.reason = "max_axial_strain reached";
   return out;
 }
 
-template SrcOutcome run_src_test(dynamics::System<2>&, const SrcDef&, const SrcObserver<2>&);
-template SrcOutcome run_src_test(dynamics::System<3>&, const SrcDef&, const SrcObserver<3>&);
+template SrcOutcome run_src_test(dynamics::System<2>&, const SrcDef&, const SrcObserver<2>&, const SrcCheckpointHook<2>&,
+                                 const SrcProgress*);
+template SrcOutcome run_src_test(dynamics::System<3>&, const SrcDef&, const SrcObserver<3>&, const SrcCheckpointHook<3>&,
+                                 const SrcProgress*);
 
 }  // namespace staircase::loading

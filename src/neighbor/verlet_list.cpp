@@ -309,6 +309,15 @@ void VerletList<D>::freeze(const PairList<D>& pairs, const WallContactList<D>& w
   frozen_ = true;
 }
 
+template <int D>
+void VerletList<D>::freeze_on(std::vector<std::uint64_t> pair_keys, std::vector<std::uint64_t> wall_keys) {
+  allowed_pairs_ = std::move(pair_keys);
+  allowed_walls_ = std::move(wall_keys);
+  std::sort(allowed_pairs_.begin(), allowed_pairs_.end());
+  std::sort(allowed_walls_.begin(), allowed_walls_.end());
+  frozen_ = true;
+}
+
 template class VerletList<2>;
 template class VerletList<3>;
 template Mat<2> periodic_affine_map(const geometry::Cell<2>&, const Mat<2>&, const Mat<2>&);

@@ -13,6 +13,10 @@ namespace staircase::experiment {
 // a compression that ran out of steps before equilibrium; summary.json says why).
 inline constexpr int kRunIncomplete = 3;
 
-int run_experiment(const io::Config& config, const std::filesystem::path& out_dir);
+// resume_dir (biaxial_sic, triaxial_src): continue the run whose checkpoint is in that folder (it
+// must be out_dir), exactly; refused with io::InputError when there is no checkpoint or the
+// configuration differs from the checkpoint's (experiment/checkpoint.hpp).
+int run_experiment(const io::Config& config, const std::filesystem::path& out_dir,
+                   const std::filesystem::path& resume_dir = {});
 
 }  // namespace staircase::experiment

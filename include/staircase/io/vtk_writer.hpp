@@ -43,11 +43,14 @@ void write_cell_vtp(const std::filesystem::path& path, const dynamics::System<D>
 class VtkSeries {
  public:
   explicit VtkSeries(std::filesystem::path folder, std::string name = "series");
+  // Continues a series whose snapshots at these times are already in the folder (a resumed run).
+  VtkSeries(std::filesystem::path folder, std::string name, std::vector<double> times);
 
   template <int D>
   void add(double time, const dynamics::System<D>& system, std::span<const std::uint8_t> rattlers = {});
 
   std::size_t size() const { return times_.size(); }
+  const std::vector<double>& times() const { return times_; }
   std::filesystem::path collection_path() const { return folder_ / (name_ + ".pvd"); }
   static std::string snapshot_name(std::string_view part, std::size_t index);
 

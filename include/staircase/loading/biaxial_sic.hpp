@@ -42,10 +42,25 @@ struct SicOutcome {
 template <int D>
 using SicObserver = std::function<void(dynamics::System<D>&, const SicPoint&, const dynamics::EquilibriumReport&)>;
 
+// Where the test stands at the end of an increment (after on_equilibrium): with the system at that
+// equilibrium state, all a checkpoint needs to continue the test exactly (FIRE and the relaxation
+// keep no state from one increment to the next).
+struct SicProgress {
+  int increment = 0;  // increments done (0: the initial state)
+};
+
+// Called at the end of every increment, the initial state included, after on_equilibrium; a
+// checkpoint written there (io::checkpoint) and resumed continues the test bit for bit.
+template <int D>
+using SicCheckpointHook = std::function<void(dynamics::System<D>&, const SicProgress&)>;
+
 // on_equilibrium: each equilibrium state (the initial one included); on_check: every check interval.
+// resume_from: continue a test from a checkpoint taken at that point (the system loaded and made
+// ready by io::resume, not prepared again): the initial state is neither prepared nor recorded.
 template <int D>
 SicOutcome run_sic_test(dynamics::System<D>& system, const SicDef& def, const SicObserver<D>& on_equilibrium,
-                        const dynamics::CheckObserver<D>& on_check = {});
+                        const dynamics::CheckObserver<D>& on_check = {},
+                        const SicCheckpointHook<D>& at_increment_end = {}, const SicProgress* resume_from = nullptr);
 
 // The applied q of every increment, loading and unloading branches included (the program only).
 std::vector<std::pair<double, bool>> sic_load_program(const SicDef& def);

@@ -4,6 +4,7 @@
 // their mass and damping). A row is recorded every `record_interval` of axial strain. Unloading: at
 // each of the given axial strains the rate is reversed until the strain has decreased by a given
 // amount, then loading resumes.
+#include <cstddef>
 #include <functional>
 #include <string>
 #include <vector>
@@ -38,7 +39,25 @@ struct SrcOutcome {
   std::string reason;
 };
 
+// Where the test stands just after a row (and after the reversal of the rate if the row was a
+// turning point): with the system, all a checkpoint needs to continue the test exactly (the peak
+// kinetic energy and the step count of the next row start from zero there).
+struct SrcProgress {
+  double last_recorded = 0.0;   // axial strain of the last row
+  std::size_t next_unload = 0;  // index in unload_at of the next reversal
+  bool unloading = false;
+  double reverse_at = 0.0;      // while unloading: the strain where loading resumes
+};
+
+// Called after every row but the last, the initial one included; a checkpoint written there
+// (io::checkpoint) and resumed continues the test bit for bit.
 template <int D>
-SrcOutcome run_src_test(dynamics::System<D>& system, const SrcDef& def, const SrcObserver<D>& on_record);
+using SrcCheckpointHook = std::function<void(dynamics::System<D>&, const SrcProgress&)>;
+
+// resume_from: continue a test from a checkpoint taken at that point (the system loaded and made
+// ready by io::resume, not prepared again): the initial state is not recorded.
+template <int D>
+SrcOutcome run_src_test(dynamics::System<D>& system, const SrcDef& def, const SrcObserver<D>& on_record,
+                        const SrcCheckpointHook<D>& after_record = {}, const SrcProgress* resume_from = nullptr);
 
 }  // namespace staircase::loading

@@ -43,6 +43,12 @@ class VerletList {
   void freeze(const PairList<D>& pairs, const WallContactList<D>& walls);
   void unfreeze() { frozen_ = false; }
   bool frozen() const { return frozen_; }
+  // The contacts allowed while frozen (PairList / WallContactList keys, sorted), and freezing on a
+  // saved set of them: a checkpoint keeps the set of the start of the test, contacts that have
+  // opened since included (a sample file keeps only those touching).
+  const std::vector<std::uint64_t>& frozen_pairs() const { return allowed_pairs_; }
+  const std::vector<std::uint64_t>& frozen_walls() const { return allowed_walls_; }
+  void freeze_on(std::vector<std::uint64_t> pair_keys, std::vector<std::uint64_t> wall_keys);
 
   const Incidence& incidence() const { return incidence_; }
   std::int64_t builds() const { return builds_; }
