@@ -16,6 +16,7 @@
 #include "staircase/analysis/state_measures.hpp"
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
+#include "staircase/experiment/checkpoint.hpp"
 #include "staircase/experiment/convergence_estimate.hpp"
 #include "staircase/experiment/curve_table.hpp"
 #include "staircase/loading/biaxial_sic.hpp"
@@ -23,6 +24,9 @@
 #include "staircase/experiment/protocol_config.hpp"
 #include "staircase/analysis/bulk_measures.hpp"
 #include "staircase/experiment/progress_line.hpp"
+#include "staircase/experiment/state_summary.hpp"
+#include "staircase/experiment/unload_points.hpp"
+#include "staircase/experiment/run_static.hpp"
 #include "staircase/io/atomic_file.hpp"
 #include "staircase/io/errors.hpp"
 #include "staircase/io/json_summary.hpp"
@@ -35,84 +39,6 @@ namespace staircase::experiment {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-template <int D>
-nlohmann::json matrix_json(const Mat<D>& m) {
-  nlohmann::json out = nlohmann::json::array();
-  for (int a = 0; a < D; ++a)
-    for (int b = 0; b < D; ++b) out.push_back(m(a, b));
-  return out;
-}
-
-template <int D>
-nlohmann::json vector_json(const Vec<D>& v) {
-  nlohmann::json out = nlohmann::json::array();
-  for (int a = 0; a < D; ++a) out.push_back(v[a]);
-  return out;
-}
-
-template <int D>
-nlohmann::json summary_of(dynamics::System<D>& s, const analysis::StateMeasures<D>& m, const io::Config& c,
-                          double pressure) {
-  const double a = io::largest_diameter(s);
-  nlohmann::json j;
-  j["dim"] = D;
-  j["n"] = s.particles.size();
-  j["phi"] = m.solid_fraction;
-  j["z"] = m.coordination.z;
-  j["z_star"] = m.coordination.z_star;
-  j["rattler_fraction"] = m.coordination.rattler_fraction;
-  const auto bulk = analysis::bulk_measures(s, m.coordination, a);
-  j["phi_bulk"] = bulk.solid_fraction;
-  j["z_bulk"] = bulk.z;
-  j["z_star_bulk"] = bulk.z_star;
-  j["rattler_fraction_bulk"] = bulk.rattler_fraction;
-  j["bulk_grains"] = bulk.grains;
-  j["pressure"] = m.mean_stress;
-  {
-    // Deviation from isotropy: spread of the principal stresses over the mean (0 when isotropic).
-    const Eigen::SelfAdjointEigenSolver<Mat<D>> principal(m.love_weber);
-    const double p = m.love_weber.trace() / D;
-    j["stress_anisotropy"] = p != 0.0 ? (principal.eigenvalues().maxCoeff() - principal.eigenvalues().minCoeff()) / p : 0.0;
-  }
-  j["reference_pressure"] = pressure;
-  j["stress"] = matrix_json<D>(m.love_weber);
-  j["axis_stress"] = vector_json<D>(m.axis_stress);
-  if (s.cell.any_walls()) {
-    nlohmann::json walls;
-    for (int k = 0; k < D; ++k)
-      if (s.cell.walled(k)) walls[std::string(1, "xyz"[k])] = m.axis_stress[k];
-    j["wall_stress"] = walls;
-  }
-  j["q_over_p"] = m.deviator / pressure;
-  j["strain"] = vector_json<D>(m.strain);
-  j["eps_v"] = m.volumetric_strain;
-  j["kappa"] = analysis::stiffness_number(s.contact, D, pressure, a);
-  j["contact_law"] = std::holds_alternative<contact::LinearSpring>(s.contact.elastic) ? "linear" : "hertz_mindlin";
-  j["friction"] = s.contact.friction_coefficient;
-  j["grain_contacts"] = m.coordination.grain_contacts;
-  j["wall_contacts"] = m.coordination.wall_contacts;
-  j["sliding_fraction"] = m.coordination.sliding_fraction;
-  j["kinetic_energy"] = m.kinetic_energy;
-  j["elastic_energy"] = m.elastic_energy;
-  j["energy"] = {{"boundary_work", s.energy.boundary_work},
-                 {"damping_dissipation", s.energy.damping_dissipation},
-                 {"friction_dissipation", s.energy.friction_dissipation},
-                 {"boundary_dissipation", s.energy.boundary_dissipation},
-                 {"relaxation_dissipation", s.energy.relaxation_dissipation},
-                 {"boundary_kinetic", dynamics::boundary_kinetic_energy(s)}};
-  j["max_force"] = m.equilibrium.max_force;
-  j["max_torque"] = m.equilibrium.max_torque;
-  j["stress_error"] = m.equilibrium.stress_error;
-  j["in_equilibrium"] = m.equilibrium.satisfied;
-  j["tolerance"] = c.real("test.tolerance");
-  j["time_step"] = s.time_step;
-  j["time"] = s.time;
-  j["steps"] = s.steps;
-  j["neighbor_builds"] = s.neighbors.builds();
-  j["threads"] = omp_get_max_threads();
-  return j;
-}
 
 template <int D>
 std::string progress_text(const dynamics::System<D>& s, const std::string& stage, const dynamics::EquilibriumReport& r,
@@ -130,41 +56,37 @@ std::string progress_text(const dynamics::System<D>& s, const std::string& stage
   return text;
 }
 
-// test.unload_at: comma-separated numbers, ascending.
-std::vector<double> unload_points(const io::Config& c) {
-  std::vector<double> points;
-  const std::string& text = c.text("test.unload_at");
-  std::size_t begin = 0;
-  while (begin < text.size()) {
-    const std::size_t end = std::min(text.find(',', begin), text.size());
-    std::string item = text.substr(begin, end - begin);
-    item.erase(0, item.find_first_not_of(" \t"));
-    item.erase(item.find_last_not_of(" \t") + 1);
-    char* stop = nullptr;
-    const double x = std::strtod(item.c_str(), &stop);
-    if (item.empty() || *stop != '\0' || !std::isfinite(x) || x <= 0.0 || (!points.empty() && x <= points.back()))
-      throw io::InputError(fmt::format("test.unload_at = \"{}\": expected positive numbers in ascending order, "
-                                       "separated by commas (at \"{}\")", text, item));
-    points.push_back(x);
-    begin = end + 1;
-  }
-  if (!points.empty() && !(c.real("test.unload_by") > 0.0))
-    throw io::InputError("test.unload_at is set: test.unload_by must be > 0");
-  return points;
-}
-
-// The result folder, emptied of a stale summary, with the resolved configuration.
-void prepare_output(const io::Config& c, const std::filesystem::path& out) {
+// The result folder, emptied of a stale summary (and, unless resuming, of a stale checkpoint), with
+// the resolved configuration.
+void prepare_output(const io::Config& c, const std::filesystem::path& out, bool resuming = false) {
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) throw io::InputError(fmt::format("--out {}: cannot create the folder: {}", out.string(), ec.message()));
   std::filesystem::remove(out / "summary.json", ec);  // a stale summary would claim a finished run
+  if (!resuming) std::filesystem::remove(checkpoint_path(out), ec);  // nor resume another run
+  if (resuming) {
+    // The temporaries of the atomic writes a SIGKILL interrupted ("<name>.tmp.<pid>").
+    std::vector<std::filesystem::path> stale;
+    for (const auto& folder : {out, out / "vtk"}) {
+      if (!std::filesystem::is_directory(folder, ec)) continue;
+      for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+        const std::string name = entry.path().filename().string();
+        const auto tmp = name.rfind(".tmp.");
+        if (entry.is_regular_file(ec) && tmp != std::string::npos && tmp + 5 < name.size() &&
+            name.find_first_not_of("0123456789", tmp + 5) == std::string::npos)
+          stale.push_back(entry.path());
+      }
+    }
+    for (const auto& path : stale) std::filesystem::remove(path, ec);
+  }
   io::write_file_atomically(out / "config.resolved.toml", c.resolved_toml());
 }
 
 template <int D>
-int run_dimension(const io::Config& c, const std::filesystem::path& out) {
-  const auto start = Clock::now();
+int run_dimension(const io::Config& c, const std::filesystem::path& out, const Checkpoint* resume = nullptr) {
+  // A resumed run counts the wall time of the sessions before its checkpoint.
+  const auto start = Clock::now() - std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(resume ? resume->wall_seconds : 0.0));
   // Bad input (a sample that cannot be built or is inconsistent) is rejected before anything is written.
   dynamics::System<D> s = io::build_system<D>(c);
   const std::string& kind = c.text("test.kind");
@@ -183,7 +105,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       throw io::InputError(fmt::format("test.kind = \"set_pressure\": the sample carries no pressure (mean stress {:.3g}): "
                                        "it must be a packing, e.g. one saved by test.kind = \"compress\"", pressure_before));
   }
-  prepare_output(c, out);
+  prepare_output(c, out, resume != nullptr);
   const double pressure = c.real("sample.pressure");
   dynamics::EquilibriumCriterion criterion;
   criterion.tolerance = c.real("test.tolerance");
@@ -242,7 +164,9 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   } else if (loading_test) {
     has_curve = true;
     nlohmann::json preparation;
-    if (protocol) {
+    if (resume) {
+      preparation = resume->preparation;  // done before the checkpoint, and prepared.sample saved then
+    } else if (protocol) {
       // A generated gas: prepare the sample first (its stages are not rows of the test's curve).
       const auto prepared = prep::run_protocol<D>(s, *protocol);
       preparation = {{"state", std::string(prep::to_string(protocol->state))}, {"converged", prepared.converged},
@@ -255,16 +179,58 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       if (c.boolean("output.save_sample")) io::save_sample(out / "prepared.sample", s);
     }
     if (complete) {
-      // The test: strains from here, its own damping, and NCC if asked.
-      s.cell.h_start = s.cell.h;
-      s.contact.damping_ratio = c.real("test.damping");
-      s.energy = {};
-      dynamics::prepare(s);
-      if (c.boolean("test.ncc")) {
-        s.neighbors.freeze(s.pairs, s.wall_contacts);
-        dynamics::prepare(s);  // the rebuild that drops every other candidate
+      if (resume) {
+        // The state of the checkpoint, its frozen contact set, its rows and snapshots.
+        s = io::parse_sample<D>(resume->sample, (out / kCheckpointFileName).string());
+        if (resume->frozen) s.neighbors.freeze_on(resume->frozen_pairs, resume->frozen_walls);
+        io::resume(s);
+        curve.restore(resume->curve);
+        if (vtk) vtk.emplace(out / "vtk", "snapshots", resume->vtk_times);
+        next_vtk = resume->next_vtk;
+        last_vtk_step = resume->last_vtk_step;
+        summary_extra["resumed_from_step"] = resume->steps;
+      } else {
+        // The test: strains from here, its own damping, and NCC if asked.
+        s.cell.h_start = s.cell.h;
+        s.contact.damping_ratio = c.real("test.damping");
+        s.energy = {};
+        dynamics::prepare(s);
+        if (c.boolean("test.ncc")) {
+          s.neighbors.freeze(s.pairs, s.wall_contacts);
+          dynamics::prepare(s);  // the rebuild that drops every other candidate
+        }
+        snapshot(s);
       }
-      snapshot(s);
+      // Checkpoints (output.checkpoint_interval): at the first checkpoint point (end of a SIC
+      // increment, SRC row) once that many steps have passed since the last one; deterministic, so
+      // that a resumed run takes the same checkpoints (each rebuilds the neighbour list) as the
+      // run it continues.
+      const long long checkpoint_interval = c.integer("output.checkpoint_interval");
+      long long last_checkpoint = resume ? resume->steps : s.steps;
+      const auto maybe_checkpoint = [&](dynamics::System<D>& sys, nlohmann::json runner) {
+        if (checkpoint_interval <= 0 || sys.steps - last_checkpoint < checkpoint_interval) return;
+        Checkpoint point;
+        point.test = kind;
+        point.config = c.resolved_toml();
+        point.steps = sys.steps;
+        point.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+        point.runner = std::move(runner);
+        point.frozen = sys.neighbors.frozen();
+        if (point.frozen) {
+          point.frozen_pairs = sys.neighbors.frozen_pairs();
+          point.frozen_walls = sys.neighbors.frozen_walls();
+        }
+        if (vtk) point.vtk_times = vtk->times();
+        point.next_vtk = next_vtk;
+        point.last_vtk_step = last_vtk_step;
+        point.preparation = preparation;
+        point.curve = curve.text();
+        sys.neighbors.rebuild(sys.particles, sys.cell, sys.pairs, sys.wall_contacts);  // as io::checkpoint
+        point.sample = io::format_sample(sys);
+        curve.flush();  // the rows on disk at least those of the checkpoint
+        write_checkpoint(out, point);
+        last_checkpoint = sys.steps;
+      };
       const auto record = [&](dynamics::System<D>& sys, const std::string& stage, const RowHistory& history,
                               double shown) {
         const auto m = analysis::measure_state(sys, criterion);
@@ -290,11 +256,18 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
         def.relaxation.criterion = criterion;
         def.relaxation.max_steps = c.integer("test.max_steps");
         def.relaxation.check_interval = c.integer("test.check_interval");
+        loading::SicProgress sic_resume;
+        if (resume) sic_resume.increment = resume->runner.at("increment").get<int>();
         const auto outcome = loading::run_sic_test<D>(
             s, def, [&](dynamics::System<D>& sys, const loading::SicPoint& point, const dynamics::EquilibriumReport&) {
               record(sys, point.unloading ? "unloading" : "loading", {point.peak_kinetic_energy, point.relaxation_steps},
                      point.q / pressure);
-            });
+            },
+            {},
+            [&](dynamics::System<D>& sys, const loading::SicProgress& at) {
+              maybe_checkpoint(sys, {{"increment", at.increment}});
+            },
+            resume ? &sic_resume : nullptr);
         complete = outcome.complete;
         reason = outcome.reason;
         summary_extra["increments"] = outcome.increments;
@@ -313,12 +286,28 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
         def.unload_at = unload_at;
         def.unload_by = c.real("test.unload_by");
         def.criterion = criterion;
-        io::set_boundary_inertia(s, c.real("test.boundary_mass_factor"), c.real("test.boundary_damping_ratio"), pressure);
+        loading::SrcProgress src_resume;
+        if (resume) {  // the boundary inertia is the checkpoint's
+          src_resume.last_recorded = parse_exact_double(resume->runner.at("last_recorded"), "runner.last_recorded");
+          src_resume.next_unload = resume->runner.at("next_unload").get<std::size_t>();
+          src_resume.unloading = resume->runner.at("unloading").get<bool>();
+          src_resume.reverse_at = parse_exact_double(resume->runner.at("reverse_at"), "runner.reverse_at");
+        } else {
+          io::set_boundary_inertia(s, c.real("test.boundary_mass_factor"), c.real("test.boundary_damping_ratio"), pressure);
+        }
         const auto outcome = loading::run_src_test<D>(
-            s, def, [&](dynamics::System<D>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
+            s, def,
+            [&](dynamics::System<D>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
               record(sys, point.unloading ? "unloading" : "loading", {point.peak_kinetic_energy, point.steps},
                      point.axial_strain);
-            });
+            },
+            [&](dynamics::System<D>& sys, const loading::SrcProgress& at) {
+              maybe_checkpoint(sys, {{"last_recorded", exact_double(at.last_recorded)},
+                                     {"next_unload", at.next_unload},
+                                     {"unloading", at.unloading},
+                                     {"reverse_at", exact_double(at.reverse_at)}});
+            },
+            resume ? &src_resume : nullptr);
         complete = outcome.complete;
         reason = outcome.reason;
         summary_extra["strain_rate"] = def.strain_rate;
@@ -364,17 +353,38 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   if (!reason.empty()) summary["reason"] = reason;
   summary["wall_seconds"] = std::chrono::duration<double>(Clock::now() - start).count();
   io::write_json_file(out / "summary.json", summary);
+  std::error_code ec;
+  std::filesystem::remove(checkpoint_path(out), ec);  // the run is over: nothing to resume
   return complete ? 0 : kRunIncomplete;
 }
 
 }  // namespace
 
-int run_experiment(const io::Config& c, const std::filesystem::path& out) {
+int run_experiment(const io::Config& c, const std::filesystem::path& out, const std::filesystem::path& resume_dir) {
   std::error_code ec;
   if (std::filesystem::exists(out, ec) && !std::filesystem::is_directory(out, ec))
     throw io::InputError(fmt::format("--out {}: exists and is not a folder", out.string()));
+  std::optional<Checkpoint> resume;
+  if (!resume_dir.empty()) {
+    // Refused before anything is written: another kind of test, another folder, no checkpoint,
+    // another configuration.
+    const std::string& kind = c.text("test.kind");
+    if (kind != "biaxial_sic" && kind != "triaxial_src")
+      throw io::InputError(fmt::format("--resume: test.kind = \"{}\" keeps no checkpoints (only biaxial_sic and "
+                                       "triaxial_src do)", kind));
+    resume = read_checkpoint(resume_dir);
+    if (!std::filesystem::equivalent(resume_dir, out, ec))
+      throw io::InputError(fmt::format("--resume {} --out {}: a run is resumed in its own folder (give the same "
+                                       "folder, or leave --out out)", resume_dir.string(), out.string()));
+    if (resume->test != kind)
+      throw io::InputError(fmt::format("--resume {}: the checkpoint is of a {} test, the experiment is {}",
+                                       resume_dir.string(), resume->test, kind));
+    check_same_config(*resume, c, resume_dir);
+  }
   if (c.integer("integration.threads") > 0) omp_set_num_threads(static_cast<int>(c.integer("integration.threads")));
-  return c.dim() == 2 ? run_dimension<2>(c, out) : run_dimension<3>(c, out);
+  if (const std::string& kind = c.text("test.kind"); kind == "sem" || kind == "moduli") return run_static_experiment(c, out);
+  const Checkpoint* from = resume ? &*resume : nullptr;
+  return c.dim() == 2 ? run_dimension<2>(c, out, from) : run_dimension<3>(c, out, from);
 }
 
 }  // namespace staircase::experiment

@@ -73,8 +73,10 @@ const std::vector<KeyInfo>& config_schema() {
        "measure: measure the sample as given; compress: prepare a packing at sample.pressure by the route "
        "sample.state; set_pressure: bring a packing (sample.from) to sample.pressure quasistatically; "
        "biaxial_sic: stress-increment biaxial test; triaxial_src: strain-rate triaxial test (both start from "
-       "sample.from, or prepare a sample first); run: integrate test.steps steps with the boundaries held",
-       {"measure", "compress", "set_pressure", "biaxial_sic", "triaxial_src", "run"}},
+       "sample.from, or prepare a sample first); run: integrate test.steps steps with the boundaries held; "
+       "sem: 2D biaxial loading path by the static elastoplastic method, to q1; moduli: elastic moduli from "
+       "the stiffness matrix (both start from sample.from, or prepare a sample first)",
+       {"measure", "compress", "set_pressure", "biaxial_sic", "triaxial_src", "run", "sem", "moduli"}},
       {"test.tolerance", T::real, "-", 1.0e-5, 1.0e-4,
        "equilibrium tolerance: forces < tol P a^(d-1), torques < tol P a^d, stresses within tol P", {}, true},
       {"test.max_steps", T::integer, "-", 4000000LL, 4000000LL,
@@ -94,8 +96,21 @@ const std::vector<KeyInfo>& config_schema() {
       {"test.boundary_damping_ratio", T::real, "-", 0.1, 0.1,
        "triaxial_src: their damping during the test, as boundary.damping_ratio (the lateral stress lags P by "
        "about this damping times the lateral strain rate)", {}, false, true},
-      {"test.dq_over_p", T::real, "-", 1.0e-3, 1.0e-3, "biaxial_sic: deviator increment dq / P", {}, true},
-      {"test.max_q_over_p", T::real, "-", 1.0, 1.0, "biaxial_sic: the test ends when q / P reaches this", {}, true},
+      {"test.dq_over_p", T::real, "-", 1.0e-3, 1.0e-3,
+       "biaxial_sic: deviator increment dq / P; sem: interval of q / P between rows of curve.csv", {}, true},
+      {"test.max_q_over_p", T::real, "-", 1.0, 1.0, "biaxial_sic, sem: the test ends when q / P reaches this", {}, true},
+      {"test.sliding_rule", T::text, "-", std::string("non-associated"), std::string("non-associated"),
+       "sem: flow rule of sliding contacts: non-associated (Coulomb slider, no dilatancy) or associated "
+       "(dilatancy angle equal to the friction angle)",
+       {"non-associated", "associated"}},
+      {"test.stiffness_spring", T::boolean, "-", true, true, "sem, moduli: spring part of the stiffness matrix"},
+      {"test.stiffness_geometric", T::boolean, "-", true, true,
+       "sem: geometric part of the stiffness matrix (turn of the normals, change of the levers; order P)"},
+      {"test.stiffness_load", T::boolean, "-", true, true,
+       "sem: load-stiffness terms of the stress-controlled walls (order P)"},
+      {"test.sem_divergence", T::real, "-", 1.0e4, 1.0e4,
+       "sem: q1 is declared when the axial compliance exceeds this many times its initial value", {}, true},
+      {"test.max_events", T::integer, "-", 10000000LL, 10000000LL, "sem: budget of events (status changes)", {}, true},
       {"test.unload_at", T::text, "-", std::string(""), std::string(""),
        "biaxial_sic: values of q/P, triaxial_src: axial strains, where the load is reversed; comma-separated, "
        "ascending (empty: none)"},
@@ -119,6 +134,10 @@ const std::vector<KeyInfo>& config_schema() {
       // output
       {"output.vtk", T::boolean, "-", true, true, "write VTK snapshots (grains and contact forces) and a .pvd series"},
       {"output.vtk_interval", T::integer, "-", 0LL, 0LL, "time steps between snapshots (0: first and last only)", {}, false, true},
+      {"output.checkpoint_interval", T::integer, "-", 0LL, 0LL,
+       "biaxial_sic, triaxial_src: time steps between checkpoints (DIR/checkpoint.json, for run --resume DIR), each "
+       "taken at the first increment end (biaxial_sic) or row (triaxial_src) after the interval; 0: none",
+       {}, false, true},
       {"output.save_sample", T::boolean, "-", true, true, "save the final state as DIR/final.sample"},
       {"output.lammps_data", T::boolean, "-", false, false,
        "also write the final grains as DIR/final.data (LAMMPS atom_style sphere, for LAMMPS, LIGGGHTS, OVITO)"},

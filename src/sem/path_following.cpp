@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <deque>
 #include <limits>
 
@@ -16,6 +17,12 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr int kMaxStatusIterations = 60;
 constexpr std::size_t kStiffnessHistory = 20;
+// A contact whose normal force falls below this fraction of the initial mean opens (the force-carrying
+// threshold of analysis::coordination).
+constexpr double kOpenForce = 1e-9;
+// A contact below this fraction of the mean normal force whose status the consistency iteration
+// cannot settle is opened.
+constexpr double kFlickerForce = 1e-4;
 
 // One leg of the load program: from the current q to target, loading (q rising) or unloading.
 struct Leg {
@@ -60,6 +67,9 @@ class PathFollower {
     double kn = 0.0;
     for (std::size_t c = 0; c < net_.size(); ++c) kn += contact_stiffness(s, net_, c, contact_geometry(s, net_, c).overlap).normal;
     mean_normal_stiffness_ = net_.size() ? kn / static_cast<double>(net_.size()) : 1.0;
+    double fn = 0.0;
+    for (std::size_t c = 0; c < net_.size(); ++c) fn += normal_force(s, net_, c, contact_geometry(s, net_, c));
+    mean_normal_force_ = net_.size() ? fn / static_cast<double>(net_.size()) : 0.0;
     const double axial = s.cell.h(1, 1) > 0.0 ? s.wall_force_upper[1] / s.cell.face_area(1) : 0.0;
     q_ = axial - def.pressure;
   }
@@ -75,15 +85,21 @@ class PathFollower {
       first_leg = false;
       next_record = direction > 0 ? std::floor(q_ / def_.record_dq + 1e-9) * def_.record_dq + def_.record_dq
                                   : std::ceil(q_ / def_.record_dq - 1e-9) * def_.record_dq - def_.record_dq;
+      // Between events the statuses and the tangent hold: a step cut at a record level goes on with
+      // the same response (the Newton corrections absorb the slow change of the geometry).
+      bool fresh = true;
+      long long zero_steps = 0;
+      Eigen::VectorXd u;
+      double work = 0.0, stiffness = 0.0;
       while (direction * (leg.target - q_) > 1e-12 * def_.pressure) {
         if (events_ >= def_.max_events) return finish(out, fmt::format("event budget of {} spent", def_.max_events));
-        std::string failure;
-        Eigen::VectorXd u;
-        if (!consistent_response(direction, u, failure)) return finish(out, failure);
-        const Eigen::VectorXd b = load_vector(direction);
-        const double work = b.dot(u);  // second-order work per unit dq^2
-        const double stiffness = path_stiffness(u, work);
-        if (!leg.unloading) {
+        if (fresh) {
+          std::string failure;
+          if (!consistent_response(direction, u, failure)) return finish(out, failure);
+          work = load_vector(direction).dot(u);  // second-order work per unit dq^2
+          stiffness = path_stiffness(u, work);
+        }
+        if (fresh && !leg.unloading) {
           if (initial_work_ == 0.0) initial_work_ = work;
           push_history(stiffness);
           if (!(work > 0.0))
@@ -110,11 +126,20 @@ class PathFollower {
         correct();
         last_work_ = step * step * work;
         last_stiffness_ = stiffness;
-        if (event != EventKind::none) {
+        if (std::getenv("STAIRCASE_SEM_DEBUG") && event != EventKind::none)
+          fmt::print(stderr, "q {:.9f} step {:.3e} event {} contact {} residual {:.2e}\n", q_, step, int(event),
+                     event_contact, residual_);
+        // Events at one load level follow one another (a cascade); a cascade that does not end means
+        // the statuses cannot settle.
+        zero_steps = step > 1e-13 * def_.pressure ? 0 : zero_steps + 1;
+        if (zero_steps > 4 * static_cast<long long>(net_.size()) + 100)
+          return finish(out, "no consistent set of contact statuses (events cascade at one load level)");
+        fresh = event != EventKind::none;
+        if (fresh) {
           apply_event(event_contact, event);
           ++events_;
         }
-        sanitize_statuses();
+        if (sanitize_statuses(event == EventKind::closes ? event_contact : net_.size())) fresh = true;
         if (at_record) {
           q_ = next_record;  // the step was cut there: no drift of the recorded levels
           record(on_record, leg.unloading);
@@ -171,8 +196,9 @@ class PathFollower {
 
   // Solves for the response to a unit dq with statuses made consistent with it (SPEC 7.2, 7.3).
   bool consistent_response(double direction, Eigen::VectorXd& u, std::string& failure) {
-    const Eigen::VectorXd b = load_vector(direction);
+    std::vector<int> flipped(net_.size(), 0);
     for (int iteration = 0; iteration < kMaxStatusIterations; ++iteration) {
+      const Eigen::VectorXd b = load_vector(direction);  // the DOFs change when grains leave the network
       if (!factor()) {
         failure = "singular consistent system (the factorization found no pivot)";
         return false;
@@ -209,8 +235,27 @@ class PathFollower {
         }
       }
       if (flips.empty()) return true;
+      if (std::getenv("STAIRCASE_SEM_DEBUG"))
+        for (std::size_t c : flips)
+          fmt::print(stderr, "iter {} q {:.6f} flip {} status {} at_cone {} fn {:.6e} ft {:.6e}\n", iteration, q_, c,
+                     int(net_.status[c]), at_cone(c), normal_force(s_, net_, c, contact_geometry(s_, net_, c)),
+                     net_.tangential_force[c]);
       // All at once first; one at a time (the worst) if that does not settle.
       if (iteration >= kMaxStatusIterations / 2) flips.assign(1, worst);
+      // A contact that keeps flipping while it carries almost no force is about to open: its status
+      // is undecided only by rounding, so it is opened rather than allowed to stall the path.
+      bool opened = false;
+      for (std::size_t c : flips) {
+        const auto g = contact_geometry(s_, net_, c);
+        if (++flipped[c] >= 3 && normal_force(s_, net_, c, g) < kFlickerForce * mean_normal_force_) {
+          open_contact(c, g);
+          opened = true;
+        }
+      }
+      if (opened) {
+        prune_rattlers();
+        continue;
+      }
       for (std::size_t c : flips) {
         if (net_.status[c] == ContactStatus::sliding) {
           net_.status[c] = ContactStatus::sticking;
@@ -359,16 +404,17 @@ class PathFollower {
   }
 
   // Statuses that rounding or a correction left outside their domain: a sticking force beyond the
-  // cone is put on it (sliding), a compressive force that vanished opens the contact.
-  void sanitize_statuses() {
-    bool opened = false;
+  // cone is put on it (sliding), a compressive force that vanished opens the contact (except the one
+  // that closed just now, with zero force and a growing one).
+  bool sanitize_statuses(std::size_t just_closed) {
+    bool opened = false, changed = false;
     for (std::size_t c = 0; c < net_.size(); ++c) {
-      if (net_.status[c] == ContactStatus::open) continue;
+      if (net_.status[c] == ContactStatus::open || c == just_closed) continue;
       const auto g = contact_geometry(s_, net_, c);
       const double f_n = normal_force(s_, net_, c, g);
-      if (!(f_n > 0.0)) {
+      if (!(f_n > kOpenForce * mean_normal_force_)) {  // as analysis::coordination: no force, no contact
         open_contact(c, g);
-        opened = true;
+        opened = changed = true;
         ++events_;
         continue;
       }
@@ -378,9 +424,11 @@ class PathFollower {
         net_.slide_sign[c] = net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0;
         net_.tangential_force[c] = net_.slide_sign[c] * mu * f_n;
         ++events_;
+        changed = true;
       }
     }
     if (opened) prune_rattlers();
+    return changed;
   }
 
   // Grains left with too few closed contacts leave the network (as in analysis::coordination).
@@ -445,9 +493,38 @@ class PathFollower {
     return {sliding, open};
   }
 
+  // Grains that left the network carry no force: where a network grain has since pressed into one
+  // of them, it is pushed back to touching (with zero force), as the grain would be moved away
+  // freely in a quasistatic process. Only the contacts of the initial network are looked at.
+  void settle_detached_grains() {
+    auto& p = s_.particles;
+    for (int pass = 0; pass < 4; ++pass) {
+      bool moved = false;
+      for (std::size_t c = 0; c < net_.size(); ++c) {
+        if (net_.status[c] != ContactStatus::open) continue;
+        const std::uint32_t i = net_.grain_i[c];
+        const bool wall = net_.is_wall(c);
+        const bool detached_i = !net_.in_network[i];
+        const bool detached_j = !wall && !net_.in_network[net_.grain_j[c]];
+        if (!detached_i && !detached_j) continue;
+        const auto g = contact_geometry(s_, net_, c);
+        if (!(g.overlap > 0.0)) continue;
+        const double share_i = wall ? 1.0 : (detached_i && detached_j ? 0.5 : (detached_i ? 1.0 : 0.0));
+        for (int a = 0; a < 2; ++a) {
+          p.x[a][i] -= share_i * g.overlap * g.normal[a];
+          if (!wall) p.x[a][net_.grain_j[c]] += (1.0 - share_i) * g.overlap * g.normal[a];
+        }
+        moved = true;
+      }
+      if (!moved) return;
+    }
+  }
+
   void record(const SemObserver& on_record, bool unloading) {
+    settle_detached_grains();
     write_back(s_, net_);
     dynamics::evaluate_forces(s_);
+    write_back(s_, net_);  // the sliding flags are the statuses (a force exactly on the cone is ambiguous)
     if (!on_record) return;
     SemPoint point;
     point.q = q_;
@@ -469,8 +546,10 @@ class PathFollower {
     out.status_flips = status_flips_;
     out.stiffness_history.assign(stiffness_history_.begin(), stiffness_history_.end());
     out.q_history.assign(q_history_.begin(), q_history_.end());
+    settle_detached_grains();
     write_back(s_, net_);
     dynamics::evaluate_forces(s_);
+    write_back(s_, net_);
     return out;
   }
 
@@ -481,7 +560,7 @@ class PathFollower {
   Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
   bool pattern_ready_ = false;
   double q_ = 0.0;
-  double diameter_ = 0.0, mean_radius_ = 0.0, mean_normal_stiffness_ = 1.0;
+  double diameter_ = 0.0, mean_radius_ = 0.0, mean_normal_stiffness_ = 1.0, mean_normal_force_ = 0.0;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
   long long events_ = 0, factorizations_ = 0, status_flips_ = 0;
   std::vector<double> dn_, dt_;

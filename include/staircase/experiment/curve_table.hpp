@@ -5,6 +5,7 @@
 #include <chrono>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "staircase/analysis/state_measures.hpp"
 
@@ -19,16 +20,22 @@ struct RowHistory {
 template <int D>
 class CurveTable {
  public:
-  CurveTable(std::filesystem::path path, double reference_pressure);
+  // extra_columns: columns of a particular test (SEM: events, open_contacts, ...), placed before stage.
+  CurveTable(std::filesystem::path path, double reference_pressure, std::vector<std::string> extra_columns = {});
   void add(const dynamics::System<D>& system, const analysis::StateMeasures<D>& m, const std::string& stage,
-           const RowHistory& history = {});
+           const RowHistory& history = {}, const std::vector<double>& extra = {});
   void flush();            // rewrites the file now
   void flush_if_stale();   // rewrites it when the last write is older than a few seconds
   std::size_t rows() const { return rows_; }
+  // The whole table as written to the file (header and rows), and a table taken back from such a
+  // text (a resumed run continues the rows of its checkpoint).
+  const std::string& text() const { return text_; }
+  void restore(std::string text);
 
  private:
   std::filesystem::path path_;
   double pressure_;
+  std::size_t extra_columns_ = 0;
   std::string text_;
   std::size_t rows_ = 0;
   std::chrono::steady_clock::time_point last_write_;
