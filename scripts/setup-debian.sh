@@ -6,6 +6,7 @@ packages=(
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib
+  libsuitesparse-dev
 )
 missing=()
 for p in "${packages[@]}"; do

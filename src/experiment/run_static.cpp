@@ -109,7 +109,8 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   if (complete && kind == "moduli") {
     const auto t0 = Clock::now();
     try {
-      for (const auto& [key, value] : moduli_json(sem::elastic_moduli<D>(s)).items()) extra[key] = value;
+      const nlohmann::json moduli = moduli_json(sem::elastic_moduli<D>(s));
+      for (const auto& [key, value] : moduli.items()) extra[key] = value;
     } catch (const std::runtime_error& e) {
       complete = false;
       reason = e.what();

@@ -147,7 +147,7 @@ class PathFollower {
         }
       }
       q_ = leg.target;
-      record(on_record, leg.unloading);
+      if (std::abs(q_ - last_recorded_q_) > 1e-9 * def_.record_dq) record(on_record, leg.unloading);
     }
     out.reached_max_q = true;
     out.q1 = q_;
@@ -521,6 +521,7 @@ class PathFollower {
   }
 
   void record(const SemObserver& on_record, bool unloading) {
+    last_recorded_q_ = q_;
     settle_detached_grains();
     write_back(s_, net_);
     dynamics::evaluate_forces(s_);
@@ -560,6 +561,7 @@ class PathFollower {
   Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
   bool pattern_ready_ = false;
   double q_ = 0.0;
+  double last_recorded_q_ = -1.0;
   double diameter_ = 0.0, mean_radius_ = 0.0, mean_normal_stiffness_ = 1.0, mean_normal_force_ = 0.0;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
   long long events_ = 0, factorizations_ = 0, status_flips_ = 0;
