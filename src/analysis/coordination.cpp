@@ -3,6 +3,19 @@
 namespace staircase::analysis {
 
 template <int D>
+double force_threshold(const dynamics::System<D>& s, double force_tolerance) {
+  double sum = 0.0;
+  std::size_t touching = 0;
+  for (const auto* forces : {&s.pairs.history.normal_force, &s.wall_contacts.history.normal_force})
+    for (double f : *forces)
+      if (f > 0.0) {
+        sum += f;
+        ++touching;
+      }
+  return touching ? force_tolerance * sum / static_cast<double>(touching) : 0.0;
+}
+
+template <int D>
 Coordination coordination(const dynamics::System<D>& s, double force_tolerance) {
   Coordination out;
   const std::size_t n = s.particles.size();
@@ -10,11 +23,7 @@ Coordination coordination(const dynamics::System<D>& s, double force_tolerance) 
   if (n == 0) return out;
   const auto& pf = s.pairs.history.normal_force;
   const auto& wf = s.wall_contacts.history.normal_force;
-  double sum = 0.0;
-  std::size_t touching = 0;
-  for (double f : pf) if (f > 0.0) { sum += f; ++touching; }
-  for (double f : wf) if (f > 0.0) { sum += f; ++touching; }
-  const double threshold = touching ? force_tolerance * sum / static_cast<double>(touching) : 0.0;
+  const double threshold = force_threshold(s, force_tolerance);
 
   std::vector<bool> pair_carries(pf.size()), wall_carries(wf.size());
   for (std::size_t c = 0; c < pf.size(); ++c) pair_carries[c] = pf[c] > threshold;
@@ -85,6 +94,8 @@ double solid_fraction(const dynamics::System<D>& s) {
   return v / s.cell.volume();
 }
 
+template double force_threshold(const dynamics::System<2>&, double);
+template double force_threshold(const dynamics::System<3>&, double);
 template Coordination coordination(const dynamics::System<2>&, double);
 template Coordination coordination(const dynamics::System<3>&, double);
 template double solid_fraction(const dynamics::System<2>&);

@@ -26,6 +26,7 @@
 #include "staircase/experiment/progress_line.hpp"
 #include "staircase/experiment/state_summary.hpp"
 #include "staircase/experiment/unload_points.hpp"
+#include "staircase/experiment/output_folder.hpp"
 #include "staircase/experiment/run_static.hpp"
 #include "staircase/io/atomic_file.hpp"
 #include "staircase/io/errors.hpp"
@@ -54,32 +55,6 @@ std::string progress_text(const dynamics::System<D>& s, const std::string& stage
     text += fmt::format(" | {:.0f}% | {:.0f} s left", 100.0 * fraction, seconds * (1.0 - fraction) / fraction);
   }
   return text;
-}
-
-// The result folder, emptied of a stale summary (and, unless resuming, of a stale checkpoint), with
-// the resolved configuration.
-void prepare_output(const io::Config& c, const std::filesystem::path& out, bool resuming = false) {
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) throw io::InputError(fmt::format("--out {}: cannot create the folder: {}", out.string(), ec.message()));
-  std::filesystem::remove(out / "summary.json", ec);  // a stale summary would claim a finished run
-  if (!resuming) std::filesystem::remove(checkpoint_path(out), ec);  // nor resume another run
-  if (resuming) {
-    // The temporaries of the atomic writes a SIGKILL interrupted ("<name>.tmp.<pid>").
-    std::vector<std::filesystem::path> stale;
-    for (const auto& folder : {out, out / "vtk"}) {
-      if (!std::filesystem::is_directory(folder, ec)) continue;
-      for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
-        const std::string name = entry.path().filename().string();
-        const auto tmp = name.rfind(".tmp.");
-        if (entry.is_regular_file(ec) && tmp != std::string::npos && tmp + 5 < name.size() &&
-            name.find_first_not_of("0123456789", tmp + 5) == std::string::npos)
-          stale.push_back(entry.path());
-      }
-    }
-    for (const auto& path : stale) std::filesystem::remove(path, ec);
-  }
-  io::write_file_atomically(out / "config.resolved.toml", c.resolved_toml());
 }
 
 template <int D>
@@ -168,15 +143,12 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
       preparation = resume->preparation;  // done before the checkpoint, and prepared.sample saved then
     } else if (protocol) {
       // A generated gas: prepare the sample first (its stages are not rows of the test's curve).
-      const auto prepared = prep::run_protocol<D>(s, *protocol);
-      preparation = {{"state", std::string(prep::to_string(protocol->state))}, {"converged", prepared.converged},
-                     {"reason", prepared.reason}, {"steps", s.steps},
-                     {"phi", analysis::solid_fraction(s)}, {"z_star", analysis::coordination(s).z_star}};
+      const PreparationRecord prepared = prepare_for_test<D>(c, s, *protocol, out);
+      preparation = prepared.summary;
       if (!prepared.converged) {
         complete = false;
-        reason = "preparation: " + prepared.reason;
+        reason = prepared.reason;
       }
-      if (c.boolean("output.save_sample")) io::save_sample(out / "prepared.sample", s);
     }
     if (complete) {
       if (resume) {

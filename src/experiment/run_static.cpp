@@ -9,12 +9,12 @@
 #include "staircase/analysis/state_measures.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/experiment/curve_table.hpp"
+#include "staircase/experiment/output_folder.hpp"
 #include "staircase/experiment/progress_line.hpp"
 #include "staircase/experiment/protocol_config.hpp"
 #include "staircase/experiment/run_experiment.hpp"
 #include "staircase/experiment/state_summary.hpp"
 #include "staircase/experiment/unload_points.hpp"
-#include "staircase/io/atomic_file.hpp"
 #include "staircase/io/errors.hpp"
 #include "staircase/io/json_summary.hpp"
 #include "staircase/io/sample_file.hpp"
@@ -78,11 +78,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   if (prepare_first) protocol = protocol_from<D>(c, s);
   const std::vector<double> unload_at = unload_points(c);
 
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) throw io::InputError(fmt::format("--out {}: cannot create the folder: {}", out.string(), ec.message()));
-  std::filesystem::remove(out / "summary.json", ec);
-  io::write_file_atomically(out / "config.resolved.toml", c.resolved_toml());
+  prepare_output(c, out);
 
   const double pressure = c.real("sample.pressure");
   dynamics::EquilibriumCriterion criterion;
@@ -92,15 +88,12 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   bool complete = true;
   std::string reason;
   if (protocol) {
-    const auto prepared = prep::run_protocol<D>(s, *protocol);
-    extra["preparation"] = {{"state", std::string(prep::to_string(protocol->state))}, {"converged", prepared.converged},
-                            {"reason", prepared.reason}, {"steps", s.steps}, {"phi", analysis::solid_fraction(s)},
-                            {"z_star", analysis::coordination(s).z_star}};
+    const PreparationRecord prepared = prepare_for_test<D>(c, s, *protocol, out);
+    extra["preparation"] = prepared.summary;
     if (!prepared.converged) {
       complete = false;
-      reason = "preparation: " + prepared.reason;
+      reason = prepared.reason;
     }
-    if (c.boolean("output.save_sample")) io::save_sample(out / "prepared.sample", s);
   }
   s.cell.h_start = s.cell.h;
   s.energy = {};

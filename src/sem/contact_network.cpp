@@ -121,11 +121,7 @@ ContactNetwork<D> build_network(const dynamics::System<D>& s, const NetworkOptio
 
   const auto& pf = s.pairs.history.normal_force;
   const auto& wf = s.wall_contacts.history.normal_force;
-  double sum = 0.0;
-  std::size_t touching = 0;
-  for (double f : pf) if (f > 0.0) { sum += f; ++touching; }
-  for (double f : wf) if (f > 0.0) { sum += f; ++touching; }
-  const double threshold = touching ? options.force_tolerance * sum / static_cast<double>(touching) : 0.0;
+  const double threshold = analysis::force_threshold(s, options.force_tolerance);
 
   auto push = [&](std::uint32_t i, std::uint32_t j, int wall, const std::array<std::int8_t, D>& image, std::size_t k,
                   const neighbor::ContactHistory<D>& hist, double mu, double effective_radius) {

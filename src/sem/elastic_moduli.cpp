@@ -107,19 +107,15 @@ ElasticModuli elastic_moduli(const dynamics::System<D>& original) {
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> spectrum(0.5 * (condensed + condensed.transpose()));
   if (!(spectrum.eigenvalues().minCoeff() > 1e-8 * spectrum.eigenvalues().cwiseAbs().maxCoeff())) throw floppy();
 
-  m.stiffness = Eigen::MatrixXd(ne, ne);
   const double volume = s.cell.volume();
   if (m.periodic) {
     m.stiffness = condensed / volume;
   } else {
     // Wall k moves by w_k = -eps_k H_k and carries the force sigma_k A_k = sigma_k V / H_k.
-    std::vector<int> axis;
-    for (int a = 0; a < D; ++a)
-      if (net.dofs.wall[a] >= 0) axis.push_back(a);
-    for (int a = 0; a < ne; ++a)
-      for (int b = 0; b < ne; ++b)
-        m.stiffness(a, b) = condensed(a, b) * s.cell.h(axis[a], axis[a]) * s.cell.h(axis[b], axis[b]) / volume;
     if (ne != D) throw std::runtime_error("elastic moduli: a walled sample needs walls on every axis");
+    m.stiffness = Eigen::MatrixXd(D, D);
+    for (int a = 0; a < D; ++a)
+      for (int b = 0; b < D; ++b) m.stiffness(a, b) = condensed(a, b) * s.cell.h(a, a) * s.cell.h(b, b) / volume;
   }
   m.stiffness = 0.5 * (m.stiffness + m.stiffness.transpose()).eval();
   m.contacts = net.size();

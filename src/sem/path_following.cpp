@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <deque>
 #include <limits>
 
 #include <Eigen/SparseLU>
 #include <fmt/format.h>
 
+#include "staircase/analysis/coordination.hpp"
 #include "staircase/dynamics/forces.hpp"
 
 namespace staircase::sem {
@@ -17,9 +17,6 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr int kMaxStatusIterations = 60;
 constexpr std::size_t kStiffnessHistory = 20;
-// A contact whose normal force falls below this fraction of the initial mean opens (the force-carrying
-// threshold of analysis::coordination).
-constexpr double kOpenForce = 1e-9;
 // A contact below this fraction of the mean normal force whose status the consistency iteration
 // cannot settle is opened.
 constexpr double kFlickerForce = 1e-4;
@@ -54,7 +51,7 @@ class PathFollower {
       s.cell.driver[k].control = geometry::AxisControl::stress;
       s.cell.driver[k].target_stress = def.pressure;
     }
-    for (auto* arrays : {&s.particles.v}) for (auto& a : *arrays) std::fill(a.begin(), a.end(), 0.0);
+    for (auto& a : s.particles.v) std::fill(a.begin(), a.end(), 0.0);  // a static state: at rest
     for (auto& a : s.particles.w) std::fill(a.begin(), a.end(), 0.0);
     s.cell.h_dot.setZero();
     dynamics::evaluate_forces(s);
@@ -126,9 +123,6 @@ class PathFollower {
         correct();
         last_work_ = step * step * work;
         last_stiffness_ = stiffness;
-        if (std::getenv("STAIRCASE_SEM_DEBUG") && event != EventKind::none)
-          fmt::print(stderr, "q {:.9f} step {:.3e} event {} contact {} residual {:.2e}\n", q_, step, int(event),
-                     event_contact, residual_);
         // Events at one load level follow one another (a cascade); a cascade that does not end means
         // the statuses cannot settle.
         zero_steps = step > 1e-13 * def_.pressure ? 0 : zero_steps + 1;
@@ -189,8 +183,8 @@ class PathFollower {
     }
   }
 
-  bool at_cone(std::size_t c) const {
-    const double f_n = normal_force(s_, net_, c, contact_geometry(s_, net_, c));
+  bool at_cone(std::size_t c, const ContactGeometry<2>& g) const {
+    const double f_n = normal_force(s_, net_, c, g);
     return std::abs(net_.tangential_force[c]) >= net_.friction[c] * f_n * (1.0 - 1e-9);
   }
 
@@ -216,13 +210,14 @@ class PathFollower {
       for (std::size_t c = 0; c < net_.size(); ++c) {
         const double mu = net_.friction[c];
         if (net_.status[c] == ContactStatus::open || mu == 0.0) continue;
-        const auto k = contact_stiffness(s_, net_, c, contact_geometry(s_, net_, c).overlap);
+        const auto g = contact_geometry(s_, net_, c);
+        const auto k = contact_stiffness(s_, net_, c, g.overlap);
         const double trial_n = -k.normal * dn_[c], trial_t = -k.tangential * dt_[c];
         const double scale = 1e-10 * (std::abs(trial_n) * mu + std::abs(trial_t));
         double violation = 0.0;
         if (net_.status[c] == ContactStatus::sliding) {
           violation = mu * trial_n - net_.slide_sign[c] * trial_t;  // > 0: it sticks
-        } else if (at_cone(c)) {
+        } else if (at_cone(c, g)) {
           const double sign = net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0;
           violation = sign * trial_t - mu * trial_n;  // > 0: it slides
         }
@@ -235,11 +230,6 @@ class PathFollower {
         }
       }
       if (flips.empty()) return true;
-      if (std::getenv("STAIRCASE_SEM_DEBUG"))
-        for (std::size_t c : flips)
-          fmt::print(stderr, "iter {} q {:.6f} flip {} status {} at_cone {} fn {:.6e} ft {:.6e}\n", iteration, q_, c,
-                     int(net_.status[c]), at_cone(c), normal_force(s_, net_, c, contact_geometry(s_, net_, c)),
-                     net_.tangential_force[c]);
       // All at once first; one at a time (the worst) if that does not settle.
       if (iteration >= kMaxStatusIterations / 2) flips.assign(1, worst);
       // A contact that keeps flipping while it carries almost no force is about to open: its status
@@ -342,7 +332,7 @@ class PathFollower {
         const double df_n = -ka * (dn[c] + smu * dt[c]);
         net_.plastic_overlap[c] += (g.overlap - overlap_before[c]) - df_n / k.normal;
       }
-      net_.tangential_force[c] = smu * normal_force(s_, net_, c, contact_geometry(s_, net_, c));
+      net_.tangential_force[c] = smu * normal_force(s_, net_, c, g);  // h_p just updated: F_el(h - h_p)
     }
   }
 
@@ -412,7 +402,7 @@ class PathFollower {
       if (net_.status[c] == ContactStatus::open || c == just_closed) continue;
       const auto g = contact_geometry(s_, net_, c);
       const double f_n = normal_force(s_, net_, c, g);
-      if (!(f_n > kOpenForce * mean_normal_force_)) {  // as analysis::coordination: no force, no contact
+      if (!(f_n > analysis::kDefaultForceTolerance * mean_normal_force_)) {  // no force, no contact
         open_contact(c, g);
         opened = changed = true;
         ++events_;

@@ -28,6 +28,11 @@ struct Coordination {
 
 inline constexpr double kDefaultForceTolerance = 1e-9;
 
+// The normal force below which a contact counts as carrying none: force_tolerance times the mean
+// normal force of the touching contacts (grain pairs and walls); 0 without any.
+template <int D>
+double force_threshold(const dynamics::System<D>& system, double force_tolerance = kDefaultForceTolerance);
+
 template <int D>
 Coordination coordination(const dynamics::System<D>& system, double force_tolerance = kDefaultForceTolerance);
 

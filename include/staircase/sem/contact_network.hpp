@@ -91,7 +91,7 @@ ContactTerms<D> contact_terms(const ContactNetwork<D>& network, std::size_t c,
 struct NetworkOptions {
   bool strain_dofs = false;          // periodic axes: add the strain DOFs (moduli)
   bool pin_translation = false;      // periodic: pin one grain's translation
-  double force_tolerance = 1e-9;     // relative to the mean normal force: below it a contact is absent
+  double force_tolerance = 1e-9;     // as analysis::force_threshold: below it a contact is absent
   bool remove_rattlers = true;       // false: keep every grain that touches (tests of small systems)
 };
 

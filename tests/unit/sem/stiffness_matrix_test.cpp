@@ -143,7 +143,7 @@ INSTANTIATE_TEST_SUITE_P(
                            sem::SlidingRule::non_associated},
                       Case{"sliding_associated", 1.0, sem::ContactStatus::sliding, sem::SlidingRule::associated},
                       Case{"open", 0.0, sem::ContactStatus::open, sem::SlidingRule::non_associated}),
-    [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
+    [](const ::testing::TestParamInfo<Case>& param_info) { return std::string(param_info.param.name); });
 
 // Without geometric terms the associated rule gives a symmetric matrix, the non-associated one not.
 TEST(Stiffness, AssociatedSlidingWithoutGeometricTermsIsSymmetric) {

@@ -73,20 +73,22 @@ TEST(SemPath, AgreesWithTheSicDemTestInRegimeOne) {
   });
   ASSERT_TRUE(outcome.reached_max_q) << outcome.reason;
   EXPECT_GT(outcome.events, 0);
-  // No rearrangement in the DEM run: every increment relaxes in a few thousand steps at most.
-  EXPECT_LT(largest_increment, 100000);
+  // No rearrangement in the DEM run: every increment relaxes in a few hundred steps (measured: 400);
+  // a rearrangement takes tens of thousands.
+  EXPECT_LT(largest_increment, 20000);
   for (long q = 5; q <= 20; ++q) {
     ASSERT_TRUE(dem_curve.count(q) && sem_curve.count(q)) << q;
     const auto [e1_dem, ev_dem] = dem_curve[q];
     const auto [e1_sem, ev_sem] = sem_curve[q];
-    EXPECT_NEAR(e1_sem / e1_dem, 1.0, 0.01) << "eps_1 at q/P = " << 0.01 * q;
-    EXPECT_NEAR(ev_sem / ev_dem, 1.0, 0.01) << "eps_v at q/P = " << 0.01 * q;
+    // The issue asks for 1 %; measured 2e-4 (the DEM tolerance 1e-6 P a): held to 2e-3.
+    EXPECT_NEAR(e1_sem / e1_dem, 1.0, 2e-3) << "eps_1 at q/P = " << 0.01 * q;
+    EXPECT_NEAR(ev_sem / ev_dem, 1.0, 2e-3) << "eps_v at q/P = " << 0.01 * q;
   }
 }
 
 // Type I strains scale like 1/kappa: the same sample at kappa = 1e5 and, with springs ten times
 // softer and relaxed again at P, at kappa = 1e4, gives curves that coincide in kappa eps_1 (to the
-// few per cent by which the softer packing's geometry and network differ).
+// few per cent by which the softer packing's geometry and network differ: measured 0.964).
 TEST(SemPath, StrainsScaleAsOneOverKappa) {
   const auto stiff = prepared(1e5);
   auto soft = stiff;

@@ -1,0 +1,58 @@
+#include "staircase/experiment/output_folder.hpp"
+
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "staircase/analysis/coordination.hpp"
+#include "staircase/experiment/checkpoint.hpp"
+#include "staircase/io/atomic_file.hpp"
+#include "staircase/io/errors.hpp"
+#include "staircase/io/sample_file.hpp"
+
+namespace staircase::experiment {
+
+void prepare_output(const io::Config& c, const std::filesystem::path& out, bool resuming) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw io::InputError(fmt::format("--out {}: cannot create the folder: {}", out.string(), ec.message()));
+  std::filesystem::remove(out / "summary.json", ec);  // a stale summary would claim a finished run
+  if (!resuming) std::filesystem::remove(checkpoint_path(out), ec);  // nor resume another run
+  if (resuming) {
+    // The temporaries of the atomic writes a SIGKILL interrupted ("<name>.tmp.<pid>").
+    std::vector<std::filesystem::path> stale;
+    for (const auto& folder : {out, out / "vtk"}) {
+      if (!std::filesystem::is_directory(folder, ec)) continue;
+      for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+        const std::string name = entry.path().filename().string();
+        const auto tmp = name.rfind(".tmp.");
+        if (entry.is_regular_file(ec) && tmp != std::string::npos && tmp + 5 < name.size() &&
+            name.find_first_not_of("0123456789", tmp + 5) == std::string::npos)
+          stale.push_back(entry.path());
+      }
+    }
+    for (const auto& path : stale) std::filesystem::remove(path, ec);
+  }
+  io::write_file_atomically(out / "config.resolved.toml", c.resolved_toml());
+}
+
+template <int D>
+PreparationRecord prepare_for_test(const io::Config& c, dynamics::System<D>& s, const prep::ProtocolDef& protocol,
+                                   const std::filesystem::path& out) {
+  const auto prepared = prep::run_protocol<D>(s, protocol);
+  PreparationRecord record;
+  record.converged = prepared.converged;
+  if (!prepared.converged) record.reason = "preparation: " + prepared.reason;
+  record.summary = {{"state", std::string(prep::to_string(protocol.state))}, {"converged", prepared.converged},
+                    {"reason", prepared.reason}, {"steps", s.steps}, {"phi", analysis::solid_fraction(s)},
+                    {"z_star", analysis::coordination(s).z_star}};
+  if (c.boolean("output.save_sample")) io::save_sample(out / "prepared.sample", s);
+  return record;
+}
+
+template PreparationRecord prepare_for_test(const io::Config&, dynamics::System<2>&, const prep::ProtocolDef&,
+                                            const std::filesystem::path&);
+template PreparationRecord prepare_for_test(const io::Config&, dynamics::System<3>&, const prep::ProtocolDef&,
+                                            const std::filesystem::path&);
+
+}  // namespace staircase::experiment
