@@ -21,6 +21,11 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPLUSPLUS REQUIRED IMPORTED_TARGET tomlplusplus)
+# Optional: the MPI task farm of `staircase ensemble` (libopenmpi-dev); off with -DSTAIRCASE_MPI=OFF.
+option(STAIRCASE_MPI "Build the MPI task farm of staircase ensemble when MPI is found" ON)
+if(STAIRCASE_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
 
 # One interface target carries warnings and sanitizer flags for every target of ours.
 add_library(staircase_options INTERFACE)

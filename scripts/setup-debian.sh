@@ -7,6 +7,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib
   libsuitesparse-dev
+  libopenmpi-dev openmpi-bin   # optional: staircase ensemble across machines (mpirun)
 )
 missing=()
 for p in "${packages[@]}"; do

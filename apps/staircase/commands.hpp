@@ -1,5 +1,7 @@
 #pragma once
 // The subcommands of the staircase tool, each in its own file; main.cpp wires them into CLI11.
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,5 +26,33 @@ struct BenchArgs {
 int bench_dem_command(const BenchArgs& args);
 
 int keys_command(bool markdown);
+
+// The grid and range of an ensemble's statistics (study/ensemble_folder.hpp).
+struct StatisticsArgs {
+  std::string dir;
+  std::string grid = "eps_1";
+  std::optional<double> grid_from, grid_to;
+  double grid_step = 0.0;          // 0: (to - from) / 200
+  double fluctuation_max = 0.02;   // fluctuations averaged over 0 <= eps_1 <= this
+};
+int statistics_command(const StatisticsArgs& args);
+
+// Exit status of an ensemble with samples that failed (no summary.json) or were never run.
+inline constexpr int kEnsembleFailures = 4;
+
+struct EnsembleArgs : StatisticsArgs {
+  std::string experiment;  // empty: the embedded default experiment
+  long long samples = 0;
+  std::string out;
+  std::vector<std::string> sets;
+  int jobs = 0;  // 0: the cores of the machine (1 per rank under mpirun)
+};
+int ensemble_command(const EnsembleArgs& args);
+
+struct ScalingArgs {
+  std::vector<std::string> dirs;
+  std::string out;
+};
+int scaling_command(const ScalingArgs& args);
 
 }  // namespace staircase::cli

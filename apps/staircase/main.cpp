@@ -1,5 +1,6 @@
 // staircase: quasistatic mechanics of granular materials. Exit codes: 0 done, 1 internal error,
-// 2 bad input (message names what is wrong), 3 the test ended without reaching its goal.
+// 2 bad input (message names what is wrong), 3 the test ended without reaching its goal, 4 (ensemble)
+// some samples failed.
 #include <cstdio>
 #include <exception>
 
@@ -40,6 +41,38 @@ int main(int argc, char** argv) {
   auto* keys_cmd = app.add_subcommand("keys", "list every experiment key with its unit, defaults and meaning");
   keys_cmd->add_flag("--markdown", markdown, "as a Markdown table (docs/config.md)");
 
+  // Ensembles and their statistics (README "Ensembles and statistics", docs/cli.md).
+  cli::EnsembleArgs ensemble;
+  auto add_statistics_options = [](CLI::App* cmd, cli::StatisticsArgs& a) {
+    cmd->add_option("--grid", a.grid, "column of curve.csv the curves are resampled on (eps_1, q_over_p ...)")
+        ->capture_default_str();
+    cmd->add_option("--grid-from", a.grid_from, "first grid value (default: the smallest first value of the curves)");
+    cmd->add_option("--grid-to", a.grid_to, "last grid value (default: the largest value the curves reach)");
+    cmd->add_option("--grid-step", a.grid_step, "grid step (0: 200 intervals)")->capture_default_str();
+    cmd->add_option("--fluctuation-max", a.fluctuation_max,
+                    "fluctuations.json: standard deviations averaged over 0 <= eps_1 <= this")
+        ->capture_default_str();
+  };
+  auto* ensemble_cmd = app.add_subcommand("ensemble", "prepare and test K samples of one experiment (seeds from sample.seed), "
+                                                      "in parallel processes and under mpirun; statistics at the end");
+  ensemble_cmd->add_option("experiment", ensemble.experiment, "experiment file (TOML; the embedded default if none)");
+  ensemble_cmd->add_option("--samples", ensemble.samples, "number of samples K")->required();
+  ensemble_cmd->add_option("--out", ensemble.out, "ensemble folder")->required();
+  ensemble_cmd->add_option("--jobs", ensemble.jobs, "samples run at once on this machine (0: its cores; 1 per rank under mpirun)")
+      ->capture_default_str();
+  ensemble_cmd->add_option("--set", ensemble.sets, "override a key of every sample: --set section.key=value (repeatable)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  add_statistics_options(ensemble_cmd, ensemble);
+  cli::StatisticsArgs statistics;
+  auto* statistics_cmd = app.add_subcommand("statistics", "write the statistics of an ensemble folder again (other grid)");
+  statistics_cmd->add_option("dir", statistics.dir, "ensemble folder")->required();
+  add_statistics_options(statistics_cmd, statistics);
+  cli::ScalingArgs scaling;
+  auto* scaling_cmd = app.add_subcommand("scaling", "fit the decay with N of the fluctuations of several ensembles");
+  scaling_cmd->add_option("dirs", scaling.dirs, "ensemble folders (one per N)")->required();
+  scaling_cmd->add_option("--out", scaling.out, "result file (JSON)")->required();
+
   try {
     app.parse(argc, argv);
     run.out_given = out_option->count() > 0;
@@ -50,6 +83,9 @@ int main(int argc, char** argv) {
     if (*run_cmd) return cli::run_command(run);
     if (*dem_cmd) return cli::bench_dem_command(bench);
     if (*keys_cmd) return cli::keys_command(markdown);
+    if (*ensemble_cmd) return cli::ensemble_command(ensemble);
+    if (*statistics_cmd) return cli::statistics_command(statistics);
+    if (*scaling_cmd) return cli::scaling_command(scaling);
   } catch (const io::InputError& e) {
     std::fprintf(stderr, "staircase: error: %s\n", e.what());
     return 2;

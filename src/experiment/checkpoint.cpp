@@ -21,6 +21,9 @@ nlohmann::json exact_array(const std::vector<double>& xs) {
 }
 
 // "section.key" -> value text, from the lines "key = value  # [unit] doc" of Config::resolved_toml().
+
+}  // namespace
+
 std::map<std::string, std::string> resolved_values(const std::string& toml) {
   std::map<std::string, std::string> values;
   std::istringstream in(toml);
@@ -40,8 +43,6 @@ std::map<std::string, std::string> resolved_values(const std::string& toml) {
   }
   return values;
 }
-
-}  // namespace
 
 std::string exact_double(double x) { return fmt::format("{:a}", x); }
 

@@ -15,6 +15,7 @@
 // Doubles are written as C99 hexadecimal floats (exact).
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,9 @@ Checkpoint read_checkpoint(const std::filesystem::path& dir);
 // was made with and `config`. output.progress and integration.threads, which change nothing in the
 // results (a run is the same bit for bit on every thread count), may differ.
 void check_same_config(const Checkpoint& checkpoint, const io::Config& config, const std::filesystem::path& dir);
+
+// The values of a config.resolved.toml text by "section.key" (the text after " = ", comment removed).
+std::map<std::string, std::string> resolved_values(const std::string& resolved_toml);
 
 // Exact text of a double (hexadecimal float) and back.
 std::string exact_double(double x);

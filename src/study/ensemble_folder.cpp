@@ -1,0 +1,144 @@
+#include "staircase/study/ensemble_folder.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "staircase/io/atomic_file.hpp"
+#include "staircase/io/errors.hpp"
+#include "staircase/io/json_summary.hpp"
+#include "staircase/study/scalar_statistics.hpp"
+
+namespace staircase::study {
+namespace {
+
+std::optional<nlohmann::json> read_json_object(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream text;
+  text << in.rdbuf();
+  try {
+    auto j = nlohmann::json::parse(text.str());
+    if (j.is_object()) return j;
+  } catch (const nlohmann::json::exception&) {
+  }
+  return std::nullopt;
+}
+
+nlohmann::json json_number(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+std::string csv_number(double x) { return std::isnan(x) ? std::string("nan") : fmt::format("{:.10g}", x); }
+
+}  // namespace
+
+std::string sample_name(long long index) { return fmt::format("{:04d}", index); }
+
+std::filesystem::path sample_folder(const std::filesystem::path& ensemble, long long index) {
+  return ensemble / "samples" / sample_name(index);
+}
+
+std::optional<nlohmann::json> finished_summary(const std::filesystem::path& folder) {
+  return read_json_object(folder / "summary.json");
+}
+
+std::vector<long long> sample_indices(const std::filesystem::path& ensemble) {
+  std::set<long long> found;
+  std::error_code ec;
+  const auto samples = ensemble / "samples";
+  if (!std::filesystem::is_directory(samples, ec)) return {};
+  for (const auto& entry : std::filesystem::directory_iterator(samples, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_directory(ec) || name.size() < 4 || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    found.insert(std::stoll(name));
+  }
+  return {found.begin(), found.end()};
+}
+
+StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble, const StatisticsChoice& choice) {
+  std::error_code ec;
+  if (!std::filesystem::exists(ensemble / kEnsembleManifest, ec) && !std::filesystem::is_directory(ensemble / "samples", ec))
+    throw io::InputError(fmt::format("{}: not an ensemble folder (no {} and no samples/)", ensemble.string(), kEnsembleManifest));
+  StatisticsRecord record;
+  std::vector<std::map<std::string, double>> scalars;
+  std::vector<Curve> curves;
+  std::vector<long long> used;
+  std::vector<std::string> seeds;
+  for (long long k : sample_indices(ensemble)) {
+    const auto folder = sample_folder(ensemble, k);
+    const auto summary = finished_summary(folder);
+    if (!summary) continue;
+    if (!summary->value("complete", true)) {
+      ++record.incomplete;
+      continue;
+    }
+    ++record.samples;
+    used.push_back(k);
+    scalars.push_back(flatten_numbers(*summary));
+    const auto status = read_json_object(folder / kSampleStatus);
+    seeds.push_back(status && status->contains("seed") ? status->at("seed").dump() : std::string());
+    if (std::filesystem::exists(folder / "curve.csv", ec)) curves.push_back(read_curve_csv(folder / "curve.csv"));
+  }
+  record.curves = static_cast<int>(curves.size());
+  const auto out = ensemble / "statistics";
+  std::filesystem::create_directories(out);
+  auto put = [&](const std::string& name, const std::string& text) {
+    io::write_file_atomically(out / name, text);
+    record.files.push_back("statistics/" + name);
+  };
+  auto drop = [&](const std::string& name) { std::filesystem::remove(out / name, ec); };
+
+  // Scalars: the table over samples, and one row per sample.
+  const ScalarStatistics table = scalar_statistics(scalars);
+  put("scalars.csv", format_scalars_csv(table));
+  put("scalars.json", scalars_json(table).dump(2) + "\n");
+  std::string rows = "sample,seed";
+  for (const auto& [key, unused] : table.keys) rows += "," + key;
+  rows += '\n';
+  for (std::size_t i = 0; i < scalars.size(); ++i) {
+    rows += fmt::format("{},{}", sample_name(used[i]), seeds[i]);
+    for (const auto& [key, unused] : table.keys) {
+      const auto it = scalars[i].find(key);
+      rows += "," + (it == scalars[i].end() ? std::string() : csv_number(it->second));
+    }
+    rows += '\n';
+  }
+  put("samples.csv", rows);
+
+  // Curves on the common grid, and the fluctuations of SPEC 9.
+  bool grid_ok = !curves.empty();
+  for (const Curve& c : curves) grid_ok = grid_ok && c.column(choice.grid.column) >= 0;
+  if (!curves.empty() && !grid_ok)
+    throw io::InputError(fmt::format("--grid {}: not a numeric column of every sample's curve.csv", choice.grid.column));
+  if (grid_ok) {
+    const auto grid = grid_for(curves, choice.grid);
+    put("curve_statistics.csv", format_curve_statistics_csv(curve_statistics(curves, choice.grid.column, grid)));
+  } else {
+    drop("curve_statistics.csv");
+  }
+  bool fluct_ok = !curves.empty();
+  for (const Curve& c : curves) fluct_ok = fluct_ok && c.column("eps_1") >= 0 && c.column("q_over_p") >= 0 && c.column("eps_v") >= 0;
+  if (fluct_ok) {
+    const Fluctuations f = fluctuations(curves, choice.fluctuation_eps_1_max);
+    const auto n = table.keys.count("n") ? table.keys.at("n").mean() : std::nan("");
+    nlohmann::json j = {{"n", json_number(n)},
+                        {"samples", f.samples},
+                        {"eps_1_min", 0.0},
+                        {"eps_1_max", f.eps_1_max},
+                        {"intervals", f.intervals},
+                        {"points", f.points},
+                        {"covered_eps_1", f.covered_eps_1},
+                        {"min_count", f.min_count},
+                        {"max_count", f.max_count},
+                        {"std_q_over_p", json_number(f.std_q_over_p)},
+                        {"std_eps_v", json_number(f.std_eps_v)}};
+    put("fluctuations.json", j.dump(2) + "\n");
+  } else {
+    drop("fluctuations.json");
+  }
+  return record;
+}
+
+}  // namespace staircase::study
