@@ -100,6 +100,21 @@ SampleState sample_state(const fs::path& dir, long long k) {
   return s;
 }
 
+// The child's progress line without its equilibrium residuals: stage, step, q/P or eps_1, time left.
+std::string compact_progress(const std::string& line) {
+  std::string out;
+  std::size_t start = 0;
+  while (start <= line.size()) {
+    auto end = line.find(" | ", start);
+    if (end == std::string::npos) end = line.size();
+    const std::string part = line.substr(start, end - start);
+    if (part.rfind("stress error", 0) != 0 && part.rfind("max force", 0) != 0 && !part.empty())
+      out += (out.empty() ? "" : " | ") + part;
+    start = end + 3;
+  }
+  return out;
+}
+
 std::string last_line(const fs::path& path) {
   std::string text = read_text(path);
   while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
@@ -274,18 +289,26 @@ class Ensemble {
     std::vector<std::string> lines;
     for (const auto& [k, r] : running_) {
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
-      std::string progress = last_line(sample_folder(dir_, k) / study::kSampleProgress);
+      const std::string progress = compact_progress(last_line(sample_folder(dir_, k) / study::kSampleProgress));
       lines.push_back(fmt::format("  sample {}{} {:>6.0f} s | {}", sample_name(k),
                                   farm_.ranks() > 1 ? fmt::format(" [rank {}]", r.rank) : "", seconds,
-                                  progress.empty() ? "starting" : progress));
+                                  progress.empty() ? "running (no progress line yet)" : progress));
     }
-    lines.push_back(fmt::format("  {} of {} done, {} running, {} failed", done_, to_run_, running_.size(), failed_.size()));
+    std::string left;
+    if (done_ > 0 && done_ < to_run_) {
+      // Mean time of the samples done so far, over the slots of every rank.
+      const double slots = static_cast<double>(jobs_) * farm_.ranks();
+      left = fmt::format(", about {:.0f} s left", seconds_done_ / static_cast<double>(done_) *
+                                                      std::ceil(static_cast<double>(to_run_ - done_) / slots));
+    }
+    lines.push_back(fmt::format("  {} of {} done, {} running, {} failed{}", done_, to_run_, running_.size(), failed_.size(), left));
     display_->running(lines);
   }
 
   void ended(const SampleOutcome& o) {
     running_.erase(o.index);
     ++done_;
+    seconds_done_ += o.seconds;
     const auto state = sample_state(dir_, o.index);
     const auto folder = sample_folder(dir_, o.index);
     if (state.status == "complete" || state.status == "incomplete") {
@@ -377,6 +400,7 @@ class Ensemble {
   std::vector<Child> children_;
   std::map<long long, Running> running_;
   long long kept_ = 0, to_run_ = 0, done_ = 0;
+  double seconds_done_ = 0.0;
   std::vector<long long> failed_, incomplete_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
