@@ -37,6 +37,9 @@ namespace fs = std::filesystem;
 using study::sample_folder;
 using study::sample_name;
 
+// In sample.from, replaced by the sample's index (0007): an ensemble of tests on the samples of another.
+constexpr const char* kSamplePlaceholder = "{sample}";
+
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void request_stop(int signal_number) { g_stop = signal_number; }
 
@@ -130,10 +133,12 @@ class Ensemble {
     // Every rank reads and checks the same command line; rank 0 alone writes the ensemble's files.
     const io::Config config = load_config(args_);
     if (args_.samples < 1) throw io::InputError(fmt::format("--samples {}: expected at least 1", args_.samples));
-    if (!config.text("sample.from").empty())
+    from_pattern_ = config.text("sample.from");
+    if (!from_pattern_.empty() && from_pattern_.find(kSamplePlaceholder) == std::string::npos)
       throw io::InputError(fmt::format("sample.from = \"{}\": an ensemble generates its samples from seeds; every sample "
-                                       "would start from the same file (leave sample.from empty)",
-                                       config.text("sample.from")));
+                                       "would start from the same file (leave sample.from empty, or put {} in it for "
+                                       "the sample's index, e.g. ens/samples/{}/final.sample)",
+                                       from_pattern_, kSamplePlaceholder, kSamplePlaceholder));
     base_seed_ = static_cast<std::uint64_t>(config.integer("sample.seed"));
     jobs_ = args_.jobs > 0 ? args_.jobs
                            : (farm_.ranks() > 1 ? 1 : std::max(1, static_cast<int>(std::thread::hardware_concurrency())));
@@ -196,13 +201,20 @@ class Ensemble {
                                 farm_.ranks() > 1 ? fmt::format(" on each of {} MPI ranks", farm_.ranks()) : ""));
   }
 
-  // The child's command line: what a user would type to make this sample alone.
-  std::vector<std::string> command(long long k) const {
+  // The child's command line: what a user would type to make this sample alone (with --resume,
+  // to continue it from its checkpoint).
+  std::vector<std::string> command(long long k, bool resume) const {
     std::vector<std::string> argv = {self_executable(), "run"};
     if (!args_.experiment.empty()) argv.push_back(args_.experiment);
-    argv.insert(argv.end(), {"--out", sample_folder(dir_, k).string()});
+    argv.insert(argv.end(), {resume ? "--resume" : "--out", sample_folder(dir_, k).string()});
     for (const auto& s : args_.sets) argv.insert(argv.end(), {"--set", s});
     argv.insert(argv.end(), {"--set", fmt::format("sample.seed={}", seeds_[static_cast<std::size_t>(k)])});
+    if (!from_pattern_.empty()) {
+      std::string from = from_pattern_;
+      for (auto at = from.find(kSamplePlaceholder); at != std::string::npos; at = from.find(kSamplePlaceholder))
+        from.replace(at, std::string_view(kSamplePlaceholder).size(), sample_name(k));
+      argv.insert(argv.end(), {"--set", "sample.from=" + from});
+    }
     return argv;
   }
 
@@ -210,19 +222,27 @@ class Ensemble {
     long long index;
     std::unique_ptr<SampleProcess> process;
     std::vector<std::string> argv;
+    bool resumed = false;
   };
 
-  void start(long long k) {
+  // A sample killed with a checkpoint (output.checkpoint_interval > 0) continues from it; any other
+  // unfinished sample starts again in an emptied folder.
+  void start(long long k, bool fresh = false) {
     const auto folder = sample_folder(dir_, k);
     std::error_code ec;
-    fs::remove_all(folder, ec);  // what a killed or failed run left: start clean
-    fs::create_directories(folder);
+    const bool resume = !fresh && fs::exists(folder / experiment::kCheckpointFileName, ec);
+    if (!resume) {
+      fs::remove_all(folder, ec);  // what a killed or failed run left: start clean
+      fs::create_directories(folder);
+    } else {
+      fs::remove(folder / study::kSampleStatus, ec);
+    }
     std::vector<std::string> extra = {"STAIRCASE_PROGRESS_FILE=" + (folder / study::kSampleProgress).string()};
     if (!threads_given_) {
       const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
       extra.push_back(fmt::format("OMP_NUM_THREADS={}", std::max(1, cores / (jobs_ * farm_.local_ranks()))));
     }
-    Child child{k, nullptr, command(k)};
+    Child child{k, nullptr, command(k, resume), resume};
     child.process = std::make_unique<SampleProcess>(child.argv, child_environment(extra), (folder / study::kSampleLog).string());
     children_.push_back(std::move(child));
   }
@@ -273,8 +293,15 @@ class Ensemble {
       }
       for (auto it = children_.begin(); it != children_.end();) {
         if (const auto end = it->process->poll()) {
-          reap(*it, *end);
+          const long long k = it->index;
+          const bool refused = it->resumed && end->exit_code == 2;
+          if (!refused) reap(*it, *end);
           it = children_.erase(it);
+          if (refused) {  // the checkpoint cannot be continued (see log.txt): from scratch
+            if (display_) display_->event(fmt::format("sample {}: its checkpoint was refused, started again", sample_name(k)));
+            start(k, true);
+            it = children_.begin();
+          }
         } else {
           ++it;
         }
@@ -393,6 +420,7 @@ class Ensemble {
   TaskFarm& farm_;
   fs::path dir_;
   std::uint64_t base_seed_ = 0;
+  std::string from_pattern_;
   int jobs_ = 1;
   bool threads_given_ = false;
   std::vector<std::uint64_t> seeds_;

@@ -46,7 +46,8 @@ SampleProcess::SampleProcess(const std::vector<std::string>& argv, const std::ve
     }
     const int null = open("/dev/null", O_RDONLY);
     if (null >= 0) dup2(null, STDIN_FILENO);
-    execve(args[0], args.data(), envp.data());
+    // This very executable, even if its file was replaced since (a rebuild during a long ensemble).
+    execve("/proc/self/exe", args.data(), envp.data());
     const char message[] = "staircase ensemble: cannot start the sample's run (execve failed)\n";
     [[maybe_unused]] const auto written = write(STDERR_FILENO, message, sizeof message - 1);
     _exit(127);

@@ -19,7 +19,8 @@ struct ProcessEnd {
 
 class SampleProcess {
  public:
-  // Starts argv[0] with argv and environment env (NAME=VALUE), output appended to log_path.
+  // Starts this executable (/proc/self/exe; argv[0] is only its name) with argv and environment env
+  // (NAME=VALUE), output appended to log_path.
   // Throws std::system_error when fork fails.
   SampleProcess(const std::vector<std::string>& argv, const std::vector<std::string>& env, const std::string& log_path);
   // Not yet ended: nothing; ended: how (reaped, so asked once).

@@ -120,6 +120,24 @@ TEST_F(CliEnsemble, AnotherConfigurationInTheSameFolderIsRefused) {
   EXPECT_BAD_INPUT(from, dir() / "other", "sample.from", "from seeds");
 }
 
+TEST_F(CliEnsemble, TestsTheSamplesOfAnotherEnsembleOneByOne) {
+  ASSERT_EQ(cli({"ensemble", "--samples", "2", "--out", "prep", "--set", "sample.n=60", "--set", "contact.kappa=1e4",
+                 "--set", "output.vtk=false"})
+                .code,
+            0);
+  const auto r = ensemble(2, {"--set", "sample.from=prep/samples/{sample}/final.sample"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* k : {"0000", "0001"}) {
+    // No preparation: the test started from that sample's packing, at its solid fraction.
+    const auto summary = json(std::string("ens/samples/") + k + "/summary.json");
+    EXPECT_FALSE(summary.contains("preparation"));
+    const auto status = json(std::string("ens/samples/") + k + "/status.json");
+    EXPECT_NE(status.at("command").dump().find(std::string("sample.from=prep/samples/") + k + "/final.sample"),
+              std::string::npos);
+  }
+  EXPECT_NE(json("ens/samples/0000/summary.json").at("phi"), json("ens/samples/0001/summary.json").at("phi"));
+}
+
 TEST_F(CliEnsemble, TwoMpiRanksGiveTheTableOfOneProcess) {
   if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not installed";
   ASSERT_EQ(ensemble(3, {"--jobs", "1"}, "one").code, 0);
