@@ -38,8 +38,8 @@ done
 same() { diff <(grep -v -e seconds -e '^threads,' "$1/statistics/scalars.csv") \
               <(grep -v -e seconds -e '^threads,' "$2/statistics/scalars.csv") > /dev/null && echo yes || echo NO; }
 /usr/bin/python3 - "$K" "$N" "${t1[*]}" "${t2[*]}" "${tm[*]:-}" "$(same "$out/j1-1" "$out/j2-1")" \
-    "$( [ $have_mpi = 0 ] && echo - || same "$out/j1-1" "$out/mpi2-1")" <<'PY'
-import statistics, sys
+    "$( [ $have_mpi = 0 ] && echo - || same "$out/j1-1" "$out/mpi2-1")" "$out" <<'PY'
+import glob, json, statistics, sys
 k, n = sys.argv[1], sys.argv[2]
 t1, t2 = [float(x) for x in sys.argv[3].split()], [float(x) for x in sys.argv[4].split()]
 tm = [float(x) for x in sys.argv[5].split()] if sys.argv[5].strip() else []
@@ -51,4 +51,16 @@ if tm:
     mm = statistics.median(tm)
     print(f"mpirun -np 2: {mm:7.2f} s (rounds: {', '.join(f'{x:.2f}' for x in tm)})  speed-up {m1/mm:.2f}, efficiency {m1/(2*mm):.2f}")
 print(f"same scalar table: --jobs 2 {sys.argv[6]}, mpirun -np 2 {sys.argv[7]}")
+# The efficiency split in two: the scheduler's (the share of the wall time during which the slots
+# were running samples) and the machine's (how much slower one sample runs beside another).
+def sample_seconds(prefix):
+    return [sum(json.load(open(f))["seconds"] for f in glob.glob(d + "/samples/*/status.json"))
+            for d in sorted(glob.glob(f"{sys.argv[8]}/{prefix}-*"))]
+s1, s2 = sample_seconds("j1"), sample_seconds("j2")
+print(f"slot occupancy (sum of sample wall times / (slots x ensemble wall time)): --jobs 1 "
+      f"{statistics.median(a / b for a, b in zip(s1, t1)):.2f}, --jobs 2 {statistics.median(a / (2 * b) for a, b in zip(s2, t2)):.2f}")
+print(f"one sample's wall time, --jobs 2 over --jobs 1: {statistics.median(s2) / statistics.median(s1):.2f} "
+      "(1 on two free cores; 2 when the cores are busy with other work)")
+load = open("/proc/loadavg").read().split()[0]
+print(f"load average at the end: {load} on {len(open('/proc/cpuinfo').read().split('processor')) - 1} cores")
 PY

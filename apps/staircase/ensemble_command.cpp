@@ -195,6 +195,7 @@ class Ensemble {
                       !display_->terminal());
     };
     farm_.on_outcome = [this](const SampleOutcome& o) { ended(o); };
+    for (long long k = 0; k < args_.samples; ++k) states_.push_back(sample_state(dir_, k));
     write_manifest();
     display_->event(fmt::format("ensemble {}: {} samples, {} finished before, {} to run, {} at a time{}", dir_.string(),
                                 args_.samples, kept_, to_run_, jobs_,
@@ -336,7 +337,7 @@ class Ensemble {
     running_.erase(o.index);
     ++done_;
     seconds_done_ += o.seconds;
-    const auto state = sample_state(dir_, o.index);
+    const auto state = states_[static_cast<std::size_t>(o.index)] = sample_state(dir_, o.index);
     const auto folder = sample_folder(dir_, o.index);
     if (state.status == "complete" || state.status == "incomplete") {
       if (state.status == "incomplete") incomplete_.push_back(o.index);
@@ -350,11 +351,12 @@ class Ensemble {
     write_manifest();
   }
 
+  // From the states read at the start and updated at each outcome (not every summary again).
   void write_manifest() const {
     nlohmann::json samples = nlohmann::json::array();
     std::map<std::string, long long> counts = {{"complete", 0}, {"incomplete", 0}, {"failed", 0}, {"pending", 0}};
     for (long long k = 0; k < args_.samples; ++k) {
-      const auto s = sample_state(dir_, k);
+      const auto& s = states_[static_cast<std::size_t>(k)];
       ++counts[s.status];
       nlohmann::json entry = {{"index", k}, {"seed", seeds_[static_cast<std::size_t>(k)]},
                               {"folder", "samples/" + sample_name(k)}, {"status", s.status}};
@@ -425,6 +427,7 @@ class Ensemble {
   bool threads_given_ = false;
   std::vector<std::uint64_t> seeds_;
   std::unique_ptr<EnsembleDisplay> display_;
+  std::vector<SampleState> states_;  // rank 0: each sample's status, as in the manifest
   std::vector<Child> children_;
   std::map<long long, Running> running_;
   long long kept_ = 0, to_run_ = 0, done_ = 0;

@@ -141,7 +141,7 @@ TEST_F(CliEnsemble, TestsTheSamplesOfAnotherEnsembleOneByOne) {
 TEST_F(CliEnsemble, TwoMpiRanksGiveTheTableOfOneProcess) {
   if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not installed";
   ASSERT_EQ(ensemble(3, {"--jobs", "1"}, "one").code, 0);
-  std::string command = "cd " + shell_quote(dir().string()) + " && mpirun -np 2 --allow-run-as-root --oversubscribe " +
+  std::string command = "cd " + shell_quote(dir().string()) + " && timeout 120 mpirun -np 2 --allow-run-as-root --oversubscribe " +
                         shell_quote(STAIRCASE_CLI_PATH) + " ensemble sic.toml --samples 3 --out two >mpi.out 2>&1";
   const int status = std::system(command.c_str());
   const std::string log = read_text(dir() / "mpi.out");
@@ -194,8 +194,12 @@ TEST_F(CliEnsemble, KilledEnsembleLosesNoFinishedSampleAndResumes) {
     const auto& p = entry.path();
     const std::string name = p.filename().string();
     if (name.find(".tmp") != std::string::npos || !entry.is_regular_file()) continue;  // never read
-    if (p.extension() == ".json") EXPECT_NO_THROW(nlohmann::json::parse(read_text(p))) << p;
-    if (name == "curve.csv") EXPECT_NO_THROW(study::read_curve_csv(p)) << p;
+    if (p.extension() == ".json") {
+      EXPECT_NO_THROW(nlohmann::json::parse(read_text(p))) << p;
+    }
+    if (name == "curve.csv") {
+      EXPECT_NO_THROW(study::read_curve_csv(p)) << p;
+    }
     if (name == "summary.json") summaries[p] = read_text(p);
   }
   EXPECT_EQ(static_cast<int>(summaries.size()), kept);
