@@ -38,8 +38,8 @@ void prepare_output(const io::Config& c, const std::filesystem::path& out, bool 
 
 template <int D>
 PreparationRecord prepare_for_test(const io::Config& c, dynamics::System<D>& s, const prep::ProtocolDef& protocol,
-                                   const std::filesystem::path& out) {
-  const auto prepared = prep::run_protocol<D>(s, protocol);
+                                   const std::filesystem::path& out, const dynamics::StageObserver<D>& observer) {
+  const auto prepared = prep::run_protocol<D>(s, protocol, observer);
   PreparationRecord record;
   record.converged = prepared.converged;
   if (!prepared.converged) record.reason = "preparation: " + prepared.reason;
@@ -51,8 +51,8 @@ PreparationRecord prepare_for_test(const io::Config& c, dynamics::System<D>& s, 
 }
 
 template PreparationRecord prepare_for_test(const io::Config&, dynamics::System<2>&, const prep::ProtocolDef&,
-                                            const std::filesystem::path&);
+                                            const std::filesystem::path&, const dynamics::StageObserver<2>&);
 template PreparationRecord prepare_for_test(const io::Config&, dynamics::System<3>&, const prep::ProtocolDef&,
-                                            const std::filesystem::path&);
+                                            const std::filesystem::path&, const dynamics::StageObserver<3>&);
 
 }  // namespace staircase::experiment

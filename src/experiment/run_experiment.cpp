@@ -143,7 +143,14 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
       preparation = resume->preparation;  // done before the checkpoint, and prepared.sample saved then
     } else if (protocol) {
       // A generated gas: prepare the sample first (its stages are not rows of the test's curve).
-      const PreparationRecord prepared = prepare_for_test<D>(c, s, *protocol, out);
+      // Its progress shows as "preparation:STAGE" (the rows are not recorded).
+      ConvergenceEstimate preparation_estimate;
+      const auto show = [&](dynamics::System<D>& sys, std::string_view stage, const dynamics::EquilibriumReport& r) {
+        const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+        progress.update(progress_text(sys, "preparation:" + std::string(stage), r, criterion.tolerance, 0, 0, seconds,
+                                      &preparation_estimate));
+      };
+      const PreparationRecord prepared = prepare_for_test<D>(c, s, *protocol, out, show);
       preparation = prepared.summary;
       if (!prepared.converged) {
         complete = false;

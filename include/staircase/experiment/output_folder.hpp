@@ -26,6 +26,6 @@ struct PreparationRecord {
 // are not rows of the test's curve) and saves it as prepared.sample if output.save_sample.
 template <int D>
 PreparationRecord prepare_for_test(const io::Config& config, dynamics::System<D>& system, const prep::ProtocolDef& protocol,
-                                   const std::filesystem::path& out);
+                                   const std::filesystem::path& out, const dynamics::StageObserver<D>& observer = {});
 
 }  // namespace staircase::experiment
