@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <tuple>
 #include <cstdlib>
 #include <map>
 #include <set>
@@ -210,6 +212,57 @@ TEST_F(CliEnsemble, KilledEnsembleLosesNoFinishedSampleAndResumes) {
   for (const auto& [path, text] : summaries) EXPECT_EQ(read_text(path), text) << path;
   for (const auto& entry : fs::recursive_directory_iterator(dir() / "ens"))
     EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+}
+
+TEST_F(CliEnsemble, StatisticsAgainOnAQGridFromTheFolder) {
+  // A hand-made ensemble folder: two complete samples and one incomplete, no runs.
+  auto sample = [&](const std::string& k, const std::string& curve, bool complete, double phi) {
+    fs::create_directories(dir() / "ens" / "samples" / k);
+    write_text(dir() / "ens" / "samples" / k / "curve.csv", curve);
+    write_text(dir() / "ens" / "samples" / k / "summary.json",
+               nlohmann::json({{"complete", complete}, {"phi", phi}, {"n", 10}}).dump());
+  };
+  sample("0000", "eps_1,eps_v,q_over_p,stage\n0,0,0,loading\n0.01,0.001,0.2,loading\n", true, 0.80);
+  sample("0001", "eps_1,eps_v,q_over_p,stage\n0,0,0,loading\n0.02,0.004,0.2,loading\n", true, 0.82);
+  sample("0002", "eps_1,eps_v,q_over_p,stage\n0,0,0,loading\n0.02,0.004,0.9,loading\n", false, 0.5);
+  const auto r = cli({"statistics", "ens", "--grid", "q_over_p", "--grid-from", "0", "--grid-step", "0.1"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("over 2 samples (1 incomplete left out"), std::string::npos) << r.out;
+  const auto c = study::read_curve_csv(dir() / "ens" / "statistics" / "curve_statistics.csv");
+  ASSERT_EQ(c.columns.front(), "q_over_p");
+  ASSERT_EQ(c.rows(), 3u);  // 0, 0.1, 0.2
+  // At q/P = 0.1: eps_1 = 0.005 and 0.01, mean 0.0075, std 0.005 / sqrt 2.
+  EXPECT_NEAR(c.values[static_cast<std::size_t>(c.column("eps_1_mean"))][1], 0.0075, 1e-12);
+  EXPECT_NEAR(c.values[static_cast<std::size_t>(c.column("eps_1_std"))][1], 0.005 / std::sqrt(2.0), 1e-11);
+  const auto scalars = json("ens/statistics/scalars.json");
+  EXPECT_NEAR(scalars.at("keys").at("phi").at("mean").get<double>(), 0.81, 1e-12);
+  EXPECT_EQ(read_text(dir() / "ens" / "statistics" / "samples.csv"), "sample,seed,complete,n,phi\n0000,,1,10,0.8\n0001,,1,10,0.82\n");
+}
+
+TEST_F(CliEnsemble, ScalingFitsTheExponentOfTheFluctuations) {
+  // std(q/P) = 0.2 N^-1/2 exactly, std(eps_v) = 0.01 N^-1 with one point off by 10 %.
+  const std::vector<std::tuple<double, double, double>> points = {{100, 0.02, 1e-4}, {400, 0.01, 2.5e-5 * 1.1}, {1600, 0.005, 6.25e-6}};
+  std::vector<std::string> args = {"scaling"};
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::string name = "e" + std::to_string(i);
+    fs::create_directories(dir() / name / "statistics");
+    const auto& [n, q, v] = points[i];
+    write_text(dir() / name / "statistics" / "fluctuations.json",
+               nlohmann::json({{"n", n}, {"std_q_over_p", q}, {"std_eps_v", v}, {"samples", 5}}).dump());
+    args.push_back(name);
+  }
+  args.insert(args.end(), {"--out", "scaling.json"});
+  const auto r = cli(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto fit = json("scaling.json");
+  EXPECT_NEAR(fit.at("q_over_p").at("exponent").get<double>(), -0.5, 1e-12);
+  EXPECT_NEAR(fit.at("q_over_p").at("exponent_error").get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(fit.at("q_over_p").at("prefactor").get<double>(), 0.2, 1e-12);
+  // Three points at log4 spacing with the middle one off by d = ln 1.1: the slope stays -1,
+  // se = d / (ln 4 sqrt 3) (statistics_test, PowerLawFit.ThreePointsByHand).
+  EXPECT_NEAR(fit.at("eps_v").at("exponent").get<double>(), -1.0, 1e-12);
+  EXPECT_NEAR(fit.at("eps_v").at("exponent_error").get<double>(), std::log(1.1) / (std::log(4.0) * std::sqrt(3.0)), 1e-12);
+  EXPECT_EQ(cli({"scaling", "nowhere", "--out", "x.json"}).code, 2);
 }
 
 }  // namespace
