@@ -141,9 +141,10 @@ TEST_F(CliEnsemble, TestsTheSamplesOfAnotherEnsembleOneByOne) {
 }
 
 TEST_F(CliEnsemble, TwoMpiRanksGiveTheTableOfOneProcess) {
+  // (Leak checks off for the ranks: OpenMPI keeps memory it never frees.)
   if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not installed";
   ASSERT_EQ(ensemble(3, {"--jobs", "1"}, "one").code, 0);
-  std::string command = "cd " + shell_quote(dir().string()) + " && timeout 120 mpirun -np 2 --allow-run-as-root --oversubscribe " +
+  std::string command = "cd " + shell_quote(dir().string()) + " && ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" timeout 120 mpirun -np 2 --allow-run-as-root --oversubscribe " +
                         shell_quote(STAIRCASE_CLI_PATH) + " ensemble sic.toml --samples 3 --out two >mpi.out 2>&1";
   const int status = std::system(command.c_str());
   const std::string log = read_text(dir() / "mpi.out");
