@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include <fmt/format.h>
@@ -153,10 +154,14 @@ class Ensemble {
       } catch (const io::InputError& e) {
         error = e.what();
         go = 2;
+      } catch (const std::exception& e) {  // the machine (a folder that cannot be written): the other ranks stop too
+        error = e.what();
+        go = 1;
       }
     }
     if (farm_.broadcast(go) != 0) {
-      if (!error.empty()) throw io::InputError(error);
+      if (go == 2 && !error.empty()) throw io::InputError(error);
+      if (!error.empty()) throw std::runtime_error(error);
       return go;
     }
     loop();
