@@ -122,8 +122,9 @@ std::vector<std::vector<double>> resample(const Curve& curve, const std::string&
 std::vector<double> uniform_grid(double from, double to, double step) {
   if (!(step > 0.0) || !(to >= from) || !std::isfinite(from) || !std::isfinite(to))
     throw io::InputError(fmt::format("grid from {} to {} by {}: expected from <= to and a positive step", from, to, step));
-  const auto intervals = static_cast<long long>(std::floor((to - from) / step + 1e-9));
-  if (intervals > 10'000'000) throw io::InputError(fmt::format("grid from {} to {} by {}: too many points", from, to, step));
+  const double count = std::floor((to - from) / step + 1e-9);
+  if (!(count <= 1e7)) throw io::InputError(fmt::format("grid from {} to {} by {}: too many points", from, to, step));
+  const auto intervals = static_cast<long long>(count);
   std::vector<double> grid;
   for (long long i = 0; i <= intervals; ++i) grid.push_back(from + static_cast<double>(i) * step);
   return grid;
