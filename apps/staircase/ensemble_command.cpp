@@ -169,8 +169,11 @@ class Ensemble {
     if (farm_.rank() == 0) {
       try {
         code = conclude();
-      } catch (const std::exception& e) {
+      } catch (const io::InputError& e) {  // e.g. a --grid column the curves lack: the samples are kept
         std::fprintf(stderr, "staircase: error: statistics: %s\n", e.what());
+        code = 2;
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "staircase: internal error: statistics: %s\n", e.what());
         code = 1;
       }
     }
