@@ -272,6 +272,7 @@ class Ensemble {
     io::write_json_file(folder / study::kSampleStatus, status);
     std::error_code ec;
     fs::remove(folder / study::kSampleProgress, ec);
+    fs::remove(folder / (std::string(study::kSampleProgress) + ".tmp"), ec);  // a run killed while writing it
     farm_.report(o);
   }
 
