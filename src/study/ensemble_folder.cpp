@@ -101,7 +101,8 @@ StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble
     rows += fmt::format("{},{}", sample_name(used[i]), seeds[i]);
     for (const auto& [key, unused] : table.keys) {
       const auto it = scalars[i].find(key);
-      rows += "," + (it == scalars[i].end() ? std::string() : csv_number(it->second));
+      rows += ',';
+      if (it != scalars[i].end()) rows += csv_number(it->second);
     }
     rows += '\n';
   }
