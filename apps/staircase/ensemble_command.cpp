@@ -404,7 +404,8 @@ class Ensemble {
     const auto record = study::write_ensemble_statistics(dir_, choice);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     std::string failed;
-    for (long long k : failed_) {
+    for (long long k = 0; k < args_.samples; ++k) {  // in index order, whatever order they ended in
+      if (states_[static_cast<std::size_t>(k)].status != "failed") continue;
       if (!failed.empty()) failed += ' ';
       failed += sample_name(k);
     }

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "staircase/experiment/checkpoint.hpp"
 #include "staircase/io/atomic_file.hpp"
 #include "staircase/io/errors.hpp"
 #include "staircase/io/json_summary.hpp"
@@ -77,8 +78,14 @@ StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble
     ++record.samples;
     used.push_back(k);
     scalars.push_back(flatten_numbers(*summary));
-    const auto status = read_json_object(folder / kSampleStatus);
-    seeds.push_back(status && status->contains("seed") ? status->at("seed").dump() : std::string());
+    // The seed the run used (its resolved configuration, there even when the ensemble was killed
+    // before it wrote the sample's status.json).
+    std::ifstream config(folder / "config.resolved.toml", std::ios::binary);
+    std::ostringstream config_text;
+    config_text << config.rdbuf();
+    const auto values = experiment::resolved_values(config_text.str());
+    const auto seed = values.find("sample.seed");
+    seeds.push_back(seed == values.end() ? std::string() : seed->second);
     if (std::filesystem::exists(folder / "curve.csv", ec)) curves.push_back(read_curve_csv(folder / "curve.csv"));
   }
   record.curves = static_cast<int>(curves.size());

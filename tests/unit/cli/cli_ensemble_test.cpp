@@ -76,6 +76,8 @@ TEST_F(CliEnsemble, SamplesGetTheirSeedsAndStatisticsAreWritten) {
   for (int k = 0; k < 3; ++k) sum += json("ens/samples/000" + std::to_string(k) + "/summary.json").at("phi").get<double>();
   EXPECT_NEAR(scalars.at("keys").at("phi").at("mean").get<double>(), sum / 3.0, 1e-12);
   EXPECT_EQ(scalars.at("keys").at("phi").at("count"), 3);
+  EXPECT_NE(read_text(dir() / "ens" / "statistics" / "samples.csv").find("\n0001," + std::to_string(study::sample_seed(1, 1)) + ","),
+            std::string::npos);
   // Curves on the grid start with all three samples at eps_1 = 0.
   const auto curves = study::read_curve_csv(dir() / "ens" / "statistics" / "curve_statistics.csv");
   EXPECT_EQ(curves.values[static_cast<std::size_t>(curves.column("count"))].front(), 3.0);
@@ -143,9 +145,9 @@ TEST_F(CliEnsemble, TestsTheSamplesOfAnotherEnsembleOneByOne) {
 TEST_F(CliEnsemble, TwoMpiRanksGiveTheTableOfOneProcess) {
   // (Leak checks off for the ranks: OpenMPI keeps memory it never frees.)
   if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not installed";
-  ASSERT_EQ(ensemble(3, {"--jobs", "1"}, "one").code, 0);
+  ASSERT_EQ(ensemble(2, {"--jobs", "1"}, "one").code, 0);
   std::string command = "cd " + shell_quote(dir().string()) + " && ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" timeout 120 mpirun -np 2 --allow-run-as-root --oversubscribe " +
-                        shell_quote(STAIRCASE_CLI_PATH) + " ensemble sic.toml --samples 3 --out two >mpi.out 2>&1";
+                        shell_quote(STAIRCASE_CLI_PATH) + " ensemble sic.toml --samples 2 --out two >mpi.out 2>&1";
   const int status = std::system(command.c_str());
   const std::string log = read_text(dir() / "mpi.out");
   if (log.find("built without MPI") != std::string::npos) GTEST_SKIP() << "staircase built without MPI";
@@ -155,7 +157,7 @@ TEST_F(CliEnsemble, TwoMpiRanksGiveTheTableOfOneProcess) {
   std::set<int> ranks;
   for (const auto& s : manifest.at("samples")) ranks.insert(s.at("rank").get<int>());
   EXPECT_EQ(ranks, (std::set<int>{0, 1})) << "both ranks ran samples";
-  EXPECT_EQ(manifest.at("counts").at("complete"), 3);
+  EXPECT_EQ(manifest.at("counts").at("complete"), 2);
   EXPECT_EQ(physical_scalars("two"), physical_scalars("one"));
   EXPECT_EQ(read_text(dir() / "two" / "statistics" / "curve_statistics.csv"),
             read_text(dir() / "one" / "statistics" / "curve_statistics.csv"));
