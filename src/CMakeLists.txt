@@ -8,3 +8,12 @@ target_include_directories(staircase PUBLIC
 target_link_libraries(staircase
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPLUSPLUS
   PRIVATE staircase_options)
+
+# SuiteSparseQR (Debian libsuitesparse-dev, no CMake config in 5.12): the rank of the equilibrium
+# matrix for the force indeterminacy (sem/indeterminacy.cpp).
+find_path(SPQR_INCLUDE_DIR SuiteSparseQR.hpp PATH_SUFFIXES suitesparse REQUIRED)
+find_library(SPQR_LIBRARY spqr REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+target_include_directories(staircase PRIVATE ${SPQR_INCLUDE_DIR})
+target_link_libraries(staircase PRIVATE ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})

@@ -25,6 +25,7 @@
 #include "staircase/analysis/bulk_measures.hpp"
 #include "staircase/experiment/progress_line.hpp"
 #include "staircase/experiment/state_summary.hpp"
+#include "staircase/experiment/state_columns.hpp"
 #include "staircase/experiment/unload_points.hpp"
 #include "staircase/experiment/output_folder.hpp"
 #include "staircase/experiment/run_static.hpp"
@@ -87,7 +88,8 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
   criterion.reference_pressure = pressure;
 
   ProgressLine progress(c.text("output.progress"));
-  CurveTable<D> curve(out / "curve.csv", pressure);
+  StateColumns<D> state_columns(c.boolean("output.indeterminacy"));  // issue 6: loading tests only
+  CurveTable<D> curve(out / "curve.csv", pressure, loading_test ? state_columns.names() : std::vector<std::string>{});
   std::optional<io::VtkSeries> vtk;
   if (c.boolean("output.vtk")) vtk.emplace(out / "vtk", "snapshots");
   const long long vtk_interval = c.integer("output.vtk_interval");
@@ -161,6 +163,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
         next_vtk = resume->next_vtk;
         last_vtk_step = resume->last_vtk_step;
         summary_extra["resumed_from_step"] = resume->steps;
+        state_columns.restore(resume->runner.at("state_columns"));
       } else {
         // The test: strains from here, its own damping, and NCC if asked.
         s.cell.h_start = s.cell.h;
@@ -171,6 +174,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
           s.neighbors.freeze(s.pairs, s.wall_contacts);
           dynamics::prepare(s);  // the rebuild that drops every other candidate
         }
+        state_columns.start(s);
         snapshot(s);
       }
       // Checkpoints (output.checkpoint_interval): at the first checkpoint point (end of a SIC
@@ -187,6 +191,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
         point.steps = sys.steps;
         point.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
         point.runner = std::move(runner);
+        point.runner["state_columns"] = state_columns.save();
         point.frozen = sys.neighbors.frozen();
         if (point.frozen) {
           point.frozen_pairs = sys.neighbors.frozen_pairs();
@@ -206,7 +211,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
       const auto record = [&](dynamics::System<D>& sys, const std::string& stage, const RowHistory& history,
                               double shown) {
         const auto m = analysis::measure_state(sys, criterion);
-        curve.add(sys, m, stage, history);
+        curve.add(sys, m, stage, history, state_columns.values(sys, m));
         curve.flush_if_stale();
         const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
         progress.update(fmt::format("{} | {}", progress_text(sys, stage, m.equilibrium, criterion.tolerance, 0, 0, seconds),
@@ -319,6 +324,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
   if (c.boolean("output.lammps_data")) io::write_lammps_data(out / "final.data", s);
   nlohmann::json summary = summary_of(s, measures, c, pressure);
   summary["test"] = kind;
+  if (c.boolean("output.indeterminacy")) add_indeterminacy(summary, s);
   if (!state.empty()) summary["state"] = state;
   for (const auto& [key, value] : summary_extra.items()) summary[key] = value;
   summary["complete"] = complete;
