@@ -9,6 +9,7 @@
 #include "staircase/analysis/state_measures.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/experiment/curve_table.hpp"
+#include "staircase/experiment/state_columns.hpp"
 #include "staircase/experiment/output_folder.hpp"
 #include "staircase/experiment/progress_line.hpp"
 #include "staircase/experiment/protocol_config.hpp"
@@ -113,9 +114,12 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   } else if (complete && kind == "sem") {
     if constexpr (D == 2) {
       ProgressLine progress(c.text("output.progress"));
-      CurveTable<2> curve(out / "curve.csv", pressure,
-                          {"events", "sliding_contacts", "open_contacts", "min_eigenvalue", "second_order_work",
-                           "out_of_balance"});
+      StateColumns<2> state_columns(c.boolean("output.indeterminacy"), false);  // issue 6
+      state_columns.start(s);
+      std::vector<std::string> columns = {"events", "sliding_contacts", "open_contacts", "min_eigenvalue",
+                                          "second_order_work", "out_of_balance"};
+      for (const auto& name : state_columns.names()) columns.push_back(name);
+      CurveTable<2> curve(out / "curve.csv", pressure, columns);
       const sem::SemDef def = sem_definition(c, pressure, unload_at);
       const auto t0 = Clock::now();
       double sem_only = 0.0;  // wall time without the measurements of the recorded states
@@ -123,9 +127,11 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       const auto outcome = sem::follow_path(s, def, [&](dynamics::System<2>& sys, const sem::SemPoint& point) {
         sem_only += seconds_since(last);
         const auto m = analysis::measure_state(sys, criterion);
-        curve.add(sys, m, point.unloading ? "unloading" : "loading", {},
-                  {static_cast<double>(point.events), static_cast<double>(point.sliding), static_cast<double>(point.open),
-                   point.path_stiffness, point.second_order_work, point.residual});
+        std::vector<double> values = {static_cast<double>(point.events), static_cast<double>(point.sliding),
+                                      static_cast<double>(point.open), point.path_stiffness, point.second_order_work,
+                                      point.residual};
+        for (double v : state_columns.values(sys, m)) values.push_back(v);
+        curve.add(sys, m, point.unloading ? "unloading" : "loading", {}, values);
         curve.flush_if_stale();
         progress.update(fmt::format("sem | q/P {:.4f} | events {} | sliding {} | open {}", point.q / pressure,
                                     point.events, point.sliding, point.open));
@@ -158,6 +164,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   if (c.boolean("output.save_sample")) io::save_sample(out / "final.sample", s);
   nlohmann::json summary = summary_of(s, measures, c, pressure);
   summary["test"] = kind;
+  if (c.boolean("output.indeterminacy")) add_indeterminacy(summary, s);
   for (const auto& [key, value] : extra.items()) summary[key] = value;
   summary["complete"] = complete;
   if (!reason.empty()) summary["reason"] = reason;

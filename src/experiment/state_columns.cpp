@@ -56,8 +56,10 @@ template <int D>
 std::vector<std::string> StateColumns<D>::names() const {
   std::vector<std::string> n;
   if (indeterminacy_) n = {"indeterminacy", "mechanisms"};
-  for (const char* name : {"boundary_work", "friction_dissipation", "viscous_dissipation", "energy_residual",
-                           "macro_second_order_work", "fabric_anisotropy", "fabric_xx", "fabric_yy"})
+  if (energy_)
+    for (const char* name : {"boundary_work", "friction_dissipation", "viscous_dissipation", "energy_residual"})
+      n.emplace_back(name);
+  for (const char* name : {"macro_second_order_work", "fabric_anisotropy", "fabric_xx", "fabric_yy"})
     n.emplace_back(name);
   if (D == 3) n.emplace_back("fabric_zz");
   n.emplace_back("contacts_opened");
@@ -77,7 +79,7 @@ std::vector<double> StateColumns<D>::values(const dynamics::System<D>& s, const 
   const double viscous = e.damping_dissipation + e.boundary_dissipation + e.relaxation_dissipation;
   const double residual = e.boundary_work - (dynamics::elastic_energy(s) - elastic_start_) - e.friction_dissipation -
                           viscous - (kinetic_energy(s) - kinetic_start_);
-  v.insert(v.end(), {e.boundary_work, e.friction_dissipation, viscous, residual});
+  if (energy_) v.insert(v.end(), {e.boundary_work, e.friction_dissipation, viscous, residual});
   // Axis stresses and shortening strains are both positive in compression: their product is work.
   double d2w = 0.0;
   if (has_previous_) d2w = (m.axis_stress - stress_previous_).dot(m.strain - strain_previous_);
@@ -135,6 +137,7 @@ void add_indeterminacy(nlohmann::json& summary, const dynamics::System<D>& s) {
   const auto h = sem::indeterminacy(s);
   summary["indeterminacy"] = h.degree;
   summary["mechanisms"] = h.mechanisms;
+  summary["indeterminacy_seconds"] = h.seconds;  // assembly and QR
 }
 
 template void add_indeterminacy(nlohmann::json&, const dynamics::System<2>&);

@@ -13,6 +13,7 @@
 //                                  moments: 2 (F_11 - F_22) in 2D, 5 (F_11 - (F_22 + F_33)/2) in 3D
 //   fabric_xx, fabric_yy[, fabric_zz]  diagonal of F = <n (x) n> (force-carrying grain pairs)
 //   contacts_opened, contacts_created  force-carrying contacts (pairs and walls) lost / gained since the start
+// The SEM path (test.kind = "sem") has all but the four energy columns.
 // The reference is kept in checkpoints (save / restore) so that a resumed test counts from its start.
 #include <cstdint>
 #include <string>
@@ -40,7 +41,9 @@ Fabric<D> contact_fabric(const dynamics::System<D>& system, double force_toleran
 template <int D>
 class StateColumns {
  public:
-  explicit StateColumns(bool with_indeterminacy) : indeterminacy_(with_indeterminacy) {}
+  // with_energy: the columns of the energy ledger (DEM; the static path keeps no ledger).
+  explicit StateColumns(bool with_indeterminacy, bool with_energy = true)
+      : indeterminacy_(with_indeterminacy), energy_(with_energy) {}
   void start(const dynamics::System<D>& system);  // the reference: the state at the start of the test
   std::vector<std::string> names() const;
   // The values of one row (in the order of names()); the previous row is remembered for dsigma : deps.
@@ -50,13 +53,15 @@ class StateColumns {
 
  private:
   bool indeterminacy_;
+  bool energy_;
   double elastic_start_ = 0.0, kinetic_start_ = 0.0;
   std::unordered_set<std::uint64_t> pairs_start_, walls_start_;
   bool has_previous_ = false;
   Vec<D> stress_previous_ = Vec<D>::Zero(), strain_previous_ = Vec<D>::Zero();
 };
 
-// summary.json: "indeterminacy" and "mechanisms" of the state (h and k, SPEC 4).
+// summary.json: "indeterminacy" and "mechanisms" of the state (h and k, SPEC 4), and
+// "indeterminacy_seconds", the time they took.
 template <int D>
 void add_indeterminacy(nlohmann::json& summary, const dynamics::System<D>& system);
 
