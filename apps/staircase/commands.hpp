@@ -25,4 +25,12 @@ int bench_dem_command(const BenchArgs& args);
 
 int keys_command(bool markdown);
 
+struct DisplacementArgs {
+  std::string from, to;       // two sample files of the same grains
+  std::string out = "displacements";
+  double bin_width = 0.0;     // 0: half the mean diameter
+  double max_distance = 0.0;  // 0: half the smallest cell side
+};
+int displacements_command(const DisplacementArgs& args);
+
 }  // namespace staircase::cli

@@ -40,6 +40,15 @@ int main(int argc, char** argv) {
   auto* keys_cmd = app.add_subcommand("keys", "list every experiment key with its unit, defaults and meaning");
   keys_cmd->add_flag("--markdown", markdown, "as a Markdown table (docs/config.md)");
 
+  cli::DisplacementArgs moved;
+  auto* displacements_cmd = app.add_subcommand(
+      "displacements", "non-affine displacements between two samples of the same grains and their correlation length");
+  displacements_cmd->add_option("from", moved.from, "the earlier state (.sample)")->required();
+  displacements_cmd->add_option("to", moved.to, "the later state (.sample)")->required();
+  displacements_cmd->add_option("--out", moved.out, "result folder")->capture_default_str();
+  displacements_cmd->add_option("--bin", moved.bin_width, "bin width of C(r) [length] (0: half the mean diameter)");
+  displacements_cmd->add_option("--max-r", moved.max_distance, "largest distance of C(r) [length] (0: half the cell)");
+
   try {
     app.parse(argc, argv);
     run.out_given = out_option->count() > 0;
@@ -50,6 +59,7 @@ int main(int argc, char** argv) {
     if (*run_cmd) return cli::run_command(run);
     if (*dem_cmd) return cli::bench_dem_command(bench);
     if (*keys_cmd) return cli::keys_command(markdown);
+    if (*displacements_cmd) return cli::displacements_command(moved);
   } catch (const io::InputError& e) {
     std::fprintf(stderr, "staircase: error: %s\n", e.what());
     return 2;
