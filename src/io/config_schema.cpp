@@ -138,9 +138,10 @@ const std::vector<KeyInfo>& config_schema() {
        "biaxial_sic, triaxial_src: time steps between checkpoints (DIR/checkpoint.json, for run --resume DIR), each "
        "taken at the first increment end (biaxial_sic) or row (triaxial_src) after the interval; 0: none",
        {}, false, true},
-      {"output.indeterminacy", T::boolean, "-", true, true,
+      {"output.indeterminacy", T::boolean, "-", true, false,
        "biaxial_sic, triaxial_src, sem: curve.csv columns indeterminacy and mechanisms (h and k of the contact "
-       "network, one sparse QR per row), and the summary keys of the final state"},
+       "network, one sparse QR per row), and the summary keys of the final state (every test kind); off in 3D "
+       "by default: 0.15 s for 4900 disks, about a minute for 4000 beads"},
       {"output.save_sample", T::boolean, "-", true, true, "save the final state as DIR/final.sample"},
       {"output.lammps_data", T::boolean, "-", false, false,
        "also write the final grains as DIR/final.data (LAMMPS atom_style sphere, for LAMMPS, LIGGGHTS, OVITO)"},

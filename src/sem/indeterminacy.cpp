@@ -25,7 +25,7 @@ std::array<Vec<3>, 2> tangent_basis(const Vec<3>& n) {
 
 }  // namespace
 
-long long sparse_rank(Eigen::SparseMatrix<double, Eigen::ColMajor, long>& a, double tolerance) {
+long long sparse_rank(Eigen::SparseMatrix<double, Eigen::ColMajor, long>& a, double tolerance, int ordering) {
   if (a.nonZeros() == 0) return 0;
   a.makeCompressed();
   cholmod_common cc;
@@ -46,7 +46,7 @@ long long sparse_rank(Eigen::SparseMatrix<double, Eigen::ColMajor, long>& a, dou
   cholmod_sparse* r = nullptr;
   Long* e = nullptr;
   // [R, E] = qr(A) with Q discarded: only the rank is wanted.
-  const Long rank = SuiteSparseQR<double>(SPQR_ORDERING_DEFAULT, tolerance, 0, &view, &r, &e, &cc);
+  const Long rank = SuiteSparseQR<double>(ordering, tolerance, 0, &view, &r, &e, &cc);
   const int status = cc.status;
   if (r) cholmod_l_free_sparse(&r, &cc);
   if (e) cholmod_l_free(view.ncol, sizeof(Long), e, &cc);
@@ -161,7 +161,9 @@ Indeterminacy indeterminacy(const dynamics::System<D>& s, const ContactNetwork<D
   const auto start = std::chrono::steady_clock::now();
   EquilibriumMatrix h = equilibrium_matrix(s, network);
   Indeterminacy out;
-  out.rank = sparse_rank(h.transpose, options.rank_tolerance);
+  // Fill-reducing ordering: SuiteSparseQR's default (COLAMD) in 2D; METIS on H H^T in 3D, 4 times
+  // faster there (4000 beads: 65 s against 290 s on a loaded machine).
+  out.rank = sparse_rank(h.transpose, options.rank_tolerance, D == 2 ? SPQR_ORDERING_DEFAULT : SPQR_ORDERING_METIS);
   out.unknowns = h.transpose.rows();
   out.dofs = h.dofs;
   out.degree = out.unknowns - out.rank;

@@ -57,8 +57,9 @@ struct EquilibriumMatrix {
 template <int D>
 EquilibriumMatrix equilibrium_matrix(const dynamics::System<D>& system, const ContactNetwork<D>& network);
 
-// rank of a sparse matrix by SuiteSparseQR with the given tolerance.
-long long sparse_rank(Eigen::SparseMatrix<double, Eigen::ColMajor, long>& matrix, double tolerance);
+// rank of a sparse matrix by SuiteSparseQR with the given tolerance and fill-reducing ordering
+// (SPQR_ORDERING_*: 7 the default, 6 METIS).
+long long sparse_rank(Eigen::SparseMatrix<double, Eigen::ColMajor, long>& matrix, double tolerance, int ordering = 7);
 
 // The network of the current DEM state (force-carrying contacts, sliding flags of the dynamics).
 template <int D>
