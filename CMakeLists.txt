@@ -22,6 +22,16 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPLUSPLUS REQUIRED IMPORTED_TARGET tomlplusplus)
 
+# SuiteSparse (Debian libsuitesparse-dev ships no CMake config in bookworm): KLU, the sparse LU of
+# the SEM tangent, with the orderings it calls. One interface target for every user.
+find_path(SUITESPARSE_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
+add_library(staircase_suitesparse INTERFACE)
+target_include_directories(staircase_suitesparse INTERFACE ${SUITESPARSE_INCLUDE_DIR})
+foreach(lib klu btf amd colamd suitesparseconfig)
+  find_library(SUITESPARSE_${lib}_LIBRARY ${lib} REQUIRED)
+  target_link_libraries(staircase_suitesparse INTERFACE ${SUITESPARSE_${lib}_LIBRARY})
+endforeach()
+
 # One interface target carries warnings and sanitizer flags for every target of ours.
 add_library(staircase_options INTERFACE)
 # -fno-math-errno -fno-trapping-math: sqrt never sets errno and a select may evaluate both sides, so

@@ -144,6 +144,9 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       extra["open_contacts"] = outcome.open;
       extra["factorizations"] = outcome.factorizations;
       extra["status_flips"] = outcome.status_flips;
+      extra["low_rank_updates"] = outcome.low_rank_updates;
+      extra["sem_factor_seconds"] = outcome.factor_seconds;
+      extra["sem_solve_seconds"] = outcome.solve_seconds;
       extra["sliding_rule"] = c.text("test.sliding_rule");
       nlohmann::json history = nlohmann::json::array();
       for (std::size_t k = 0; k < outcome.stiffness_history.size(); ++k)

@@ -5,11 +5,11 @@
 #include <deque>
 #include <limits>
 
-#include <Eigen/SparseLU>
 #include <fmt/format.h>
 
 #include "staircase/analysis/coordination.hpp"
 #include "staircase/dynamics/forces.hpp"
+#include "staircase/sem/tangent_solver.hpp"
 
 namespace staircase::sem {
 namespace {
@@ -20,6 +20,10 @@ constexpr std::size_t kStiffnessHistory = 20;
 // A contact below this fraction of the mean normal force whose status the consistency iteration
 // cannot settle is opened.
 constexpr double kFlickerForce = 1e-4;
+// K is refactorized when its low-rank part exceeds this rank, or when the factorized K0 is this many
+// events old (K0 holds the geometry and forces of its state: the geometric terms drift slowly).
+constexpr int kMaxLowRank = 64;
+constexpr long long kMaxFactorAge = 64;
 
 // One leg of the load program: from the current q to target, loading (q rising) or unloading.
 struct Leg {
@@ -133,7 +137,7 @@ class PathFollower {
           apply_event(event_contact, event);
           ++events_;
         }
-        if (sanitize_statuses(event == EventKind::closes ? event_contact : net_.size())) fresh = true;
+        if (sanitize_statuses()) fresh = true;
         if (at_record) {
           q_ = next_record;  // the step was cut there: no drift of the recorded levels
           record(on_record, leg.unloading);
@@ -158,15 +162,37 @@ class PathFollower {
     return b;
   }
 
+  // Brings the solver to the tangent of the current statuses: a fresh factorization of K when the
+  // DOFs changed or the low-rank part grew too large or old, otherwise the low-rank change of every
+  // contact whose status differs from the one the solver holds.
   bool factor() {
-    const auto k = assemble_stiffness(s_, net_, def_.parts, applied_stress());
-    if (!pattern_ready_) {
-      lu_.analyzePattern(k);
-      pattern_ready_ = true;
+    const bool refactor = !pattern_ready_ || solver_.rank() > kMaxLowRank || events_ - factored_at_event_ > kMaxFactorAge;
+    if (!refactor) {
+      for (std::size_t c = 0; c < net_.size(); ++c) {
+        const bool same = solver_status_[c] == net_.status[c] &&
+                          (net_.status[c] != ContactStatus::sliding || solver_sign_[c] == net_.slide_sign[c]);
+        if (same) continue;
+        const auto before = contact_block(s_, net_, c, def_.parts, solver_status_[c], solver_sign_[c]);
+        const auto after = contact_block(s_, net_, c, def_.parts, net_.status[c], net_.slide_sign[c]);
+        const Eigen::MatrixXd change = (after.block - before.block).topLeftCorner(after.count, after.count);
+        solver_status_[c] = net_.status[c];
+        solver_sign_[c] = net_.slide_sign[c];
+        ++low_rank_updates_;
+        if (!solver_.update(after.dof.data(), after.count, change)) return full_factorization();  // confirm
+      }
+      return true;
     }
-    lu_.factorize(k);
-    ++factorizations_;
-    return lu_.info() == Eigen::Success;
+    return full_factorization();
+  }
+
+  bool full_factorization() {
+    const auto k = assemble_stiffness(s_, net_, def_.parts, applied_stress());
+    const bool ok = solver_.factorize(k, pattern_ready_);
+    pattern_ready_ = true;
+    solver_status_ = net_.status;
+    solver_sign_ = net_.slide_sign;
+    factored_at_event_ = events_;
+    return ok;
   }
 
   // du_N and du_T of every contact for the DOF increment u, in the current geometry.
@@ -197,7 +223,7 @@ class PathFollower {
         failure = "singular consistent system (the factorization found no pivot)";
         return false;
       }
-      u = lu_.solve(b);
+      u = solver_.solve(b);
       if (!u.allFinite()) {
         failure = "singular consistent system (non-finite response)";
         return false;
@@ -356,7 +382,7 @@ class PathFollower {
       const Eigen::VectorXd r = out_of_balance(s_, net_, applied_stress());
       residual_ = largest_out_of_balance(r);
       if (residual_ < 1e-3 * def_.tolerance) return;
-      const Eigen::VectorXd delta = lu_.solve(r);
+      const Eigen::VectorXd delta = solver_.solve(r);
       if (!delta.allFinite()) return;
       move(delta);
     }
@@ -394,15 +420,17 @@ class PathFollower {
   }
 
   // Statuses that rounding or a correction left outside their domain: a sticking force beyond the
-  // cone is put on it (sliding), a compressive force that vanished opens the contact (except the one
-  // that closed just now, with zero force and a growing one).
-  bool sanitize_statuses(std::size_t just_closed) {
+  // cone is put on it (sliding), a compressive force that vanished opens the contact, unless the
+  // last response compresses it (a contact that just closed, or reached the cone at its apex, with
+  // zero force and a growing one: opening it would start a cycle of events at one load level).
+  bool sanitize_statuses() {
     bool opened = false, changed = false;
     for (std::size_t c = 0; c < net_.size(); ++c) {
-      if (net_.status[c] == ContactStatus::open || c == just_closed) continue;
+      if (net_.status[c] == ContactStatus::open) continue;
       const auto g = contact_geometry(s_, net_, c);
       const double f_n = normal_force(s_, net_, c, g);
-      if (!(f_n > analysis::kDefaultForceTolerance * mean_normal_force_)) {  // no force, no contact
+      const bool compressed_by_response = c < dn_.size() && dn_[c] < 0.0;
+      if (!(f_n > analysis::kDefaultForceTolerance * mean_normal_force_) && !compressed_by_response) {
         open_contact(c, g);
         opened = changed = true;
         ++events_;
@@ -533,7 +561,10 @@ class PathFollower {
     if (!out.reached_max_q) out.q1 = q_;
     out.events = events_;
     std::tie(out.sliding, out.open) = counts();
-    out.factorizations = factorizations_;
+    out.factorizations = solver_.factorizations();
+    out.low_rank_updates = low_rank_updates_;
+    out.factor_seconds = solver_.factor_seconds();
+    out.solve_seconds = solver_.solve_seconds();
     out.status_flips = status_flips_;
     out.stiffness_history.assign(stiffness_history_.begin(), stiffness_history_.end());
     out.q_history.assign(q_history_.begin(), q_history_.end());
@@ -548,13 +579,16 @@ class PathFollower {
   SemDef def_;
   NetworkOptions options_;
   ContactNetwork<2> net_;
-  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
+  TangentSolver solver_;
   bool pattern_ready_ = false;
+  std::vector<ContactStatus> solver_status_;  // the statuses (and slide signs) of the solver's operator
+  std::vector<double> solver_sign_;
+  long long factored_at_event_ = 0, low_rank_updates_ = 0;
   double q_ = 0.0;
   double last_recorded_q_ = -1.0;
   double diameter_ = 0.0, mean_radius_ = 0.0, mean_normal_stiffness_ = 1.0, mean_normal_force_ = 0.0;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
-  long long events_ = 0, factorizations_ = 0, status_flips_ = 0;
+  long long events_ = 0, status_flips_ = 0;
   std::vector<double> dn_, dt_;
   std::deque<double> stiffness_history_, q_history_;
 };

@@ -21,71 +21,83 @@ double normal_force(const dynamics::System<2>& s, const ContactNetwork<2>& net, 
 }
 
 template <int D>
+ContactBlock<D> contact_block(const dynamics::System<D>& s, const ContactNetwork<D>& net, std::size_t c,
+                              const StiffnessParts& parts, ContactStatus status, double slide_sign) {
+  using Local = Eigen::Matrix<double, D, D>;
+  const ContactGeometry<D> g = contact_geometry(s, net, c);
+  const ContactTerms<D> terms = contact_terms(net, c, g);
+  ContactBlock<D> out;
+  out.count = terms.count;
+  out.dof = terms.dof;
+  out.block.setZero();
+  if (status == ContactStatus::open) return out;  // zeros: the pattern keeps the contact
+  // Q: rows n, then an orthonormal tangent basis (t in 2D).
+  Local q;
+  q.row(0) = g.normal.transpose();
+  if constexpr (D == 2) {
+    q(1, 0) = -g.normal[1];
+    q(1, 1) = g.normal[0];
+  } else {
+    const Vec<D> helper = std::abs(g.normal[0]) < 0.9 ? Vec<D>::UnitX() : Vec<D>::UnitY();
+    const Vec<D> t1 = g.normal.cross(helper).normalized();
+    q.row(1) = t1.transpose();
+    q.row(2) = g.normal.cross(t1).transpose();
+  }
+  Local law = Local::Zero();
+  if (parts.spring) {
+    const ContactStiffness k = contact_stiffness(s, net, c, g.overlap);
+    const double mu = net.friction[c];
+    if (status == ContactStatus::sticking) {
+      law = Local::Identity() * k.tangential;
+      law(0, 0) = k.normal;
+    } else if constexpr (D == 2) {
+      const double smu = slide_sign * mu;
+      if (parts.sliding_rule == SlidingRule::non_associated || mu == 0.0) {
+        law(0, 0) = k.normal;
+        law(1, 0) = smu * k.normal;
+      } else {
+        const double ka = k.normal * k.tangential / (k.tangential + mu * mu * k.normal);
+        law << ka, ka * smu, ka * smu, ka * smu * smu;
+      }
+    } else {
+      law(0, 0) = k.normal;  // 3D sliding: the normal spring only (moduli use sticking contacts)
+    }
+  }
+  std::array<Vec<D>, ContactTerms<D>::kMax> local;
+  for (int a = 0; a < terms.count; ++a) local[a] = q * terms.coefficient[a];
+  for (int a = 0; a < terms.count; ++a) {
+    const Vec<D> row = law.transpose() * local[a];  // (D Q c_a)^T as a vector, row form
+    for (int b = 0; b < terms.count; ++b) out.block(a, b) = row.dot(local[b]);
+  }
+  if constexpr (D == 2) {
+    if (parts.geometric && !net.is_wall(c)) {
+      const double f_n = normal_force(s, net, c, g);
+      const double f_t = net.tangential_force[c];
+      const double inv_d = 1.0 / g.distance;
+      for (int a = 0; a < terms.count; ++a) {
+        const double gn_a = terms.is_translation[a] ? local[a][0] : 0.0;
+        const double gphi_a = terms.is_translation[a] ? local[a][1] : 0.0;
+        const double e_a = terms.is_rotation[a] ? 1.0 : 0.0;
+        for (int b = 0; b < terms.count; ++b) {
+          const double gn_b = terms.is_translation[b] ? local[b][0] : 0.0;
+          const double gphi_b = terms.is_translation[b] ? local[b][1] : 0.0;
+          out.block(a, b) += -f_n * inv_d * gphi_a * gphi_b + f_t * inv_d * gn_a * gphi_b + 0.5 * f_t * e_a * gn_b;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+template <int D>
 Eigen::SparseMatrix<double> assemble_stiffness(const dynamics::System<D>& s, const ContactNetwork<D>& net,
                                                const StiffnessParts& parts, const Vec<D>& wall_stress) {
-  using Local = Eigen::Matrix<double, D, D>;
   std::vector<Eigen::Triplet<double>> entries;
   entries.reserve(net.size() * 64);
   for (std::size_t c = 0; c < net.size(); ++c) {
-    const ContactGeometry<D> g = contact_geometry(s, net, c);
-    const ContactTerms<D> terms = contact_terms(net, c, g);
-    const bool open = net.status[c] == ContactStatus::open;
-    // Q: rows n, then an orthonormal tangent basis (t in 2D).
-    Local q;
-    q.row(0) = g.normal.transpose();
-    if constexpr (D == 2) {
-      q(1, 0) = -g.normal[1];
-      q(1, 1) = g.normal[0];
-    } else {
-      const Vec<D> helper = std::abs(g.normal[0]) < 0.9 ? Vec<D>::UnitX() : Vec<D>::UnitY();
-      const Vec<D> t1 = g.normal.cross(helper).normalized();
-      q.row(1) = t1.transpose();
-      q.row(2) = g.normal.cross(t1).transpose();
-    }
-    Local law = Local::Zero();
-    if (!open && parts.spring) {
-      const ContactStiffness k = contact_stiffness(s, net, c, g.overlap);
-      const double mu = net.friction[c];
-      if (net.status[c] == ContactStatus::sticking) {
-        law = Local::Identity() * k.tangential;
-        law(0, 0) = k.normal;
-      } else if constexpr (D == 2) {
-        const double smu = net.slide_sign[c] * mu;
-        if (parts.sliding_rule == SlidingRule::non_associated || mu == 0.0) {
-          law(0, 0) = k.normal;
-          law(1, 0) = smu * k.normal;
-        } else {
-          const double ka = k.normal * k.tangential / (k.tangential + mu * mu * k.normal);
-          law << ka, ka * smu, ka * smu, ka * smu * smu;
-        }
-      } else {
-        law(0, 0) = k.normal;  // 3D sliding: the normal spring only (moduli use sticking contacts)
-      }
-    }
-    std::array<Vec<D>, ContactTerms<D>::kMax> local;
-    for (int a = 0; a < terms.count; ++a) local[a] = q * terms.coefficient[a];
-    for (int a = 0; a < terms.count; ++a) {
-      const Vec<D> row = law.transpose() * local[a];  // (D Q c_a)^T as a vector, row form
-      for (int b = 0; b < terms.count; ++b) entries.emplace_back(terms.dof[a], terms.dof[b], row.dot(local[b]));
-    }
-    if constexpr (D == 2) {
-      if (!open && parts.geometric && !net.is_wall(c)) {
-        const double f_n = normal_force(s, net, c, g);
-        const double f_t = net.tangential_force[c];
-        const double inv_d = 1.0 / g.distance;
-        for (int a = 0; a < terms.count; ++a) {
-          const double gn_a = terms.is_translation[a] ? local[a][0] : 0.0;
-          const double gphi_a = terms.is_translation[a] ? local[a][1] : 0.0;
-          const double e_a = terms.is_rotation[a] ? 1.0 : 0.0;
-          for (int b = 0; b < terms.count; ++b) {
-            const double gn_b = terms.is_translation[b] ? local[b][0] : 0.0;
-            const double gphi_b = terms.is_translation[b] ? local[b][1] : 0.0;
-            const double v = -f_n * inv_d * gphi_a * gphi_b + f_t * inv_d * gn_a * gphi_b + 0.5 * f_t * e_a * gn_b;
-            if (v != 0.0) entries.emplace_back(terms.dof[a], terms.dof[b], v);
-          }
-        }
-      }
-    }
+    const ContactBlock<D> b = contact_block(s, net, c, parts, net.status[c], net.slide_sign[c]);
+    for (int i = 0; i < b.count; ++i)
+      for (int j = 0; j < b.count; ++j) entries.emplace_back(b.dof[i], b.dof[j], b.block(i, j));
   }
   if (parts.load) {
     for (int k = 0; k < D; ++k) {
@@ -117,6 +129,10 @@ Eigen::VectorXd out_of_balance(const dynamics::System<2>& s, const ContactNetwor
 
 template ContactStiffness contact_stiffness(const dynamics::System<2>&, const ContactNetwork<2>&, std::size_t, double);
 template ContactStiffness contact_stiffness(const dynamics::System<3>&, const ContactNetwork<3>&, std::size_t, double);
+template ContactBlock<2> contact_block(const dynamics::System<2>&, const ContactNetwork<2>&, std::size_t,
+                                       const StiffnessParts&, ContactStatus, double);
+template ContactBlock<3> contact_block(const dynamics::System<3>&, const ContactNetwork<3>&, std::size_t,
+                                       const StiffnessParts&, ContactStatus, double);
 template Eigen::SparseMatrix<double> assemble_stiffness(const dynamics::System<2>&, const ContactNetwork<2>&,
                                                         const StiffnessParts&, const Vec<2>&);
 template Eigen::SparseMatrix<double> assemble_stiffness(const dynamics::System<3>&, const ContactNetwork<3>&,

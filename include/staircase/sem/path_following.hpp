@@ -51,7 +51,10 @@ struct SemOutcome {
   long long events = 0;
   std::size_t sliding = 0;
   std::size_t open = 0;
-  long long factorizations = 0;
+  long long factorizations = 0;    // sparse LU factorizations of K
+  long long low_rank_updates = 0;  // contact status changes applied as low-rank updates of K
+  double factor_seconds = 0.0;     // wall time in the factorizations
+  double solve_seconds = 0.0;      // wall time in the solves and the low-rank updates
   long long status_flips = 0;       // contacts whose status the consistency iteration changed
   std::vector<double> stiffness_history;  // path stiffness of the last segments before the end (oldest first)
   std::vector<double> q_history;          // the q of those segments

@@ -13,6 +13,7 @@
 //   load part       the stress-controlled walls: the load sigma_k A_k on wall k changes with the
 //                   positions of the other walls, d(sigma_k A_k)/dw_m = sigma_k A_k / H_mm.
 // Open contacts contribute nothing. Each part can be switched off for study.
+#include <Eigen/Core>
 #include <Eigen/SparseCore>
 
 #include "staircase/sem/contact_network.hpp"
@@ -41,6 +42,21 @@ ContactStiffness contact_stiffness(const dynamics::System<D>& system, const Cont
 // 2D: the normal force of contact c in its current geometry, F_el(h - h_p).
 double normal_force(const dynamics::System<2>& system, const ContactNetwork<2>& network, std::size_t c,
                     const ContactGeometry<2>& g);
+
+// One contact's part of K (spring and geometric terms) on the DOFs it touches, for the given status
+// (and slide sign): block(a, b) is the entry of K at (dof[a], dof[b]). An open status gives zeros.
+// The path follower uses the difference of two blocks as the low-rank change of K at an event.
+template <int D>
+struct ContactBlock {
+  static constexpr int kMax = ContactTerms<D>::kMax;
+  std::array<int, kMax> dof{};
+  Eigen::Matrix<double, kMax, kMax> block;
+  int count = 0;
+};
+
+template <int D>
+ContactBlock<D> contact_block(const dynamics::System<D>& system, const ContactNetwork<D>& network, std::size_t c,
+                              const StiffnessParts& parts, ContactStatus status, double slide_sign);
 
 // The assembled matrix on network.dofs. The pattern depends only on the network's contacts (open
 // ones included, as explicit zeros), so that a symbolic factorization stays valid along a path.

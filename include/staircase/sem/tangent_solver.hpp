@@ -1,0 +1,59 @@
+#pragma once
+// Solves K x = b along an SEM path, where K changes by a few contacts at each event.
+//
+// K = K0 + U V^T: K0 is factorized once (KLU, SuiteSparse's sparse LU, chosen over Eigen's SparseLU
+// and UMFPACK by bench/sem_solver_bench; the symbolic analysis is kept while the pattern holds),
+// and each event adds the low-rank change of one contact's block (a status change alters a block
+// of rank 1 to 3). The Woodbury identity then gives
+//   K^-1 b = y - Z (I + V^T Z)^-1 V^T y,   y = K0^-1 b,   Z = K0^-1 U,
+// so an event costs a few sparse triangular solves and a small dense factorization instead of a
+// sparse factorization. The caller decides when to refactorize (rank() too large, or K0 too old).
+#include <chrono>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCore>
+#include <Eigen/KLUSupport>
+
+namespace staircase::sem {
+
+class TangentSolver {
+ public:
+  // Factorizes K0 and drops the low-rank part. same_pattern: the sparsity pattern is that of the
+  // previous call, so the symbolic analysis is reused. False when the numeric factorization failed
+  // (a singular K0).
+  bool factorize(const Eigen::SparseMatrix<double>& k0, bool same_pattern);
+
+  // Adds P B P^T to the operator, P the columns of the identity at dofs (B count x count, dense).
+  // False when the updated operator is singular to working precision.
+  bool update(const int* dofs, int count, const Eigen::MatrixXd& block);
+
+  // x = K^-1 b with the current operator.
+  Eigen::VectorXd solve(const Eigen::VectorXd& b);
+
+  int rank() const { return static_cast<int>(u_columns_.size()); }
+  long long factorizations() const { return factorizations_; }
+  double factor_seconds() const { return factor_seconds_; }
+  double solve_seconds() const { return solve_seconds_; }
+
+ private:
+  struct SparseColumn {  // a column of U or V: a few entries
+    std::vector<int> dof;
+    std::vector<double> value;
+    double dot(const Eigen::VectorXd& x) const;
+  };
+
+  bool refresh_capacitance();
+
+  Eigen::KLU<Eigen::SparseMatrix<double>> lu_;
+  bool analyzed_ = false;
+  Eigen::Index size_ = 0;
+  std::vector<SparseColumn> u_columns_, v_columns_;
+  Eigen::MatrixXd z_;            // K0^-1 U, one column per rank
+  Eigen::MatrixXd capacitance_;  // I + V^T Z
+  Eigen::PartialPivLU<Eigen::MatrixXd> capacitance_lu_;
+  long long factorizations_ = 0;
+  double factor_seconds_ = 0.0, solve_seconds_ = 0.0;
+};
+
+}  // namespace staircase::sem
