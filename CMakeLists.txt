@@ -21,6 +21,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPLUSPLUS REQUIRED IMPORTED_TARGET tomlplusplus)
+# COIN-OR Clp: the linear program of the limit analysis (sem/limit_analysis.cpp).
+pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 
 # One interface target carries warnings and sanitizer flags for every target of ours.
 add_library(staircase_options INTERFACE)

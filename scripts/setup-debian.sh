@@ -7,6 +7,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib
   libsuitesparse-dev
+  coinor-libclp-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -7,4 +7,4 @@ target_include_directories(staircase PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/scenarios>)
 target_link_libraries(staircase
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPLUSPLUS
-  PRIVATE staircase_options)
+  PRIVATE staircase_options PkgConfig::CLP)
