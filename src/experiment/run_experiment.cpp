@@ -354,7 +354,8 @@ int run_experiment(const io::Config& c, const std::filesystem::path& out, const 
     check_same_config(*resume, c, resume_dir);
   }
   if (c.integer("integration.threads") > 0) omp_set_num_threads(static_cast<int>(c.integer("integration.threads")));
-  if (const std::string& kind = c.text("test.kind"); kind == "sem" || kind == "moduli") return run_static_experiment(c, out);
+  if (const std::string& kind = c.text("test.kind"); kind == "sem" || kind == "moduli" || kind == "yield")
+    return run_static_experiment(c, out);
   const Checkpoint* from = resume ? &*resume : nullptr;
   return c.dim() == 2 ? run_dimension<2>(c, out, from) : run_dimension<3>(c, out, from);
 }

@@ -9,6 +9,7 @@
 #include "staircase/analysis/state_measures.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/experiment/curve_table.hpp"
+#include "staircase/experiment/limit_report.hpp"
 #include "staircase/experiment/output_folder.hpp"
 #include "staircase/experiment/progress_line.hpp"
 #include "staircase/experiment/protocol_config.hpp"
@@ -20,6 +21,7 @@
 #include "staircase/io/sample_file.hpp"
 #include "staircase/io/system_builder.hpp"
 #include "staircase/sem/elastic_moduli.hpp"
+#include "staircase/sem/limit_analysis.hpp"
 #include "staircase/sem/path_following.hpp"
 
 namespace staircase::experiment {
@@ -73,6 +75,12 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   if (kind == "sem" && (D != 2 || !s.cell.all_walled()))
     throw io::InputError("test.kind = \"sem\" follows the biaxial path of a 2D sample with walls "
                          "(sample.dim = 2, sample.boundary = \"walls\")");
+  if (kind == "yield" && (D == 2 ? !s.cell.all_walled() : s.cell.any_walls()))
+    throw io::InputError("test.kind = \"yield\" loads a 2D sample with walls (sample.boundary = \"walls\") or a 3D "
+                         "periodic cell (sample.boundary = \"periodic\")");
+  if (kind == "yield" && D == 3 && c.integer("test.pyramid_faces") < 3)
+    throw io::InputError(fmt::format("test.pyramid_faces = {}: the pyramid inscribed in the Coulomb cone needs at least 3 faces",
+                                     c.integer("test.pyramid_faces")));
   const bool prepare_first = c.text("sample.from").empty();
   std::optional<prep::ProtocolDef> protocol;
   if (prepare_first) protocol = protocol_from<D>(c, s);
@@ -110,6 +118,25 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
     }
     extra["moduli_seconds"] = seconds_since(t0);
     if (complete) reason = "moduli computed";
+  } else if (complete && kind == "yield") {
+    sem::LimitDef def;
+    def.pressure = pressure;
+    def.pyramid_faces = static_cast<int>(c.integer("test.pyramid_faces"));
+    const auto result = sem::limit_analysis<D>(s, def);
+    const nlohmann::json limit = limit_summary(result, pressure);
+    for (const auto& [key, value] : limit.items()) extra[key] = value;
+    write_limit_forces(out / "limit_forces.csv", result);
+    if constexpr (D == 3) {
+      // The circumscribed pyramid contains the cone: with the inscribed one it brackets q_u of the cone.
+      def.circumscribed = true;
+      const auto upper = sem::limit_analysis<D>(s, def);
+      extra["pyramid_faces"] = def.pyramid_faces;
+      extra["qu_over_p_upper"] =
+          upper.status == sem::LimitStatus::optimal ? nlohmann::json(upper.q_u / pressure) : nlohmann::json(nullptr);
+      extra["limit_seconds_upper"] = upper.seconds;
+    }
+    complete = result.status == sem::LimitStatus::optimal;
+    reason = complete ? "limit load computed" : "limit analysis: " + result.reason;
   } else if (complete && kind == "sem") {
     if constexpr (D == 2) {
       ProgressLine progress(c.text("output.progress"));

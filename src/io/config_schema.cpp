@@ -75,8 +75,9 @@ const std::vector<KeyInfo>& config_schema() {
        "biaxial_sic: stress-increment biaxial test; triaxial_src: strain-rate triaxial test (both start from "
        "sample.from, or prepare a sample first); run: integrate test.steps steps with the boundaries held; "
        "sem: 2D biaxial loading path by the static elastoplastic method, to q1; moduli: elastic moduli from "
-       "the stiffness matrix (both start from sample.from, or prepare a sample first)",
-       {"measure", "compress", "set_pressure", "biaxial_sic", "triaxial_src", "run", "sem", "moduli"}},
+       "the stiffness matrix; yield: limit analysis, the largest deviator q_u that admissible contact forces on the "
+       "network can balance (these three start from sample.from, or prepare a sample first)",
+       {"measure", "compress", "set_pressure", "biaxial_sic", "triaxial_src", "run", "sem", "moduli", "yield"}},
       {"test.tolerance", T::real, "-", 1.0e-5, 1.0e-4,
        "equilibrium tolerance: forces < tol P a^(d-1), torques < tol P a^d, stresses within tol P", {}, true},
       {"test.max_steps", T::integer, "-", 4000000LL, 4000000LL,
@@ -110,6 +111,9 @@ const std::vector<KeyInfo>& config_schema() {
        "sem: load-stiffness terms of the stress-controlled walls (order P)"},
       {"test.sem_divergence", T::real, "-", 1.0e4, 1.0e4,
        "sem: q1 is declared when the axial compliance exceeds this many times its initial value", {}, true},
+      {"test.pyramid_faces", T::integer, "-", 8LL, 8LL,
+       "yield, 3D: faces of the pyramid inscribed in the Coulomb cone (q_u is then a lower bound; the "
+       "circumscribed pyramid gives qu_over_p_upper)", {}, true},
       {"test.max_events", T::integer, "-", 10000000LL, 10000000LL, "sem: budget of events (status changes)", {}, true},
       {"test.unload_at", T::text, "-", std::string(""), std::string(""),
        "biaxial_sic: values of q/P, triaxial_src: axial strains, where the load is reversed; comma-separated, "

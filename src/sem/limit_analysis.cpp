@@ -6,12 +6,15 @@
 #include <stdexcept>
 
 #include <ClpSimplex.hpp>
+#include <ClpSolve.hpp>
 #include <fmt/format.h>
 
 namespace staircase::sem {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+// q / P beyond which the network is said to carry any deviator.
+constexpr double kUnboundedQ = 1e4;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Adds the DOFs that carry the load when the network was built without them: every walled axis's
@@ -141,6 +144,7 @@ LimitResult<D> limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> ne
   const int rows = dofs.size;
   std::vector<double> lower(columns, 0.0), upper(columns, COIN_DBL_MAX), objective(columns, 0.0);
   lower[0] = -COIN_DBL_MAX;
+  upper[0] = kUnboundedQ;  // the barrier does not prove unboundedness: a bound that no packing reaches does
   objective[0] = 1.0;
 
   LimitResult<D> out;
@@ -152,7 +156,13 @@ LimitResult<D> limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> ne
                     objective.data(), rhs.data(), rhs.data());
   model.setOptimizationDirection(-1.0);  // maximize q
   const auto solve_start = Clock::now();
-  model.dual();
+  // Interior point (Clp's barrier) then crossover to an optimal vertex: on these highly degenerate
+  // LPs (many optimal force sets, h > 0) the simplex methods took 20 times longer (1024 disks:
+  // dual 11.9 s, primal 10 s, barrier 0.5 s); the crossover gives a basic solution, in which a
+  // contact is exactly at the limit or not.
+  ClpSolve options;
+  options.setSolveType(ClpSolve::useBarrier);
+  model.initialSolve(options);
   out.solve_seconds = seconds_since(solve_start);
 
   if (model.isProvenPrimalInfeasible()) {
@@ -164,6 +174,10 @@ LimitResult<D> limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> ne
   } else if (!model.isProvenOptimal()) {
     out.status = LimitStatus::failed;
     out.reason = fmt::format("the LP solver stopped with status {}", model.status());
+  } else if (model.primalColumnSolution()[0] >= (1.0 - 1e-6) * kUnboundedQ) {
+    out.status = LimitStatus::unbounded;
+    out.reason = fmt::format("unbounded: admissible forces balance q / P = {:g} (a column of contacts spans the axial walls)",
+                             kUnboundedQ);
   } else {
     out.status = LimitStatus::optimal;
     out.reason = "optimal";
