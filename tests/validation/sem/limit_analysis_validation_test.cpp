@@ -1,0 +1,176 @@
+// Limit analysis (SPEC 8) on prepared samples: the optimum's forces checked independently of the LP
+// (grain by grain, from the positions alone), q_u against friction, the SEM path against q_u
+// (associated rule: it ends at the limit load of its geometry; non-associated: clearly below), and
+// the 3D pyramid bounds.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "staircase/experiment/protocol_config.hpp"
+#include "staircase/io/config.hpp"
+#include "staircase/io/system_builder.hpp"
+#include "staircase/prep/protocol.hpp"
+#include "staircase/sem/limit_analysis.hpp"
+#include "staircase/sem/path_following.hpp"
+
+namespace staircase {
+namespace {
+
+template <int D>
+dynamics::System<D> prepared(std::vector<std::string> settings) {
+  const auto config = io::Config::parse("", "test", settings);
+  auto s = io::build_system<D>(config);
+  const auto outcome = prep::run_protocol<D>(s, experiment::protocol_from<D>(config, s));
+  if (!outcome.converged) throw std::runtime_error("preparation failed: " + outcome.reason);
+  s.cell.h_start = s.cell.h;
+  return s;
+}
+
+const dynamics::System<2>& sample_100() {
+  static const auto s = prepared<2>({"sample.n=100", "contact.kappa=1e5", "sample.seed=2"});
+  return s;
+}
+
+sem::LimitDef limit_definition() {
+  sem::LimitDef def;
+  def.pressure = 1.0;
+  return def;
+}
+
+TEST(LimitAnalysisSample, OptimumBalancesEveryGrainAndRespectsCoulomb) {
+  const auto& s = sample_100();
+  const auto r = sem::limit_analysis<2>(s, limit_definition());
+  ASSERT_EQ(r.status, sem::LimitStatus::optimal) << r.reason;
+  EXPECT_GT(r.q_u, 0.0);
+  const auto& net = r.network;
+  const auto& p = s.particles;
+  const double a = 2.0 * p.largest_radius();
+  // Net force and moment of every grain, from the positions (not from the LP's matrix).
+  std::vector<Vec<2>> force(p.size(), Vec<2>::Zero());
+  std::vector<double> moment(p.size(), 0.0);
+  Vec<2> wall_load = Vec<2>::Zero();  // the contacts' push on the two mobile walls
+  std::size_t at_limit = 0;
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    const auto i = net.grain_i[c];
+    const double f_n = r.normal_force[c], f_t = r.tangential_force[c];
+    EXPECT_GE(f_n, -1e-12) << "contact " << c;
+    EXPECT_LE(std::abs(f_t), net.friction[c] * f_n * (1.0 + 1e-9) + 1e-12) << "contact " << c;
+    if (r.at_limit[c]) {
+      ++at_limit;
+      EXPECT_NEAR(std::abs(f_t), net.friction[c] * f_n, 1e-9 * f_n) << "contact " << c;
+    }
+    Vec<2> n;
+    double lever_i, lever_j = 0.0;
+    if (net.is_wall(c)) {
+      const int axis = net.wall[c] / 2;
+      const bool upper = net.wall[c] % 2 == 1;
+      n = Vec<2>::Unit(axis) * (upper ? 1.0 : -1.0);
+      lever_i = p.radius[i];
+    } else {
+      const auto j = net.grain_j[c];
+      const Vec<2> l = p.position(j) - p.position(i);
+      n = l.normalized();
+      const double h = p.radius[i] + p.radius[j] - l.norm();
+      lever_i = p.radius[i] - 0.5 * h;
+      lever_j = p.radius[j] - 0.5 * h;
+    }
+    const Vec<2> f = f_n * n + f_t * Vec<2>(-n[1], n[0]);  // on j, or on the wall
+    EXPECT_NEAR((f - r.force[c]).norm(), 0.0, 1e-12 * f.norm() + 1e-15);
+    force[i] -= f;
+    moment[i] -= lever_i * f_t;  // (lever_i n) x (-f)
+    if (net.is_wall(c)) {
+      if (net.wall[c] % 2 == 1) wall_load[net.wall[c] / 2] += f.dot(n);
+    } else {
+      force[net.grain_j[c]] += f;
+      moment[net.grain_j[c]] -= lever_j * f_t;  // (-lever_j n) x f
+    }
+  }
+  EXPECT_EQ(at_limit, r.limit_contacts);
+  EXPECT_GT(r.limit_contacts, 0u);
+  std::size_t checked = 0;
+  for (std::size_t g = 0; g < p.size(); ++g) {
+    if (!net.in_network[g]) continue;
+    ++checked;
+    EXPECT_LT(force[g].norm(), 1e-9 * a) << "grain " << g;      // units of P a, P = 1
+    EXPECT_LT(std::abs(moment[g]), 1e-9 * a * a) << "grain " << g;
+  }
+  EXPECT_GT(checked, 80u);
+  EXPECT_NEAR(wall_load[0], 1.0 * s.cell.face_area(0), 1e-9 * s.cell.face_area(0));
+  EXPECT_NEAR(wall_load[1], (1.0 + r.q_u) * s.cell.face_area(1), 1e-9 * s.cell.face_area(1));
+}
+
+// More friction, a larger cone at every contact: the admissible set grows, q_u with it.
+TEST(LimitAnalysisSample, LimitLoadRisesWithFriction) {
+  double previous = -1.0;
+  for (double mu : {0.1, 0.2, 0.3, 0.5}) {
+    auto s = sample_100();
+    s.contact.friction_coefficient = mu;
+    const auto r = sem::limit_analysis<2>(s, limit_definition());
+    ASSERT_EQ(r.status, sem::LimitStatus::optimal) << r.reason;
+    EXPECT_GT(r.q_u, previous * 1.01) << "mu = " << mu;
+    previous = r.q_u;
+  }
+}
+
+// SPEC 8: with the associated rule the SEM path fails at q_u. On this sample (60 disks, kappa 1e5)
+// it ends at q1 = 0.9927 q_u (measured): the gap is geometric. The LP on the geometry where the path
+// ended (same contacts, grains moved by the path) gives q1 to 4e-5 (measured), and the gap shrinks
+// with the strains, like 1 / kappa (README: 0.2 % at kappa = 1e6). With the non-associated rule
+// the path ends well below (measured 0.755 q_u): the lower-bound theorem holds, the limit is not
+// reached.
+TEST(LimitAnalysisSem, AssociatedPathEndsAtTheLimitLoadOfItsGeometry) {
+  const auto sample = prepared<2>({"sample.n=60", "contact.kappa=1e5", "sample.seed=3"});
+  const auto limit = sem::limit_analysis<2>(sample, limit_definition());
+  ASSERT_EQ(limit.status, sem::LimitStatus::optimal) << limit.reason;
+  sem::SemDef def;
+  def.pressure = 1.0;
+  def.max_q = 5.0;
+  def.record_dq = 0.01;
+  def.parts.sliding_rule = sem::SlidingRule::associated;
+  auto associated = sample;
+  const auto a = sem::follow_path(associated, def, {});
+  ASSERT_FALSE(a.reached_max_q);
+  EXPECT_LE(a.q1, limit.q_u);
+  EXPECT_GT(a.q1, 0.985 * limit.q_u) << a.reason;
+  const auto moved = sem::limit_analysis<2>(associated, limit.network, limit_definition());
+  ASSERT_EQ(moved.status, sem::LimitStatus::optimal) << moved.reason;
+  EXPECT_NEAR(a.q1 / moved.q_u, 1.0, 1e-3);
+
+  def.parts.sliding_rule = sem::SlidingRule::non_associated;
+  auto non_associated = sample;
+  const auto na = sem::follow_path(non_associated, def, {});
+  ASSERT_FALSE(na.reached_max_q);
+  EXPECT_LT(na.q1, 0.95 * limit.q_u);
+  EXPECT_LT(na.q1, a.q1);
+}
+
+// 3D periodic (triaxial load, zero shear stresses): the inscribed pyramid's q_u rises as the number
+// of faces doubles (nested pyramids) and stays below the circumscribed pyramid's, which brackets
+// the cone's q_u; the bracket closes like 1 - cos(pi / M).
+TEST(LimitAnalysis3D, PyramidBoundRisesWithFacesBelowTheCone) {
+  const auto s = prepared<3>({"sample.dim=3", "sample.n=60", "sample.seed=2", "sample.boundary=periodic"});
+  double previous_lower = -1e300, previous_upper = 1e300, first_gap = 0.0, gap = 0.0;
+  for (int faces : {4, 8, 16, 32}) {
+    sem::LimitDef def;
+    def.pressure = 1.0e5;  // sample.pressure, its 3D default
+    def.pyramid_faces = faces;
+    const auto lower = sem::limit_analysis<3>(s, def);
+    def.circumscribed = true;
+    const auto upper = sem::limit_analysis<3>(s, def);
+    ASSERT_EQ(lower.status, sem::LimitStatus::optimal) << lower.reason;
+    ASSERT_EQ(upper.status, sem::LimitStatus::optimal) << upper.reason;
+    EXPECT_LT(lower.residual, 1e-8);
+    EXPECT_GE(lower.q_u, previous_lower - 1e-9 * std::abs(previous_lower)) << faces;
+    EXPECT_LE(upper.q_u, previous_upper + 1e-9 * std::abs(previous_upper)) << faces;
+    EXPECT_LT(lower.q_u, upper.q_u) << faces;
+    gap = upper.q_u - lower.q_u;
+    if (faces == 4) first_gap = gap;
+    previous_lower = lower.q_u;
+    previous_upper = upper.q_u;
+  }
+  EXPECT_LT(gap, 0.05 * first_gap);  // 1 - cos(pi/32) = 0.016 (1 - cos(pi/4))
+}
+
+}  // namespace
+}  // namespace staircase
