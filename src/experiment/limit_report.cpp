@@ -33,7 +33,9 @@ nlohmann::json limit_summary(const sem::LimitResult<D>& r, double pressure) {
                       {"limit_lp_rows", r.rows},
                       {"limit_lp_columns", r.columns},
                       {"limit_seconds", r.seconds},
-                      {"limit_solve_seconds", r.solve_seconds}};
+                      {"limit_solve_seconds", r.solve_seconds},
+                      {"limit_cpu_seconds", r.cpu_seconds},
+                      {"limit_solve_cpu_seconds", r.solve_cpu_seconds}};
   j["qu_over_p"] = r.status == sem::LimitStatus::optimal ? nlohmann::json(r.q_u / pressure) : nlohmann::json(nullptr);
   return j;
 }

@@ -1,6 +1,7 @@
 #include "staircase/sem/limit_analysis.hpp"
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -16,6 +17,8 @@ using Clock = std::chrono::steady_clock;
 // q / P beyond which the network is said to carry any deviator.
 constexpr double kUnboundedQ = 1e4;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+// Processor time of this process: the measure that a machine shared with other jobs does not inflate.
+double cpu_seconds_since(std::clock_t t0) { return static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC; }
 
 // Adds the DOFs that carry the load when the network was built without them: every walled axis's
 // mobile wall in 2D (stress-controlled for the analysis whatever its driver), the strain DOFs of a
@@ -71,6 +74,7 @@ enum class RowKind : std::uint8_t { translation, rotation, wall, strain };
 template <int D>
 LimitResult<D> limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> net, const LimitDef& def) {
   const auto t0 = Clock::now();
+  const std::clock_t cpu0 = std::clock();
   if (!(def.pressure > 0.0)) throw std::invalid_argument("limit analysis: the pressure P must be > 0");
   if (D == 3 && def.pyramid_faces < 3) throw std::invalid_argument("limit analysis: the pyramid needs at least 3 faces");
   complete_load_dofs(s, net);
@@ -156,6 +160,7 @@ LimitResult<D> limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> ne
                     objective.data(), rhs.data(), rhs.data());
   model.setOptimizationDirection(-1.0);  // maximize q
   const auto solve_start = Clock::now();
+  const std::clock_t solve_cpu = std::clock();
   // Interior point (Clp's barrier) then crossover to an optimal vertex: on these highly degenerate
   // LPs (many optimal force sets, h > 0) the simplex methods took 20 times longer (1024 disks:
   // dual 11.9 s, primal 10 s, barrier 0.5 s); the crossover gives a basic solution, in which a
@@ -164,6 +169,7 @@ LimitResult<D> limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> ne
   options.setSolveType(ClpSolve::useBarrier);
   model.initialSolve(options);
   out.solve_seconds = seconds_since(solve_start);
+  out.solve_cpu_seconds = cpu_seconds_since(solve_cpu);
 
   if (model.isProvenPrimalInfeasible()) {
     out.status = LimitStatus::infeasible;
@@ -250,12 +256,14 @@ LimitResult<D> limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> ne
   }
   out.network = std::move(net);
   out.seconds = seconds_since(t0);
+  out.cpu_seconds = cpu_seconds_since(cpu0);
   return out;
 }
 
 template <int D>
 LimitResult<D> limit_analysis(const dynamics::System<D>& s, const LimitDef& def) {
   const auto t0 = Clock::now();
+  const std::clock_t cpu0 = std::clock();
   NetworkOptions options;
   if (!s.cell.any_walls()) {
     options.strain_dofs = true;
@@ -263,6 +271,7 @@ LimitResult<D> limit_analysis(const dynamics::System<D>& s, const LimitDef& def)
   }
   auto out = limit_analysis<D>(s, build_network(s, options), def);
   out.seconds = seconds_since(t0);
+  out.cpu_seconds = cpu_seconds_since(cpu0);
   return out;
 }
 

@@ -55,6 +55,8 @@ struct LimitResult {
   int rows = 0, columns = 0;    // size of the LP
   double seconds = 0.0;         // wall time: network, assembly, solve, recovery
   double solve_seconds = 0.0;   // wall time of the Clp solve alone
+  double cpu_seconds = 0.0;     // processor time of the whole analysis (unaffected by other jobs)
+  double solve_cpu_seconds = 0.0;  // processor time of the solve
 };
 
 // On a given network (its DOF layout is completed with the load DOFs if it lacks them).
