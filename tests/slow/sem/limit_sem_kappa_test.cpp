@@ -1,0 +1,64 @@
+// The associated SEM path against the limit load (the README's table "SEM against q_u"): for 60 and
+// 150 disks prepared at kappa = 1e5 and 1e6 (same seed), q1 of the associated path over q_u of the
+// initial network. The gap is geometric, so it must shrink as the springs stiffen (measured: from
+// 0.73 % to 0.21 % on 60 disks, 1.7 % to 0.36 % on 150); the non-associated path ends well below.
+// Slow (tens of seconds: the stiff preparations), not in CI.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include "staircase/experiment/protocol_config.hpp"
+#include "staircase/io/config.hpp"
+#include "staircase/io/system_builder.hpp"
+#include "staircase/prep/protocol.hpp"
+#include "staircase/sem/limit_analysis.hpp"
+#include "staircase/sem/path_following.hpp"
+
+namespace staircase {
+namespace {
+
+dynamics::System<2> prepared(int n, double kappa) {
+  const auto config = io::Config::parse(
+      "", "test", {"sample.n=" + std::to_string(n), fmt::format("contact.kappa={}", kappa), "sample.seed=3"});
+  auto s = io::build_system<2>(config);
+  const auto outcome = prep::run_protocol<2>(s, experiment::protocol_from<2>(config, s));
+  if (!outcome.converged) throw std::runtime_error("preparation failed: " + outcome.reason);
+  s.cell.h_start = s.cell.h;
+  return s;
+}
+
+double q1_over_qu(const dynamics::System<2>& sample, double q_u, sem::SlidingRule rule) {
+  sem::SemDef def;
+  def.pressure = 1.0;
+  def.max_q = 5.0;
+  def.record_dq = 0.01;
+  def.parts.sliding_rule = rule;
+  auto s = sample;
+  const auto outcome = sem::follow_path(s, def, {});
+  return outcome.q1 / q_u;
+}
+
+TEST(LimitSemKappa, AssociatedGapShrinksWithStiffness) {
+  for (int n : {60, 150}) {
+    double gap_soft = 0.0;
+    for (double kappa : {1e5, 1e6}) {
+      const auto s = prepared(n, kappa);
+      sem::LimitDef def;
+      def.pressure = 1.0;
+      const auto limit = sem::limit_analysis<2>(s, def);
+      ASSERT_EQ(limit.status, sem::LimitStatus::optimal);
+      const double associated = q1_over_qu(s, limit.q_u, sem::SlidingRule::associated);
+      const double non_associated = q1_over_qu(s, limit.q_u, sem::SlidingRule::non_associated);
+      fmt::print("n {} kappa {:g}: q_u/P {:.5f}, associated q1/q_u {:.5f}, non-associated {:.4f}\n", n, kappa,
+                 limit.q_u, associated, non_associated);
+      EXPECT_LE(associated, 1.0);
+      EXPECT_LT(non_associated, 0.95);
+      const double gap = 1.0 - associated;
+      if (kappa == 1e5) gap_soft = gap;
+      else EXPECT_LT(gap, 0.5 * gap_soft) << n;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace staircase
