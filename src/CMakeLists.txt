@@ -8,4 +8,4 @@ target_include_directories(staircase PUBLIC
 target_link_libraries(staircase
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPLUSPLUS
   PUBLIC staircase_suitesparse
-  PRIVATE staircase_options)
+  PRIVATE staircase_options PkgConfig::CLP)
