@@ -1,4 +1,4 @@
-add_executable(staircase_cli main.cpp run_command.cpp bench_command.cpp keys_command.cpp
+add_executable(staircase_cli main.cpp run_command.cpp bench_command.cpp keys_command.cpp displacements_command.cpp
   ensemble_command.cpp ensemble_display.cpp sample_process.cpp task_farm.cpp statistics_command.cpp scaling_command.cpp)
 set_target_properties(staircase_cli PROPERTIES OUTPUT_NAME staircase)
 target_link_libraries(staircase_cli PRIVATE staircase staircase_options CLI11::CLI11)

@@ -41,6 +41,14 @@ int main(int argc, char** argv) {
   auto* keys_cmd = app.add_subcommand("keys", "list every experiment key with its unit, defaults and meaning");
   keys_cmd->add_flag("--markdown", markdown, "as a Markdown table (docs/config.md)");
 
+  cli::DisplacementArgs moved;
+  auto* displacements_cmd = app.add_subcommand(
+      "displacements", "non-affine displacements between two samples of the same grains and their correlation length");
+  displacements_cmd->add_option("from", moved.from, "the earlier state (.sample)")->required();
+  displacements_cmd->add_option("to", moved.to, "the later state (.sample)")->required();
+  displacements_cmd->add_option("--out", moved.out, "result folder")->capture_default_str();
+  displacements_cmd->add_option("--bin", moved.bin_width, "bin width of C(r) [length] (0: half the mean diameter)");
+  displacements_cmd->add_option("--max-r", moved.max_distance, "largest distance of C(r) [length] (0: half the cell)");
   // Ensembles and their statistics (README "Ensembles and statistics", docs/cli.md).
   cli::EnsembleArgs ensemble;
   auto add_statistics_options = [](CLI::App* cmd, cli::StatisticsArgs& a) {
@@ -83,6 +91,7 @@ int main(int argc, char** argv) {
     if (*run_cmd) return cli::run_command(run);
     if (*dem_cmd) return cli::bench_dem_command(bench);
     if (*keys_cmd) return cli::keys_command(markdown);
+    if (*displacements_cmd) return cli::displacements_command(moved);
     if (*ensemble_cmd) return cli::ensemble_command(ensemble);
     if (*statistics_cmd) return cli::statistics_command(statistics);
     if (*scaling_cmd) return cli::scaling_command(scaling);
