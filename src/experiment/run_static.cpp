@@ -178,6 +178,8 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       extra["factorizations"] = outcome.factorizations;
       extra["status_flips"] = outcome.status_flips;
       extra["low_rank_updates"] = outcome.low_rank_updates;
+      extra["sem_solves"] = outcome.solves;
+      extra["status_iterations"] = outcome.status_iterations;
       extra["sem_factor_seconds"] = outcome.factor_seconds;
       extra["sem_solve_seconds"] = outcome.solve_seconds;
       extra["sliding_rule"] = c.text("test.sliding_rule");

@@ -124,7 +124,7 @@ class PathFollower {
         if (event != EventKind::none) at_record = false;
         move(u * step);
         q_ += direction * step;
-        correct();
+        correct(at_record || direction * (leg.target - q_) <= 1e-12 * def_.pressure);
         last_work_ = step * step * work;
         last_stiffness_ = stiffness;
         // Events at one load level follow one another (a cascade); a cascade that does not end means
@@ -224,6 +224,7 @@ class PathFollower {
         return false;
       }
       u = solver_.solve(b);
+      ++status_iterations_;
       if (!u.allFinite()) {
         failure = "singular consistent system (non-finite response)";
         return false;
@@ -376,12 +377,15 @@ class PathFollower {
   }
 
   // Newton corrections with the tangent of the segment: the finite step leaves out-of-balance forces
-  // of second order (the normals turned, the levers changed); the load is the new one.
-  void correct() {
+  // of second order (the normals turned, the levers changed); the load is the new one. Between
+  // records a residual of a tenth of the tolerance is left (it is of relative order 1e-6 of the
+  // forces and does not move the events); recorded states are corrected to 1e-3 of it.
+  void correct(bool at_record) {
+    const double allowed = (at_record ? 1e-3 : 1e-1) * def_.tolerance;
     for (int iteration = 0; iteration < 4; ++iteration) {
       const Eigen::VectorXd r = out_of_balance(s_, net_, applied_stress());
       residual_ = largest_out_of_balance(r);
-      if (residual_ < 1e-3 * def_.tolerance) return;
+      if (residual_ < allowed) return;
       const Eigen::VectorXd delta = solver_.solve(r);
       if (!delta.allFinite()) return;
       move(delta);
@@ -563,6 +567,8 @@ class PathFollower {
     std::tie(out.sliding, out.open) = counts();
     out.factorizations = solver_.factorizations();
     out.low_rank_updates = low_rank_updates_;
+    out.solves = solver_.solves();
+    out.status_iterations = status_iterations_;
     out.factor_seconds = solver_.factor_seconds();
     out.solve_seconds = solver_.solve_seconds();
     out.status_flips = status_flips_;
@@ -588,7 +594,7 @@ class PathFollower {
   double last_recorded_q_ = -1.0;
   double diameter_ = 0.0, mean_radius_ = 0.0, mean_normal_stiffness_ = 1.0, mean_normal_force_ = 0.0;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
-  long long events_ = 0, status_flips_ = 0;
+  long long events_ = 0, status_flips_ = 0, status_iterations_ = 0;
   std::vector<double> dn_, dt_;
   std::deque<double> stiffness_history_, q_history_;
 };

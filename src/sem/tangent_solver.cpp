@@ -58,6 +58,7 @@ bool TangentSolver::update(const int* dofs, int count, const Eigen::MatrixXd& bl
     v_columns_.push_back(std::move(v));
     z_.conservativeResize(size_, z_.cols() + 1);
     z_.col(z_.cols() - 1) = lu_.solve(dense);
+    ++solves_;
   }
   const Eigen::Index r = static_cast<Eigen::Index>(u_columns_.size());
   capacitance_.conservativeResize(r, r);
@@ -76,6 +77,7 @@ bool TangentSolver::refresh_capacitance() {
 Eigen::VectorXd TangentSolver::solve(const Eigen::VectorXd& b) {
   const auto start = std::chrono::steady_clock::now();
   Eigen::VectorXd y = lu_.solve(b);
+  ++solves_;
   if (!u_columns_.empty()) {
     Eigen::VectorXd t(static_cast<Eigen::Index>(v_columns_.size()));
     for (std::size_t i = 0; i < v_columns_.size(); ++i) t[static_cast<Eigen::Index>(i)] = v_columns_[i].dot(y);

@@ -53,6 +53,8 @@ struct SemOutcome {
   std::size_t open = 0;
   long long factorizations = 0;    // sparse LU factorizations of K
   long long low_rank_updates = 0;  // contact status changes applied as low-rank updates of K
+  long long solves = 0;            // sparse solves with the factorized K (responses, corrections, updates)
+  long long status_iterations = 0; // solves of the consistency iteration (one per trial set of statuses)
   double factor_seconds = 0.0;     // wall time in the factorizations
   double solve_seconds = 0.0;      // wall time in the solves and the low-rank updates
   long long status_flips = 0;       // contacts whose status the consistency iteration changed

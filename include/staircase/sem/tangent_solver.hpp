@@ -33,6 +33,7 @@ class TangentSolver {
 
   int rank() const { return static_cast<int>(u_columns_.size()); }
   long long factorizations() const { return factorizations_; }
+  long long solves() const { return solves_; }  // sparse triangular solve pairs, updates included
   double factor_seconds() const { return factor_seconds_; }
   double solve_seconds() const { return solve_seconds_; }
 
@@ -52,7 +53,7 @@ class TangentSolver {
   Eigen::MatrixXd z_;            // K0^-1 U, one column per rank
   Eigen::MatrixXd capacitance_;  // I + V^T Z
   Eigen::PartialPivLU<Eigen::MatrixXd> capacitance_lu_;
-  long long factorizations_ = 0;
+  long long factorizations_ = 0, solves_ = 0;
   double factor_seconds_ = 0.0, solve_seconds_ = 0.0;
 };
 

@@ -3,7 +3,9 @@
 // lateral stress P, no out-of-balance force beyond the tolerance, Coulomb respected.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include "staircase/dynamics/integrator.hpp"
@@ -76,6 +78,7 @@ TEST(SemPath, AgreesWithTheSicDemTestInRegimeOne) {
   // No rearrangement in the DEM run: every increment relaxes in a few hundred steps (measured: 400);
   // a rearrangement takes tens of thousands.
   EXPECT_LT(largest_increment, 20000);
+  double worst = 0.0;
   for (long q = 5; q <= 20; ++q) {
     ASSERT_TRUE(dem_curve.count(q) && sem_curve.count(q)) << q;
     const auto [e1_dem, ev_dem] = dem_curve[q];
@@ -83,7 +86,10 @@ TEST(SemPath, AgreesWithTheSicDemTestInRegimeOne) {
     // The issue asks for 1 %; measured 2e-4 (the DEM tolerance 1e-6 P a): held to 2e-3.
     EXPECT_NEAR(e1_sem / e1_dem, 1.0, 2e-3) << "eps_1 at q/P = " << 0.01 * q;
     EXPECT_NEAR(ev_sem / ev_dem, 1.0, 2e-3) << "eps_v at q/P = " << 0.01 * q;
+    worst = std::max({worst, std::abs(e1_sem / e1_dem - 1.0), std::abs(ev_sem / ev_dem - 1.0)});
   }
+  RecordProperty("largest_relative_difference", std::to_string(worst));
+  std::printf("SEM vs SIC DEM: largest relative difference of eps_1, eps_v %.3g\n", worst);
 }
 
 // Type I strains scale like 1/kappa: the same sample at kappa = 1e5 and, with springs ten times
