@@ -8,6 +8,7 @@ packages=(
   python3-matplotlib
   libsuitesparse-dev
   libopenmpi-dev openmpi-bin   # optional: staircase ensemble across machines (mpirun)
+  coinor-libclp-dev
 )
 missing=()
 for p in "${packages[@]}"; do
