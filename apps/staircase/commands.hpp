@@ -55,4 +55,19 @@ struct ScalingArgs {
 };
 int scaling_command(const ScalingArgs& args);
 
+// `staircase report DIR` (report_command.cpp) and `staircase reproduce` (reproduce_command.cpp).
+struct ReportArgs {
+  std::string dir;
+};
+int report_command(const ReportArgs& args);
+
+struct ReproduceArgs {
+  std::string scale = "quick";  // a scale of studies/reproduce.toml: smoke (tests), quick, paper
+  std::string out;              // default results/SCALE
+  std::string plan;             // default studies/reproduce.toml of the source tree
+  int jobs = 0;                 // samples at once (0: the cores)
+  bool list = false;            // print the ensemble commands instead of running them
+};
+int reproduce_command(const ReproduceArgs& args);
+
 }  // namespace staircase::cli

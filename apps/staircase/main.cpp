@@ -73,6 +73,19 @@ int main(int argc, char** argv) {
   scaling_cmd->add_option("dirs", scaling.dirs, "ensemble folders (one per N)")->required();
   scaling_cmd->add_option("--out", scaling.out, "result file (JSON)")->required();
 
+  // The studies of SPEC 9 and their report (README "Studies and the main job").
+  cli::ReportArgs report;
+  auto* report_cmd = app.add_subcommand("report", "figures (PNG), report.md and report.html of a results folder");
+  report_cmd->add_option("dir", report.dir, "results folder (ensembles, single runs)")->required();
+  cli::ReproduceArgs reproduce;
+  auto* reproduce_cmd = app.add_subcommand("reproduce", "run the studies of studies/reproduce.toml at a scale, then the report");
+  reproduce_cmd->add_option("--scale", reproduce.scale, "smoke (seconds, tests), quick (minutes), paper (the study's sizes)")
+      ->capture_default_str();
+  reproduce_cmd->add_option("--out", reproduce.out, "results folder (default results/SCALE)");
+  reproduce_cmd->add_option("--jobs", reproduce.jobs, "samples at once (0: the cores)")->capture_default_str();
+  reproduce_cmd->add_option("--plan", reproduce.plan, "plan file (default: studies/reproduce.toml of the source tree)");
+  reproduce_cmd->add_flag("--list", reproduce.list, "print the staircase ensemble commands of the scale, run nothing");
+
   try {
     app.parse(argc, argv);
     run.out_given = out_option->count() > 0;
@@ -86,6 +99,8 @@ int main(int argc, char** argv) {
     if (*ensemble_cmd) return cli::ensemble_command(ensemble);
     if (*statistics_cmd) return cli::statistics_command(statistics);
     if (*scaling_cmd) return cli::scaling_command(scaling);
+    if (*report_cmd) return cli::report_command(report);
+    if (*reproduce_cmd) return cli::reproduce_command(reproduce);
   } catch (const io::InputError& e) {
     std::fprintf(stderr, "staircase: error: %s\n", e.what());
     return 2;

@@ -1,0 +1,436 @@
+#!/usr/bin/python3
+"""The report of a staircase results folder: `staircase report DIR` runs this with Debian's python3.
+
+Reads the results under DIR: ensemble folders (ensemble.json, statistics/) and single-run folders
+(curve.csv + summary.json), and, when `staircase reproduce` made DIR, DIR/reproduce.json (its plan:
+which runs each figure compares). Writes DIR/figures/*.png, DIR/report.md and DIR/report.html
+(tables and figures, no external CSS or JS: readable offline), every file written to a temporary
+and renamed, so a reader never sees half a page. Formats: docs/formats.md, "Report".
+Exit codes: 0 written, 2 nothing to report in DIR.
+"""
+import csv
+import html
+import json
+import math
+import os
+import sys
+import tomllib
+
+import matplotlib
+
+matplotlib.use("Agg")  # no display: files only
+import matplotlib.pyplot as plt  # noqa: E402
+
+# Scalars of summary.json shown in the tables (the full list stays in each statistics/scalars.csv).
+TABLE_KEYS = [
+    "q1_over_p", "last_equilibrium_q_over_p", "qu_over_p", "qu_over_p_upper", "phi", "z", "z_star",
+    "rattler_fraction", "sliding_fraction", "young_modulus", "poisson_ratio", "bulk_modulus",
+    "shear_modulus", "events", "wall_seconds",
+]
+LABELS = {"q_over_p": "q / P", "eps_v": "eps_v", "eps_1": "eps_1", "sliding_fraction": "sliding fraction",
+          "phi": "solid fraction", "z_star": "z*"}
+
+
+def atomic_write(path, data, mode="w"):
+    tmp = f"{path}.tmp.{os.getpid()}"
+    with open(tmp, mode) as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def read_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def read_toml(path):
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except (OSError, tomllib.TOMLDecodeError):
+        return {}
+
+
+def read_csv(path):
+    """Columns of a CSV file as lists (numbers as floats, other cells as text)."""
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+    except OSError:
+        return None
+    if not rows:
+        return None
+    header, data = rows[0], rows[1:]
+    columns = {h: [] for h in header}
+    for row in data:
+        for h, cell in zip(header, row):
+            try:
+                columns[h].append(float(cell) if cell != "" else math.nan)
+            except ValueError:
+                columns[h].append(cell)
+    return columns
+
+
+class Result:
+    """One ensemble folder or one single-run folder."""
+
+    def __init__(self, path, name):
+        self.path, self.name = path, name
+        self.ensemble = os.path.exists(os.path.join(path, "ensemble.json"))
+        self.config = read_toml(os.path.join(path, "config.resolved.toml"))
+        self.sample_curves = []  # (sample name, columns): single run, or each complete sample
+        if self.ensemble:
+            manifest = read_json(os.path.join(path, "ensemble.json")) or {}
+            self.counts = manifest.get("counts", {})
+            stats = os.path.join(path, "statistics")
+            self.statistics = read_csv(os.path.join(stats, "curve_statistics.csv"))
+            scalars = read_json(os.path.join(stats, "scalars.json")) or {}
+            self.samples = scalars.get("samples", 0)
+            self.scalars = scalars.get("keys", {})
+            self.per_sample = read_csv(os.path.join(stats, "samples.csv")) or {}
+            self.fluctuations = read_json(os.path.join(stats, "fluctuations.json"))
+            folder = os.path.join(path, "samples")
+            for s in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
+                summary = read_json(os.path.join(folder, s, "summary.json"))
+                if summary and summary.get("complete", False):
+                    curve = read_csv(os.path.join(folder, s, "curve.csv"))
+                    if curve:
+                        self.sample_curves.append((s, curve))
+        else:
+            summary = read_json(os.path.join(path, "summary.json")) or {}
+            self.counts, self.statistics, self.fluctuations = {}, None, None
+            self.samples = 1
+            self.scalars = {k: {"count": 1, "mean": v, "std": None} for k, v in summary.items()
+                            if isinstance(v, (int, float)) and not isinstance(v, bool)}
+            self.per_sample = {k: [v["mean"]] for k, v in self.scalars.items()}
+            self.per_sample["sample"] = ["-"]
+            curve = read_csv(os.path.join(path, "curve.csv"))
+            if curve:
+                self.sample_curves.append(("-", curve))
+
+    def value(self, section, key, default=None):
+        return self.config.get(section, {}).get(key, default)
+
+    def parameters(self):
+        """The parameters a caption names, from config.resolved.toml."""
+        t, s, c = self.config.get("test", {}), self.config.get("sample", {}), self.config.get("contact", {})
+        parts = [f"{s.get('dim', '?')}D", f"N = {s.get('n', '?')}", f"test {t.get('kind', '?')}"]
+        if s.get("dim") == 3:
+            parts.append(f"state {s.get('state', '?')}, P = {fmt(s.get('pressure'))} Pa")
+        if c.get("law") == "linear":
+            parts.append(f"kappa = {fmt(c.get('kappa'))}")
+        if "friction" in c:
+            parts.append(f"mu = {fmt(c.get('friction'))}")
+        if t.get("kind") == "sem":
+            parts.append(f"{t.get('sliding_rule', '')} sliding")
+        if t.get("kind") == "triaxial_src":
+            parts.append(f"I = {fmt(t.get('inertial_number'))}, zeta = {fmt(c.get('damping'))}")
+            if t.get("ncc"):
+                parts.append("no contact creation")
+        return ", ".join(parts)
+
+    def count_text(self):
+        n = len(self.sample_curves) if self.ensemble else 1
+        if self.ensemble:
+            return f"{n} sample{'s' if n != 1 else ''}"
+        return "1 run"
+
+
+def fmt(x, digits=4):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "-"
+    if isinstance(x, (int, float)):
+        if x != 0 and (abs(x) >= 1e5 or abs(x) < 1e-3):
+            return f"{x:.{digits - 1}e}"
+        return f"{x:.{digits}g}"
+    return str(x)
+
+
+def discover(root):
+    """Every result folder under root (the samples of an ensemble are not results of their own)."""
+    found = {}
+    for path, dirs, files in os.walk(root):
+        rel = os.path.relpath(path, root)
+        if "ensemble.json" in files:
+            found[rel] = Result(path, rel)
+            dirs[:] = []  # its samples belong to it
+        elif "summary.json" in files and "curve.csv" in files:
+            found[rel] = Result(path, rel)
+        dirs[:] = [d for d in dirs if d not in ("figures", "statistics")]
+    return found
+
+
+def x_factor(result, rescale):
+    if rescale == "kappa":
+        return result.value("contact", "kappa", 1.0) or 1.0
+    if rescale == "pressure^-2/3":
+        return (result.value("sample", "pressure", 1e5) / 1e5) ** (-2.0 / 3.0)
+    return 1.0
+
+
+def draw_curves(ax, result, x, y, label, factor, color):
+    """Mean and one-sigma band of an ensemble; the curve itself for one sample (so unloading shows)."""
+    if len(result.sample_curves) == 1 or not result.statistics:
+        for _, curve in result.sample_curves[:1]:
+            if x in curve and y in curve:
+                ax.plot([v * factor for v in curve[x]], curve[y], color=color, label=label, lw=1.2)
+        return
+    st = result.statistics
+    if x not in st or f"{y}_mean" not in st:
+        return
+    for _, curve in result.sample_curves:  # each sample, faint
+        if x in curve and y in curve:
+            ax.plot([v * factor for v in curve[x]], curve[y], color=color, alpha=0.15, lw=0.6)
+    xs = [v * factor for v in st[x]]
+    mean, std = st[f"{y}_mean"], st[f"{y}_std"]
+    ax.plot(xs, mean, color=color, lw=1.6, label=label)
+    lo = [m - s if math.isfinite(s) else m for m, s in zip(mean, std)]
+    hi = [m + s if math.isfinite(s) else m for m, s in zip(mean, std)]
+    ax.fill_between(xs, lo, hi, color=color, alpha=0.25, lw=0)
+
+
+def save(fig, out_dir, name):
+    path = os.path.join(out_dir, f"{name}.png")
+    tmp = f"{path}.tmp.{os.getpid()}"
+    fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    os.replace(tmp, path)
+    return f"figures/{name}.png"
+
+
+COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:gray"]
+
+
+def curve_figure(spec, results, out_dir):
+    runs = [results[r] for r in spec.get("runs", []) if r in results and results[r].sample_curves]
+    if not runs:
+        return None
+    ys = spec.get("y", ["q_over_p", "eps_v"])
+    x = spec.get("x", "eps_1")
+    rescale = spec.get("x_rescale", "")
+    fig, axes = plt.subplots(1, len(ys), figsize=(5.2 * len(ys), 3.8), squeeze=False)
+    for ax, y in zip(axes[0], ys):
+        for i, r in enumerate(runs):
+            draw_curves(ax, r, x, y, f"{r.name} ({r.count_text()})", x_factor(r, rescale), COLORS[i % len(COLORS)])
+        if spec.get("slope_run") in results and y == "q_over_p":
+            s = results[spec["slope_run"]]
+            e = s.scalars.get(spec.get("slope_key", "young_modulus"), {}).get("mean")
+            p = s.value("sample", "pressure", 1.0)
+            if e:
+                top = max(max(c["q_over_p"]) for _, c in runs[0].sample_curves if "q_over_p" in c)
+                eps = 0.5 * top / (e / p)
+                ax.plot([0, eps], [0, 0.5 * top], "k--", lw=1, label=f"slope E/P = {fmt(e / p)}")
+        xl = {"kappa": f"kappa * {x}", "pressure^-2/3": f"{x} / (P / 100 kPa)^(2/3)"}.get(rescale, x)
+        ax.set_xlabel(xl)
+        ax.set_ylabel(LABELS.get(y, y))
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(spec.get("title", spec["name"]), fontsize=10)
+    src = save(fig, out_dir, spec["name"])
+    what = ", ".join(LABELS.get(y, y) for y in ys)
+    how = "mean over samples with a one-standard-deviation band (faint lines: the samples); a single sample as its curve"
+    caption = (f"{spec.get('title', '')}. {what} against {xl}; {how}. "
+               + "; ".join(f"{r.name}: {r.parameters()}, {r.count_text()}" for r in runs) + ".")
+    return src, caption
+
+
+def per_sample_values(result, key):
+    col = result.per_sample.get(key, [])
+    names = result.per_sample.get("sample", [])
+    return {str(n): v for n, v in zip(names, col) if isinstance(v, float) and math.isfinite(v)}
+
+
+def histogram_figure(spec, results, out_dir):
+    key = spec.get("key", "q1_over_p")
+    runs = [results[r] for r in spec.get("runs", []) if r in results and per_sample_values(results[r], key)]
+    if not runs:
+        return None
+    fig, ax = plt.subplots(figsize=(5.5, 3.8))
+    for i, r in enumerate(runs):
+        vals = list(per_sample_values(r, key).values())
+        ax.hist(vals, bins=max(3, min(12, len(vals))), alpha=0.5, color=COLORS[i % len(COLORS)],
+                label=f"N = {r.value('sample', 'n', '?')} ({len(vals)} samples)")
+    ax.set_xlabel(key)
+    ax.set_ylabel("samples")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.suptitle(spec.get("title", spec["name"]), fontsize=10)
+    src = save(fig, out_dir, spec["name"])
+    stats = "; ".join(f"{r.name} ({r.parameters()}): mean {fmt(r.scalars.get(key, {}).get('mean'))}, "
+                      f"std {fmt(r.scalars.get(key, {}).get('std'))} over {len(per_sample_values(r, key))} samples"
+                      for r in runs)
+    return src, f"{spec.get('title', '')}: histogram of {key} over the samples. {stats}."
+
+
+def scatter_figure(spec, results, out_dir):
+    xr = results.get(spec.get("x_run", ""))
+    if not xr:
+        return None
+    xs = per_sample_values(xr, spec.get("x_key", "qu_over_p"))
+    runs = [results[r] for r in spec.get("runs", []) if r in results]
+    key = spec.get("key", "q1_over_p")
+    pairs = [(r, [(xs[s], v) for s, v in per_sample_values(r, key).items() if s in xs]) for r in runs]
+    pairs = [(r, p) for r, p in pairs if p]
+    if not pairs:
+        return None
+    fig, ax = plt.subplots(figsize=(4.8, 4.2))
+    lo = min(min(a, b) for _, p in pairs for a, b in p)
+    hi = max(max(a, b) for _, p in pairs for a, b in p)
+    ax.plot([lo, hi], [lo, hi], "k--", lw=0.8, label="y = x")
+    for i, (r, p) in enumerate(pairs):
+        ax.plot([a for a, _ in p], [b for _, b in p], "o", color=COLORS[i % len(COLORS)],
+                label=f"{r.name} ({len(p)} samples)")
+    ax.set_xlabel(f"{spec.get('x_key')} ({xr.name})")
+    ax.set_ylabel(key)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.suptitle(spec.get("title", spec["name"]), fontsize=10)
+    src = save(fig, out_dir, spec["name"])
+    ratios = "; ".join(f"{r.name}: mean {key} / {spec.get('x_key')} = {fmt(sum(b / a for a, b in p) / len(p))} "
+                       f"over {len(p)} samples" for r, p in pairs)
+    return src, (f"{spec.get('title', '')}: {key} of each sample against its {spec.get('x_key')} "
+                 f"({xr.parameters()}). {ratios}.")
+
+
+def scaling_figure(spec, scalings, out_dir):
+    data = scalings.get(spec.get("scaling", ""))
+    if not data or not data.get("points"):
+        return None
+    pts = data["points"]
+    fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    for i, (key, col) in enumerate((("q_over_p", "std_q_over_p"), ("eps_v", "std_eps_v"))):
+        n = [p["n"] for p in pts]
+        y = [p[col] for p in pts]
+        ax.loglog(n, y, "o", color=COLORS[i], label=f"std {LABELS.get(key, key)}")
+        fit = data.get(key, {})
+        if fit.get("exponent") is not None and fit.get("prefactor") is not None:
+            nn = [min(n), max(n)]
+            ax.loglog(nn, [fit["prefactor"] * v ** fit["exponent"] for v in nn], "-", color=COLORS[i],
+                      label=f"N^{fmt(fit['exponent'], 3)}")
+    ax.set_xlabel("N (grains)")
+    ax.set_ylabel("standard deviation over samples")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3, which="both")
+    fig.suptitle(spec.get("title", spec["name"]), fontsize=10)
+    src = save(fig, out_dir, spec["name"])
+    fits = "; ".join(f"{k}: exponent {fmt(data.get(k, {}).get('exponent'), 3)} +- "
+                     f"{fmt(data.get(k, {}).get('exponent_error'), 2)}" for k in ("q_over_p", "eps_v"))
+    counts = ", ".join(f"N = {fmt(p['n'])}: {p['samples']} samples" for p in pts)
+    return src, (f"{spec.get('title', '')}: standard deviations of q/P and eps_v averaged over the grid "
+                 f"0 <= eps_1 <= 0.02, fitted by a power law of N ({fits}; -1/2 for independent regions). {counts}.")
+
+
+def scalar_rows(results):
+    rows = []
+    for r in results.values():
+        for k in TABLE_KEYS:
+            if k in r.scalars:
+                v = r.scalars[k]
+                rows.append([r.name, k, str(v.get("count", "")), fmt(v.get("mean")), fmt(v.get("std"))])
+    return rows
+
+
+def fluctuation_rows(results):
+    rows = []
+    for r in results.values():
+        f = r.fluctuations
+        if f and f.get("std_q_over_p") is not None:
+            rows.append([r.name, fmt(f.get("n")), str(f.get("samples")), fmt(f.get("covered_eps_1")),
+                         fmt(f.get("std_q_over_p")), fmt(f.get("std_eps_v"))])
+    return rows
+
+
+def md_table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def html_table(header, rows):
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in rows)
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+STYLE = ("body{font-family:sans-serif;max-width:70em;margin:2em auto;padding:0 1em;color:#222}"
+         "table{border-collapse:collapse;margin:1em 0;font-size:90%}td,th{border:1px solid #bbb;padding:2px 8px;"
+         "text-align:right}th{background:#eee}td:first-child,td:nth-child(2){text-align:left}"
+         "figure{margin:1.5em 0}img{max-width:100%}figcaption{font-size:90%;color:#444}")
+
+
+def main(argv):
+    if len(argv) != 2:
+        print("usage: report.py DIR", file=sys.stderr)
+        return 2
+    root = argv[1]
+    results = discover(root)
+    scalings = {}
+    for f in sorted(os.listdir(root)):
+        data = read_json(os.path.join(root, f)) if f.endswith(".json") else None
+        if isinstance(data, dict) and "points" in data and "q_over_p" in data:
+            scalings[f[:-5]] = data
+    if not results and not scalings:
+        print(f"staircase report: error: no results in {root} (ensemble folders with ensemble.json, or run "
+              f"folders with curve.csv and summary.json)", file=sys.stderr)
+        return 2
+    out_dir = os.path.join(root, "figures")
+    os.makedirs(out_dir, exist_ok=True)
+    plan = (read_json(os.path.join(root, "reproduce.json")) or {})
+    specs = list(plan.get("plan_content", {}).get("figure", []))
+    shown = {r for s in specs for r in s.get("runs", []) + [s.get("x_run", ""), s.get("slope_run", "")]}
+    for name in sorted(results):  # results no figure of the plan shows: one figure each
+        if name not in shown and results[name].sample_curves:
+            specs.append({"name": "run-" + name.replace("/", "-").replace(".", "_"), "title": name, "runs": [name]})
+    figures = []
+    for spec in specs:
+        kind = spec.get("kind", "curves")
+        made = {"curves": curve_figure, "histogram": histogram_figure, "scatter": scatter_figure}.get(kind)
+        fig = scaling_figure(spec, scalings, out_dir) if kind == "scaling" else (made(spec, results, out_dir) if made else None)
+        if fig:
+            figures.append((spec.get("study", ""), spec.get("title", spec["name"]), *fig))
+
+    title = f"staircase report: {os.path.basename(os.path.abspath(root))}"
+    intro = (f"{len(results)} result folders ({sum(r.ensemble for r in results.values())} ensembles)"
+             + (f", scale `{plan['scale']}` of `staircase reproduce`, {fmt(plan.get('seconds'))} s of runs" if plan.get("scale") else ""))
+    sc_header = ["result", "key", "count", "mean", "std"]
+    fl_header = ["ensemble", "N", "samples", "eps_1 covered", "std q/P", "std eps_v"]
+    fit_header = ["fit", "quantity", "exponent", "error", "prefactor", "points"]
+    fit_rows = [[name, k, fmt(d[k].get("exponent"), 3), fmt(d[k].get("exponent_error"), 2), fmt(d[k].get("prefactor")),
+                 str(d[k].get("points"))] for name, d in scalings.items() for k in ("q_over_p", "eps_v") if k in d]
+    runs_header = ["result", "parameters", "samples"]
+    runs_rows = [[r.name, r.parameters(), r.count_text()] for r in results.values()]
+
+    md = [f"# {title}", "", intro + ".", "", "## Results", "", md_table(runs_header, runs_rows), ""]
+    hp = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+          f"<style>{STYLE}</style></head><body><h1>{html.escape(title)}</h1><p>{html.escape(intro)}.</p>",
+          "<h2>Results</h2>", html_table(runs_header, runs_rows)]
+    md += ["## Figures", ""]
+    hp.append("<h2>Figures</h2>")
+    for study, ftitle, src, caption in figures:
+        head = f"Study {study}: {ftitle}" if study else ftitle
+        md += [f"### {head}", "", f"![{ftitle}]({src})", "", caption, ""]
+        hp.append(f"<figure><h3>{html.escape(head)}</h3><img src='{html.escape(src)}' alt='{html.escape(ftitle)}'>"
+                  f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+    md += ["## Scalars (mean and standard deviation over samples)", "", md_table(sc_header, scalar_rows(results)), ""]
+    hp += ["<h2>Scalars (mean and standard deviation over samples)</h2>", html_table(sc_header, scalar_rows(results))]
+    if fluctuation_rows(results):
+        md += ["## Fluctuations over 0 <= eps_1 <= 0.02", "", md_table(fl_header, fluctuation_rows(results)), ""]
+        hp += ["<h2>Fluctuations over 0 &lt;= eps_1 &lt;= 0.02</h2>", html_table(fl_header, fluctuation_rows(results))]
+    if fit_rows:
+        md += ["## Fluctuation exponent (std = prefactor * N^exponent)", "", md_table(fit_header, fit_rows), ""]
+        hp += ["<h2>Fluctuation exponent (std = prefactor * N^exponent)</h2>", html_table(fit_header, fit_rows)]
+    hp.append("</body></html>")
+    atomic_write(os.path.join(root, "report.md"), "\n".join(md) + "\n")
+    atomic_write(os.path.join(root, "report.html"), "\n".join(hp) + "\n")
+    print(f"staircase report: {len(figures)} figures, {os.path.join(root, 'report.md')} and "
+          f"{os.path.join(root, 'report.html')}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
