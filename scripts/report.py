@@ -213,7 +213,7 @@ def curve_figure(spec, results, out_dir):
     ys = spec.get("y", ["q_over_p", "eps_v"])
     x = spec.get("x", "eps_1")
     rescale = spec.get("x_rescale", "")
-    fig, axes = plt.subplots(1, len(ys), figsize=(5.2 * len(ys), 3.8), squeeze=False)
+    fig, axes = plt.subplots(1, len(ys), figsize=(5.2 * len(ys), 3.8), squeeze=False, constrained_layout=True)
     for ax, y in zip(axes[0], ys):
         for i, r in enumerate(runs):
             draw_curves(ax, r, x, y, f"{r.name} ({r.count_text()})", x_factor(r, rescale), COLORS[i % len(COLORS)])
