@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <sstream>
@@ -146,6 +147,13 @@ std::string utc_now() {
 
 int reproduce_command(const ReproduceArgs& args) {
   if (args.scale.empty()) throw io::InputError("reproduce: --scale is empty");
+  // Under mpirun every rank would run the whole plan: the ranks are for the ensembles (--list).
+  for (const char* size : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"})
+    if (const char* v = std::getenv(size); v && std::atoi(v) > 1)
+      throw io::InputError(fmt::format("reproduce: started under mpirun with {} ranks; run `staircase reproduce --scale {} "
+                                       "--list` and each printed `staircase ensemble` under mpirun instead, then "
+                                       "`staircase reproduce` once more on one machine for the fits and the report",
+                                       v, args.scale));
   const fs::path plan_path = args.plan.empty() ? find_project_file("studies/reproduce.toml") : fs::path(args.plan);
   if (!fs::exists(plan_path)) throw io::InputError(fmt::format("reproduce: no plan file {}", plan_path.string()));
   const Plan plan = read_plan(plan_path, args.scale);
