@@ -162,7 +162,7 @@ def discover(root):
         elif "summary.json" in files and "curve.csv" in files:
             found[rel] = Result(path, rel)
         dirs[:] = [d for d in dirs if d not in ("figures", "statistics")]
-    return found
+    return dict(sorted(found.items()))
 
 
 def x_factor(result, rescale):
@@ -339,7 +339,8 @@ def fluctuation_rows(results):
     rows = []
     for r in results.values():
         f = r.fluctuations
-        if f and f.get("std_q_over_p") is not None:
+        # Only tests that cover a tenth of the interval or more (not the SEM paths, strains of 1e-4).
+        if f and f.get("std_q_over_p") is not None and (f.get("covered_eps_1") or 0) >= 0.1 * (f.get("eps_1_max") or 0.02):
             rows.append([r.name, fmt(f.get("n")), str(f.get("samples")), fmt(f.get("covered_eps_1")),
                          fmt(f.get("std_q_over_p")), fmt(f.get("std_eps_v"))])
     return rows
