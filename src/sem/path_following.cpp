@@ -23,6 +23,8 @@ constexpr double kFlickerForce = 1e-4;
 // K is refactorized when its low-rank part exceeds this rank, or when the factorized K0 is this many
 // events old (K0 holds the geometry and forces of its state: the geometric terms drift slowly).
 constexpr int kMaxLowRank = 64;
+// A contact with more events than this in one cascade (at one load level) is cycling.
+constexpr int kMaxCascadeVisits = 4;
 constexpr long long kMaxFactorAge = 64;
 
 // One leg of the load program: from the current q to target, loading (q rising) or unloading.
@@ -127,10 +129,23 @@ class PathFollower {
         correct(at_record || direction * (leg.target - q_) <= 1e-12 * def_.pressure);
         last_work_ = step * step * work;
         last_stiffness_ = stiffness;
-        // Events at one load level follow one another (a cascade); a cascade that does not end means
-        // the statuses cannot settle.
-        zero_steps = step > 1e-13 * def_.pressure ? 0 : zero_steps + 1;
-        if (zero_steps > 4 * static_cast<long long>(net_.size()) + 100)
+        // Events at one load level follow one another (a cascade); a cascade in which one contact
+        // comes back again and again (a cycle of statuses), or that does not end, means the
+        // statuses cannot settle.
+        if (step > 1e-13 * def_.pressure) {
+          zero_steps = 0;
+          for (std::size_t c : cascade_contacts_) cascade_events_[c] = 0;
+          cascade_contacts_.clear();
+        } else {
+          ++zero_steps;
+        }
+        bool cycling = false;
+        if (event != EventKind::none && zero_steps > 0) {
+          if (cascade_events_.size() != net_.size()) cascade_events_.assign(net_.size(), 0);
+          if (cascade_events_[event_contact]++ == 0) cascade_contacts_.push_back(event_contact);
+          cycling = cascade_events_[event_contact] > kMaxCascadeVisits;
+        }
+        if (cycling || zero_steps > 4 * static_cast<long long>(net_.size()) + 100)
           return finish(out, "no consistent set of contact statuses (events cascade at one load level)");
         fresh = event != EventKind::none;
         if (fresh) {
@@ -596,6 +611,8 @@ class PathFollower {
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
   long long events_ = 0, status_flips_ = 0, status_iterations_ = 0;
   std::vector<double> dn_, dt_;
+  std::vector<int> cascade_events_;          // events per contact in the current cascade
+  std::vector<std::size_t> cascade_contacts_;  // the contacts that have some
   std::deque<double> stiffness_history_, q_history_;
 };
 
