@@ -5,6 +5,8 @@
 // Slow (tens of seconds: the stiff preparations), not in CI.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <fmt/format.h>
 
 #include "staircase/experiment/protocol_config.hpp"
@@ -35,6 +37,8 @@ double q1_over_qu(const dynamics::System<2>& sample, double q_u, sem::SlidingRul
   def.parts.sliding_rule = rule;
   auto s = sample;
   const auto outcome = sem::follow_path(s, def, {});
+  std::printf("  %s: q1/q_u %.5f (%s, %lld events)\n", rule == sem::SlidingRule::associated ? "associated" : "non-associated",
+              outcome.q1 / q_u, outcome.reason.c_str(), outcome.events);
   return outcome.q1 / q_u;
 }
 
