@@ -135,7 +135,9 @@ class Result:
         return ", ".join(parts)
 
     def count_text(self):
-        n = len(self.sample_curves) if self.ensemble else 1
+        # The complete samples that the statistics counted (ensembles without curves, such as
+        # yield or moduli, have scalars only).
+        n = max(self.samples, len(self.sample_curves)) if self.ensemble else 1
         if self.ensemble:
             return f"{n} sample{'s' if n != 1 else ''}"
         return "1 run"
