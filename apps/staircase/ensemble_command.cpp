@@ -61,26 +61,11 @@ void check_same_configuration(const fs::path& dir, const std::string& resolved) 
   const auto path = dir / "config.resolved.toml";
   std::error_code ec;
   if (!fs::exists(path, ec)) return;
-  const auto before = experiment::resolved_values(read_text(path));
-  const auto now = experiment::resolved_values(resolved);
-  std::string differences;
-  int count = 0;
-  auto note = [&](const std::string& key, const std::string& was, const std::string& is) {
-    if (key == "output.progress" || key == "integration.threads") return;  // change no result
-    if (count++ < 8) differences += fmt::format("{}{} = {} (ensemble: {})", differences.empty() ? "" : ", ", key, is, was);
-  };
-  for (const auto& [key, value] : now) {
-    const auto it = before.find(key);
-    if (it == before.end()) note(key, "absent", value);
-    else if (it->second != value) note(key, it->second, value);
-  }
-  for (const auto& [key, value] : before)
-    if (!now.count(key)) note(key, value, "absent");
-  if (count > 0)
-    throw io::InputError(fmt::format("--out {}: holds an ensemble of another configuration ({}): {}{}; give the same "
+  const std::string differences = experiment::config_differences(read_text(path), resolved, "ensemble");
+  if (!differences.empty())
+    throw io::InputError(fmt::format("--out {}: holds an ensemble of another configuration ({}): {}; give the same "
                                      "experiment and --set options to extend or resume it, or another --out",
-                                     dir.string(), path.string(), differences,
-                                     count > 8 ? fmt::format(" and {} more", count - 8) : ""));
+                                     dir.string(), path.string(), differences));
 }
 
 struct SampleState {

@@ -120,14 +120,14 @@ Checkpoint read_checkpoint(const std::filesystem::path& dir) {
   return c;
 }
 
-void check_same_config(const Checkpoint& c, const io::Config& config, const std::filesystem::path& dir) {
-  const auto before = resolved_values(c.config);
-  const auto now = resolved_values(config.resolved_toml());
+std::string config_differences(const std::string& before_toml, const std::string& now_toml, const std::string& label) {
+  const auto before = resolved_values(before_toml);
+  const auto now = resolved_values(now_toml);
   std::string differences;
   int count = 0;
   auto note = [&](const std::string& key, const std::string& was, const std::string& is) {
     if (key == "output.progress" || key == "integration.threads") return;  // change no result
-    if (count++ < 8) differences += fmt::format("{}{} = {} (checkpoint: {})", differences.empty() ? "" : ", ", key, is, was);
+    if (count++ < 8) differences += fmt::format("{}{} = {} ({}: {})", differences.empty() ? "" : ", ", key, is, label, was);
   };
   for (const auto& [key, value] : now) {
     const auto it = before.find(key);
@@ -136,11 +136,16 @@ void check_same_config(const Checkpoint& c, const io::Config& config, const std:
   }
   for (const auto& [key, value] : before)
     if (!now.count(key)) note(key, value, "absent");
-  if (count > 0)
+  if (count > 8) differences += fmt::format(" and {} more", count - 8);
+  return differences;
+}
+
+void check_same_config(const Checkpoint& c, const io::Config& config, const std::filesystem::path& dir) {
+  const std::string differences = config_differences(c.config, config.resolved_toml(), "checkpoint");
+  if (!differences.empty())
     throw io::InputError(fmt::format("--resume {}: the configuration differs from the one the checkpoint was made with "
-                                     "({}/config.resolved.toml): {}{}; give the same experiment file and --set options",
-                                     dir.string(), dir.string(), differences,
-                                     count > 8 ? fmt::format(" and {} more", count - 8) : ""));
+                                     "({}/config.resolved.toml): {}; give the same experiment file and --set options",
+                                     dir.string(), dir.string(), differences));
 }
 
 }  // namespace staircase::experiment

@@ -62,6 +62,11 @@ void check_same_config(const Checkpoint& checkpoint, const io::Config& config, c
 // The values of a config.resolved.toml text by "section.key" (the text after " = ", comment removed).
 std::map<std::string, std::string> resolved_values(const std::string& resolved_toml);
 
+// The keys whose values differ between two resolved configurations (output.progress and
+// integration.threads change no result and are ignored), as "key = now (LABEL: before), ..." with
+// at most 8 named; empty when they agree.
+std::string config_differences(const std::string& before_toml, const std::string& now_toml, const std::string& label);
+
 // Exact text of a double (hexadecimal float) and back.
 std::string exact_double(double x);
 double parse_exact_double(const nlohmann::json& value, const std::string& what);
