@@ -29,7 +29,6 @@ bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0, bool same_p
   size_ = k0.rows();
   lu_.factorize(k0);
   ++factorizations_;
-  u_columns_.clear();
   v_columns_.clear();
   z_.resize(size_, 0);
   capacitance_.resize(0, 0);
@@ -43,24 +42,21 @@ bool TangentSolver::update(const int* dofs, int count, const Eigen::MatrixXd& bl
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(block, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::VectorXd& sigma = svd.singularValues();
   if (sigma.size() == 0 || !(sigma[0] > 0.0)) return true;
-  const Eigen::Index before = static_cast<Eigen::Index>(u_columns_.size());
+  const Eigen::Index before = static_cast<Eigen::Index>(v_columns_.size());
   for (Eigen::Index i = 0; i < sigma.size() && sigma[i] > kRankTolerance * sigma[0]; ++i) {
-    SparseColumn u, v;
-    Eigen::VectorXd dense = Eigen::VectorXd::Zero(size_);
+    SparseColumn v;
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(size_);  // the column of U, P W_i s_i
     for (int a = 0; a < count; ++a) {
-      u.dof.push_back(dofs[a]);
-      u.value.push_back(svd.matrixU()(a, i) * sigma[i]);
       v.dof.push_back(dofs[a]);
       v.value.push_back(svd.matrixV()(a, i));
-      dense[dofs[a]] += u.value.back();
+      u[dofs[a]] += svd.matrixU()(a, i) * sigma[i];
     }
-    u_columns_.push_back(std::move(u));
     v_columns_.push_back(std::move(v));
     z_.conservativeResize(size_, z_.cols() + 1);
-    z_.col(z_.cols() - 1) = lu_.solve(dense);
+    z_.col(z_.cols() - 1) = lu_.solve(u);
     ++solves_;
   }
-  const Eigen::Index r = static_cast<Eigen::Index>(u_columns_.size());
+  const Eigen::Index r = static_cast<Eigen::Index>(v_columns_.size());
   capacitance_.conservativeResize(r, r);
   for (Eigen::Index i = 0; i < r; ++i)
     for (Eigen::Index j = (i < before ? before : 0); j < r; ++j) capacitance_(i, j) = (i == j) + v_columns_[i].dot(z_.col(j));
@@ -78,7 +74,7 @@ Eigen::VectorXd TangentSolver::solve(const Eigen::VectorXd& b) {
   const auto start = std::chrono::steady_clock::now();
   Eigen::VectorXd y = lu_.solve(b);
   ++solves_;
-  if (!u_columns_.empty()) {
+  if (!v_columns_.empty()) {
     Eigen::VectorXd t(static_cast<Eigen::Index>(v_columns_.size()));
     for (std::size_t i = 0; i < v_columns_.size(); ++i) t[static_cast<Eigen::Index>(i)] = v_columns_[i].dot(y);
     y.noalias() -= z_ * capacitance_lu_.solve(t);

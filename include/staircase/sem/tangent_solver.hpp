@@ -31,14 +31,14 @@ class TangentSolver {
   // x = K^-1 b with the current operator.
   Eigen::VectorXd solve(const Eigen::VectorXd& b);
 
-  int rank() const { return static_cast<int>(u_columns_.size()); }
+  int rank() const { return static_cast<int>(v_columns_.size()); }
   long long factorizations() const { return factorizations_; }
   long long solves() const { return solves_; }  // sparse triangular solve pairs, updates included
   double factor_seconds() const { return factor_seconds_; }
   double solve_seconds() const { return solve_seconds_; }
 
  private:
-  struct SparseColumn {  // a column of U or V: a few entries
+  struct SparseColumn {  // a column of V: a few entries
     std::vector<int> dof;
     std::vector<double> value;
     double dot(const Eigen::VectorXd& x) const;
@@ -49,7 +49,7 @@ class TangentSolver {
   Eigen::KLU<Eigen::SparseMatrix<double>> lu_;
   bool analyzed_ = false;
   Eigen::Index size_ = 0;
-  std::vector<SparseColumn> u_columns_, v_columns_;
+  std::vector<SparseColumn> v_columns_;  // U enters only through Z = K0^-1 U
   Eigen::MatrixXd z_;            // K0^-1 U, one column per rank
   Eigen::MatrixXd capacitance_;  // I + V^T Z
   Eigen::PartialPivLU<Eigen::MatrixXd> capacitance_lu_;
