@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "balanced_ranges.hpp"
 #include "staircase/contact/interaction.hpp"
 
 namespace staircase::dynamics {
@@ -18,6 +19,8 @@ struct PairScratch {
   std::array<std::vector<double>, kRotationDofs<D>> moment;  // n x F_T
   std::vector<double> half_overlap;                          // levers are R - h/2 (centre to contact point)
   std::vector<std::array<double, 2>> block_dissipation;      // damping, friction per block of pairs
+  BalancedRanges resolve_ranges;                              // blocks of pairs per thread
+  BalancedRanges gather_ranges;                               // grains per thread
   void resize(std::size_t n) {
     for (auto& a : force) a.resize(n);
     for (auto& a : moment) a.resize(n);
@@ -276,7 +279,9 @@ template <int D>
 
 // Resolve, then add each touching pair's force to its grains. One thread scatters in pair order;
 // several threads resolve in parallel and then gather per grain in pair order (Incidence), which adds
-// the same numbers in the same order: the trajectory does not depend on the thread count.
+// the same numbers in the same order: the trajectory does not depend on the thread count. (A scatter
+// by several threads, each onto its own block of grains, was tried: on 2 threads it was about 8 %
+// slower per step than this gather.)
 template <int D, class Law>
 void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairScratch<D>& scratch,
                  double gap_closure) {
@@ -290,7 +295,8 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
   // (touching at the last build) are resolved in full, blocks of the idle group probed first.
   // Idle pairs beyond probe_end cannot touch (their gap at the build exceeds any closure since): they
   // are skipped, their history was cleared at the build.
-  constexpr std::size_t kBlock = 1024;
+  constexpr std::size_t kBlock = 256;            // also the unit of work handed to a thread
+  constexpr std::size_t kParallelPairs = 2048;  // below, a parallel region costs more than it saves
   const std::size_t active = std::min(pairs.active, n_pairs);
   const std::size_t probe_end = std::max(active, pairs.probe_end(gap_closure));
   const std::size_t active_blocks = (active + kBlock - 1) / kBlock;
@@ -317,7 +323,7 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
       add_to_grain<D>(p, pairs.j[c], scratch, c, true);
     }
   };
-  if (omp_get_max_threads() <= 1 || n_pairs < 2 * kBlock) {
+  if (omp_get_max_threads() <= 1 || n_pairs < kParallelPairs) {
     for (auto& a : p.f) std::fill(a.begin(), a.end(), 0.0);
     for (auto& a : p.torque) std::fill(a.begin(), a.end(), 0.0);
     for (std::size_t b = 0; b < blocks; ++b) resolve_block(b);
@@ -328,13 +334,31 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
   } else {
     const auto& inc = s.neighbors.incidence();
     const std::size_t n = p.size();
+    // Each thread resolves a contiguous run of blocks and gathers a contiguous run of grains, the
+    // same runs from step to step but for the small moves that even out the measured times
+    // (BalancedRanges). Probing an idle pair costs about a quarter of resolving an active one.
+    auto block_weight_before = [&](std::size_t b) {
+      const double in_active = static_cast<double>(std::min(b * kBlock, active));
+      const double in_idle = static_cast<double>(std::min(b * kBlock, probe_end) - std::min(b * kBlock, active));
+      return in_active + 0.25 * in_idle;
+    };
+    auto ends_before = [&](std::size_t g) { return static_cast<double>(inc.offsets[g]); };
+    BalancedRanges& by_block = scratch.resolve_ranges;
+    BalancedRanges& by_grain = scratch.gather_ranges;
 #pragma omp parallel
     {
-      // Dynamic: active blocks cost more than idle ones (measured faster than contiguous halves).
-#pragma omp for schedule(dynamic, 1)
-      for (std::size_t b = 0; b < blocks; ++b) resolve_block(b);
-#pragma omp for schedule(static)
-      for (std::size_t g = 0; g < n; ++g) {
+      const int me = omp_get_thread_num();
+#pragma omp single
+      {
+        by_block.prepare(omp_get_num_threads(), blocks, block_weight_before);
+        by_grain.prepare(omp_get_num_threads(), n, ends_before);
+      }  // implicit barrier: every thread sees the ranges
+      const double start = omp_get_wtime();
+      for (std::size_t b = by_block.begin(me); b < by_block.end(me); ++b) resolve_block(b);
+      by_block.record(me, omp_get_wtime() - start);
+#pragma omp barrier
+      const double gather_start = omp_get_wtime();
+      for (std::size_t g = by_grain.begin(me); g < by_grain.end(me); ++g) {
         // Sums kept in registers, in the same order as the scatter (which starts from zero).
         KVec<D> f = KVec<D>::zero();
         KRot<D> t = KRot<D>::zero();
@@ -349,7 +373,10 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
         for (int a = 0; a < D; ++a) p.f[a][g] = f[a];
         for (int a = 0; a < kRotationDofs<D>; ++a) p.torque[a][g] = t[a];
       }
+      by_grain.record(me, omp_get_wtime() - gather_start);
     }
+    by_block.rebalance();
+    by_grain.rebalance();
   }
   add_touching_idle_pairs();
   for (const auto& sums : block_sums) {
