@@ -345,35 +345,38 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
     auto ends_before = [&](std::size_t g) { return static_cast<double>(inc.offsets[g]); };
     BalancedRanges& by_block = scratch.resolve_ranges;
     BalancedRanges& by_grain = scratch.gather_ranges;
+    const int threads = omp_get_max_threads();
+    by_block.prepare(threads, blocks, block_weight_before);
+    by_grain.prepare(threads, n, ends_before);
 #pragma omp parallel
     {
-      const int me = omp_get_thread_num();
-#pragma omp single
-      {
-        by_block.prepare(omp_get_num_threads(), blocks, block_weight_before);
-        by_grain.prepare(omp_get_num_threads(), n, ends_before);
-      }  // implicit barrier: every thread sees the ranges
-      const double start = omp_get_wtime();
-      for (std::size_t b = by_block.begin(me); b < by_block.end(me); ++b) resolve_block(b);
-      by_block.record(me, omp_get_wtime() - start);
-#pragma omp barrier
-      const double gather_start = omp_get_wtime();
-      for (std::size_t g = by_grain.begin(me); g < by_grain.end(me); ++g) {
-        // Sums kept in registers, in the same order as the scatter (which starts from zero).
-        KVec<D> f = KVec<D>::zero();
-        KRot<D> t = KRot<D>::zero();
-        const double radius = p.radius[g];
-        for (std::uint32_t e = inc.offsets[g]; e < inc.offsets[g + 1]; ++e) {
-          const std::uint32_t c = inc.entries[e] >> 1;
-          const bool is_j = (inc.entries[e] & 1u) != 0;
-          for (int a = 0; a < D; ++a) f[a] += is_j ? scratch.force[a][c] : -scratch.force[a][c];
-          const double lever = radius - scratch.half_overlap[c];
-          for (int a = 0; a < kRotationDofs<D>; ++a) t[a] -= lever * scratch.moment[a][c];
-        }
-        for (int a = 0; a < D; ++a) p.f[a][g] = f[a];
-        for (int a = 0; a < kRotationDofs<D>; ++a) p.torque[a][g] = t[a];
+      // A team smaller than asked for (nested or dynamic teams) takes the ranges in turn.
+      const int me = omp_get_thread_num(), team = omp_get_num_threads();
+      for (int r = me; r < threads; r += team) {
+        const double start = omp_get_wtime();
+        for (std::size_t b = by_block.begin(r); b < by_block.end(r); ++b) resolve_block(b);
+        by_block.record(r, omp_get_wtime() - start);
       }
-      by_grain.record(me, omp_get_wtime() - gather_start);
+#pragma omp barrier
+      for (int r = me; r < threads; r += team) {
+        const double start = omp_get_wtime();
+        for (std::size_t g = by_grain.begin(r); g < by_grain.end(r); ++g) {
+          // Sums kept in registers, in the same order as the scatter (which starts from zero).
+          KVec<D> f = KVec<D>::zero();
+          KRot<D> t = KRot<D>::zero();
+          const double radius = p.radius[g];
+          for (std::uint32_t e = inc.offsets[g]; e < inc.offsets[g + 1]; ++e) {
+            const std::uint32_t c = inc.entries[e] >> 1;
+            const bool is_j = (inc.entries[e] & 1u) != 0;
+            for (int a = 0; a < D; ++a) f[a] += is_j ? scratch.force[a][c] : -scratch.force[a][c];
+            const double lever = radius - scratch.half_overlap[c];
+            for (int a = 0; a < kRotationDofs<D>; ++a) t[a] -= lever * scratch.moment[a][c];
+          }
+          for (int a = 0; a < D; ++a) p.f[a][g] = f[a];
+          for (int a = 0; a < kRotationDofs<D>; ++a) p.torque[a][g] = t[a];
+        }
+        by_grain.record(r, omp_get_wtime() - start);
+      }
     }
     by_block.rebalance();
     by_grain.rebalance();
