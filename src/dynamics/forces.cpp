@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "balanced_ranges.hpp"
+#include "staircase/dynamics/balanced_ranges.hpp"
 #include "staircase/contact/interaction.hpp"
 
 namespace staircase::dynamics {

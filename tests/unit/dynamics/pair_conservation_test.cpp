@@ -103,13 +103,16 @@ TEST(PairConservation, ObliqueFrictionalCollisionConservesMomentaIn3D) {
   check_oblique_collision<3>(true);
 }
 
-TEST(Determinism, OneThreadAndSeveralGiveTheSameRun) {
-  // Disks, with enough pairs (twice the 4096 above which the force kernel resolves pairs in parallel
-  // and gathers them per grain) that both paths of the kernel run.
+namespace {
+
+// Runs a gas with enough pairs for the parallel path of the force kernel (at least 2048: blocks
+// resolved by several threads, then gathered per grain) on 1 and on 3 threads.
+template <int D>
+void check_same_run_on_one_and_three_threads(int grains, double solid_fraction) {
   scenarios::RandomGasDef def;
-  def.grains = 6000;
+  def.grains = grains;
   def.diameter_min = 0.8;
-  def.solid_fraction = 0.45;
+  def.solid_fraction = solid_fraction;
   def.skin = 0.4;
   def.seed = 5;
   contact::ContactModel model;
@@ -119,7 +122,7 @@ TEST(Determinism, OneThreadAndSeveralGiveTheSameRun) {
   auto run = [&](int threads) {
     const int before = omp_get_max_threads();
     omp_set_num_threads(threads);
-    auto s = scenarios::random_gas_periodic<2>(def, model);
+    auto s = scenarios::random_gas_periodic<D>(def, model);
     s.time_step = dynamics::shortest_contact_period(s, 0.01) / 50.0;
     dynamics::prepare(s);
     for (int k = 0; k < 50; ++k) dynamics::step(s);
@@ -128,13 +131,22 @@ TEST(Determinism, OneThreadAndSeveralGiveTheSameRun) {
   };
   const auto one = run(1);
   const auto many = run(3);
-  std::printf("  %zu candidate pairs\n", one.pairs.size());
-  ASSERT_GT(one.pairs.size(), 8192u) << "too few pairs for the parallel path of the force kernel";
-  for (int a = 0; a < 2; ++a) {
+  std::size_t touching = 0;
+  for (double fn : one.pairs.history.normal_force) touching += fn > 0.0 ? 1 : 0;
+  std::printf("  %dD: %zu candidate pairs, %zu touching at the end\n", D, one.pairs.size(), touching);
+  ASSERT_GT(one.pairs.size(), 4096u) << "too few pairs for the parallel path of the force kernel";
+  ASSERT_GT(touching, 100u) << "too few contacts for the test to mean anything";
+  for (int a = 0; a < D; ++a) {
     EXPECT_EQ(one.particles.x[a], many.particles.x[a]);
     EXPECT_EQ(one.particles.v[a], many.particles.v[a]);
   }
-  EXPECT_EQ(one.particles.w[0], many.particles.w[0]);
+  for (int a = 0; a < kRotationDofs<D>; ++a) EXPECT_EQ(one.particles.w[a], many.particles.w[a]);
   EXPECT_EQ(one.energy.friction_dissipation, many.energy.friction_dissipation);
   EXPECT_EQ(one.energy.damping_dissipation, many.energy.damping_dissipation);
 }
+
+}  // namespace
+
+TEST(Determinism, OneThreadAndSeveralGiveTheSameRun) { check_same_run_on_one_and_three_threads<2>(6000, 0.45); }
+
+TEST(Determinism, OneThreadAndSeveralGiveTheSameRunIn3D) { check_same_run_on_one_and_three_threads<3>(3000, 0.28); }
