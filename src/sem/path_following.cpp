@@ -20,6 +20,11 @@ constexpr std::size_t kStiffnessHistory = 20;
 // A contact below this fraction of the mean normal force whose status the consistency iteration
 // cannot settle is opened.
 constexpr double kFlickerForce = 1e-4;
+// An open contact whose gap is below this fraction of the mean overlap touches: it is at the apex
+// of its Coulomb cone, where its status is decided by the response (see status_check).
+constexpr double kApexGap = 1e-9;
+// Relative rounding allowed in the consistency conditions of the statuses.
+constexpr double kStatusRounding = 1e-10;
 // K is refactorized when its low-rank part exceeds this rank, or when the factorized K0 is this many
 // events old (K0 holds the geometry and forces of its state: the geometric terms drift slowly).
 constexpr int kMaxLowRank = 64;
@@ -73,6 +78,7 @@ class PathFollower {
     double fn = 0.0;
     for (std::size_t c = 0; c < net_.size(); ++c) fn += normal_force(s, net_, c, contact_geometry(s, net_, c));
     mean_normal_force_ = net_.size() ? fn / static_cast<double>(net_.size()) : 0.0;
+    mean_overlap_ = mean_normal_force_ / mean_normal_stiffness_;
     const double axial = s.cell.h(1, 1) > 0.0 ? s.wall_force_upper[1] / s.cell.face_area(1) : 0.0;
     q_ = axial - def.pressure;
   }
@@ -122,7 +128,8 @@ class PathFollower {
         }
         std::size_t event_contact = 0;
         EventKind event = EventKind::none;
-        first_event(step, event_contact, event);
+        double event_sign = 0.0;
+        first_event(step, event_contact, event, event_sign);
         if (event != EventKind::none) at_record = false;
         move(u * step);
         q_ += direction * step;
@@ -149,7 +156,7 @@ class PathFollower {
           return finish(out, "no consistent set of contact statuses (events cascade at one load level)");
         fresh = event != EventKind::none;
         if (fresh) {
-          apply_event(event_contact, event);
+          apply_event(event_contact, event, event_sign);
           ++events_;
         }
         if (sanitize_statuses()) fresh = true;
@@ -224,14 +231,104 @@ class PathFollower {
     }
   }
 
+  bool associated() const { return def_.parts.sliding_rule == SlidingRule::associated; }
+
   bool at_cone(std::size_t c, const ContactGeometry<2>& g) const {
     const double f_n = normal_force(s_, net_, c, g);
     return std::abs(net_.tangential_force[c]) >= net_.friction[c] * f_n * (1.0 - 1e-9);
   }
 
+  // A contact at the apex of its Coulomb cone (F_N = F_T = 0, touching): closed with no normal force
+  // left, or open with no gap. Under the associated rule every open contact is at the apex: its
+  // separation is plastic dilation, not a gap (see status_check).
+  bool at_apex(std::size_t c, const ContactGeometry<2>& g) const {
+    if (net_.status[c] == ContactStatus::open)
+      return associated() || g.overlap - net_.plastic_overlap[c] >= -kApexGap * mean_overlap_;
+    return !(normal_force(s_, net_, c, g) > analysis::kDefaultForceTolerance * mean_normal_force_);
+  }
+
+  // How far the status of contact c is from consistent with the response (dn_, dt_) per unit dq:
+  // 0 when it is consistent (to rounding), else the violation in units of the rounding allowed, with
+  // the status (and slide sign) the response asks for in want, want_sign (SPEC 7.2).
+  //
+  // Away from the apex: a sliding contact goes on sliding iff s dF_T^trial >= mu dF_N^trial, a
+  // sticking contact on the cone slides iff its trial increment points out of it; an open contact
+  // with a gap is free.
+  //
+  // At the apex the three statuses partition the trial increments (dF_N, dF_T) = -(K_N du_N, K_T du_T):
+  //   sticking  iff the trial lies in the cone, mu dF_N >= |dF_T|;
+  //   open      iff the contact does not press: du_N >= 0 (non-associated, a unilateral contact), or,
+  //             associated, iff du lies in the dual cone, du_N >= mu |du_T| (the plastic flow of a
+  //             standard material at the apex is any outward normal of the cone there: the polar
+  //             cone; this is the return of the trial to the apex in the metric of K^-1);
+  //   sliding   otherwise, on the face of the trial's side, s = sign(dF_T) (F_T = 0 says nothing):
+  //             then F_N grows, -K_N du_N > 0 (non-associated) or -k_a (du_N + s mu du_T) > 0.
+  // Each contact thus has exactly one consistent status for a given response. With the "open iff
+  // du_N >= 0" of a gap under the associated rule, a contact closing at the apex with a large slip
+  // had none (open closes it, sticking leaves the cone, sliding dilates it open again).
+  double status_check(std::size_t c, const ContactGeometry<2>& g, ContactStatus& want, double& want_sign) const {
+    const double mu = net_.friction[c];
+    const ContactStatus status = net_.status[c];
+    want = status;
+    want_sign = net_.slide_sign[c];
+    const bool apex = at_apex(c, g);
+    if (!apex && (status == ContactStatus::open || mu == 0.0)) return 0.0;
+    const auto k = contact_stiffness(s_, net_, c, g.overlap);
+    const double trial_n = -k.normal * dn_[c], trial_t = -k.tangential * dt_[c];
+    const double scale = kStatusRounding * (std::abs(trial_n) * std::max(mu, 1.0) + std::abs(trial_t)) + 1e-300;
+    double violation = 0.0;
+    if (apex) {
+      const double inside = mu * trial_n - std::abs(trial_t);  // >= 0: the trial is in the cone
+      const double opening = associated() ? -trial_n - mu * k.normal * std::abs(dt_[c]) : -trial_n;  // K_N du_N [- mu K_N |du_T|]
+      const double ka = mu > 0.0 && associated() ? k.normal * k.tangential / (k.tangential + mu * mu * k.normal) : k.normal;
+      switch (status) {
+        case ContactStatus::open: violation = -opening; break;
+        case ContactStatus::sticking: violation = mu > 0.0 ? -inside : kInfinity; break;
+        case ContactStatus::sliding: {
+          const double s = net_.slide_sign[c];
+          const double rate_n = associated() ? -ka * (dn_[c] + s * mu * dt_[c]) : trial_n;
+          violation = -rate_n * k.normal / ka;  // F_N may not fall below zero (in units of K_N du)
+          if (mu > 0.0) violation = std::max(violation, mu * trial_n - s * trial_t);  // the loading condition
+          break;
+        }
+      }
+      if (!(violation > scale)) return 0.0;
+      if (mu > 0.0 && inside >= 0.0) {
+        want = ContactStatus::sticking;
+      } else if (opening >= 0.0) {
+        want = ContactStatus::open;
+      } else {
+        want = ContactStatus::sliding;
+        want_sign = trial_t >= 0.0 ? 1.0 : -1.0;
+      }
+      return std::min(violation, std::numeric_limits<double>::max()) / scale;
+    }
+    if (status == ContactStatus::sliding) {
+      violation = mu * trial_n - net_.slide_sign[c] * trial_t;  // > 0: it sticks
+      want = ContactStatus::sticking;
+    } else if (at_cone(c, g)) {
+      const double sign = net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0;
+      violation = sign * trial_t - mu * trial_n;  // > 0: it slides
+      want = ContactStatus::sliding;
+      want_sign = sign;
+    }
+    return violation > scale ? violation / scale : 0.0;
+  }
+
+  static std::uint8_t status_bit(ContactStatus status, double sign) {
+    switch (status) {
+      case ContactStatus::sticking: return 1;
+      case ContactStatus::open: return 2;
+      case ContactStatus::sliding: return sign >= 0.0 ? 4 : 8;
+    }
+    return 0;
+  }
+
   // Solves for the response to a unit dq with statuses made consistent with it (SPEC 7.2, 7.3).
   bool consistent_response(double direction, Eigen::VectorXd& u, std::string& failure) {
     std::vector<int> flipped(net_.size(), 0);
+    std::vector<std::uint8_t> tried(net_.size(), 0);  // statuses had in this iteration (status_bit)
+    prune_rattlers();
     for (int iteration = 0; iteration < kMaxStatusIterations; ++iteration) {
       const Eigen::VectorXd b = load_vector(direction);  // the DOFs change when grains leave the network
       if (!factor()) {
@@ -245,96 +342,124 @@ class PathFollower {
         return false;
       }
       contact_increments(u, dn_, dt_);
-      // A contact slides iff the elastic trial increment points out of the cone: s dF_T >= mu dF_N.
-      std::size_t worst = net_.size();
+      struct Flip {
+        std::size_t contact;
+        ContactStatus status;
+        double sign;
+      };
+      std::vector<Flip> flips;
+      std::size_t worst = 0;
       double worst_violation = 0.0;
-      std::vector<std::size_t> flips;
       for (std::size_t c = 0; c < net_.size(); ++c) {
-        const double mu = net_.friction[c];
-        if (net_.status[c] == ContactStatus::open || mu == 0.0) continue;
+        if (net_.status[c] == ContactStatus::open && !in_network(c)) continue;
         const auto g = contact_geometry(s_, net_, c);
-        const auto k = contact_stiffness(s_, net_, c, g.overlap);
-        const double trial_n = -k.normal * dn_[c], trial_t = -k.tangential * dt_[c];
-        const double scale = 1e-10 * (std::abs(trial_n) * mu + std::abs(trial_t));
-        double violation = 0.0;
-        if (net_.status[c] == ContactStatus::sliding) {
-          violation = mu * trial_n - net_.slide_sign[c] * trial_t;  // > 0: it sticks
-        } else if (at_cone(c, g)) {
-          const double sign = net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0;
-          violation = sign * trial_t - mu * trial_n;  // > 0: it slides
-        }
-        if (violation > scale) {
-          flips.push_back(c);
-          if (violation / (scale + 1e-300) > worst_violation) {
-            worst_violation = violation / (scale + 1e-300);
-            worst = c;
+        Flip f{c, net_.status[c], net_.slide_sign[c]};
+        const double violation = status_check(c, g, f.status, f.sign);
+        if (violation > 0.0) {
+          if (violation > worst_violation) {
+            worst_violation = violation;
+            worst = flips.size();
           }
+          flips.push_back(f);
         }
       }
       if (flips.empty()) return true;
       // All at once first; one at a time (the worst) if that does not settle.
-      if (iteration >= kMaxStatusIterations / 2) flips.assign(1, worst);
+      if (iteration >= kMaxStatusIterations / 2) flips = {flips[worst]};
       // A contact that keeps flipping while it carries almost no force is about to open: its status
       // is undecided only by rounding, so it is opened rather than allowed to stall the path.
       bool opened = false;
-      for (std::size_t c : flips) {
-        const auto g = contact_geometry(s_, net_, c);
-        if (++flipped[c] >= 3 && normal_force(s_, net_, c, g) < kFlickerForce * mean_normal_force_) {
-          open_contact(c, g);
+      for (const Flip& f : flips) {
+        const auto g = contact_geometry(s_, net_, f.contact);
+        if (++flipped[f.contact] >= 3 && net_.status[f.contact] != ContactStatus::open && !at_apex(f.contact, g) &&
+            normal_force(s_, net_, f.contact, g) < kFlickerForce * mean_normal_force_) {
+          open_contact(f.contact, g);
           opened = true;
+          ++flicker_openings_;
         }
       }
       if (opened) {
         prune_rattlers();
         continue;
       }
-      for (std::size_t c : flips) {
-        if (net_.status[c] == ContactStatus::sliding) {
-          net_.status[c] = ContactStatus::sticking;
+      for (Flip& f : flips) {
+        // A contact asked back into a status it already had in this iteration is cycling: it gets
+        // one of its statuses not tried yet instead (at the apex any of four, else the other one).
+        const std::size_t c = f.contact;
+        if (tried[c] == 0) tried[c] = status_bit(net_.status[c], net_.slide_sign[c]);
+        if (tried[c] & status_bit(f.status, f.sign)) {
+          const auto g = contact_geometry(s_, net_, c);
+          if (at_apex(c, g)) {
+            const Flip candidates[] = {{c, ContactStatus::sticking, 1.0}, {c, ContactStatus::open, 1.0},
+                                       {c, ContactStatus::sliding, 1.0}, {c, ContactStatus::sliding, -1.0}};
+            for (const Flip& candidate : candidates)
+              if (!(tried[c] & status_bit(candidate.status, candidate.sign)) && (net_.friction[c] > 0.0 || candidate.status != ContactStatus::sticking)) {
+                f = candidate;
+                break;
+              }
+          }
+        }
+        tried[c] |= status_bit(f.status, f.sign);
+        if (f.status == ContactStatus::open) {
+          open_contact(f.contact, contact_geometry(s_, net_, f.contact));
         } else {
-          net_.status[c] = ContactStatus::sliding;
-          net_.slide_sign[c] = net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0;
+          net_.status[f.contact] = f.status;
+          net_.slide_sign[f.contact] = f.sign;
         }
         ++status_flips_;
       }
+      if (std::any_of(flips.begin(), flips.end(), [](const Flip& f) { return f.status == ContactStatus::open; }))
+        prune_rattlers();
     }
     failure = fmt::format("no consistent set of contact statuses after {} iterations", kMaxStatusIterations);
     return false;
   }
 
-  // The largest step (in units of dq) before an event, with the rates of the last consistent response.
-  void first_event(double& step, std::size_t& contact, EventKind& kind) const {
+  // Both grains of contact c are in the network (an open contact of a grain that left it is gone).
+  bool in_network(std::size_t c) const {
+    return net_.in_network[net_.grain_i[c]] && (net_.is_wall(c) || net_.in_network[net_.grain_j[c]]);
+  }
+
+  // The largest step (in units of dq) before an event, with the rates of the last consistent
+  // response. A contact at the apex whose status the response satisfies has none: its force grows
+  // along a ray from the apex inside its domain (sticking, sliding), or it stays open.
+  void first_event(double& step, std::size_t& contact, EventKind& kind, double& sign) const {
     for (std::size_t c = 0; c < net_.size(); ++c) {
       const auto g = contact_geometry(s_, net_, c);
+      if (at_apex(c, g)) {
+        ContactStatus want;
+        double want_sign;
+        if (status_check(c, g, want, want_sign) == 0.0) continue;
+      }
       const auto k = contact_stiffness(s_, net_, c, g.overlap);
       const double mu = net_.friction[c];
-      auto consider = [&](double candidate, EventKind what) {
+      auto consider = [&](double candidate, EventKind what, double face) {
         candidate = std::max(candidate, 0.0);
         if (candidate < step) {
           step = candidate;
           contact = c;
           kind = what;
+          sign = face;
         }
       };
       if (net_.status[c] == ContactStatus::open) {
         const double gap_rate = -dn_[c];  // d(h - h_p)/dq
         const double h = g.overlap - net_.plastic_overlap[c];
-        if (gap_rate > 0.0 && net_.in_network[net_.grain_i[c]] && (net_.is_wall(c) || net_.in_network[net_.grain_j[c]]))
-          consider(-h / gap_rate, EventKind::closes);
+        if (gap_rate > 0.0 && !associated() && in_network(c)) consider(-h / gap_rate, EventKind::closes, 0.0);
         continue;
       }
       const double f_n = normal_force(s_, net_, c, g);
       double rate_n = -k.normal * dn_[c], rate_t = -k.tangential * dt_[c];
       if (net_.status[c] == ContactStatus::sliding) {
         const double smu = net_.slide_sign[c] * mu;
-        if (def_.parts.sliding_rule == SlidingRule::associated && mu > 0.0)
+        if (associated() && mu > 0.0)
           rate_n = -k.normal * k.tangential / (k.tangential + mu * mu * k.normal) * (dn_[c] + smu * dt_[c]);
       } else {
         const double f_t = net_.tangential_force[c];
-        if (rate_t - mu * rate_n > 0.0) consider((mu * f_n - f_t) / (rate_t - mu * rate_n), EventKind::reaches_cone);
-        if (rate_t + mu * rate_n < 0.0) consider(-(mu * f_n + f_t) / (rate_t + mu * rate_n), EventKind::reaches_cone);
+        if (rate_t - mu * rate_n > 0.0) consider((mu * f_n - f_t) / (rate_t - mu * rate_n), EventKind::reaches_cone, 1.0);
+        if (rate_t + mu * rate_n < 0.0) consider(-(mu * f_n + f_t) / (rate_t + mu * rate_n), EventKind::reaches_cone, -1.0);
       }
-      if (rate_n < 0.0) consider(f_n / -rate_n, EventKind::opens);
+      if (rate_n < 0.0) consider(f_n / -rate_n, EventKind::opens, 0.0);
     }
   }
 
@@ -359,7 +484,11 @@ class PathFollower {
     for (int k = 0; k < 2; ++k)
       if (net_.dofs.wall[k] >= 0) s_.cell.h(k, k) += du[net_.dofs.wall[k]];
     for (std::size_t c = 0; c < net_.size(); ++c) {
-      if (net_.status[c] == ContactStatus::open) continue;
+      if (net_.status[c] == ContactStatus::open) {
+        // Associated: an open contact stays at the apex, its separation plastic dilation (status_check).
+        if (associated()) net_.plastic_overlap[c] = contact_geometry(s_, net_, c).overlap;
+        continue;
+      }
       const double mu = net_.friction[c];
       const auto g = contact_geometry(s_, net_, c);
       const auto k = contact_stiffness(s_, net_, c, overlap_before[c]);
@@ -408,13 +537,14 @@ class PathFollower {
     residual_ = largest_out_of_balance(out_of_balance(s_, net_, applied_stress()));
   }
 
-  void apply_event(std::size_t c, EventKind kind) {
+  // face: the side of the cone reached (+1, -1), which the sign of F_T does not give at the apex.
+  void apply_event(std::size_t c, EventKind kind, double face) {
     const auto g = contact_geometry(s_, net_, c);
     switch (kind) {
       case EventKind::reaches_cone: {
         const double f_n = normal_force(s_, net_, c, g);
         net_.status[c] = ContactStatus::sliding;
-        net_.slide_sign[c] = net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0;
+        net_.slide_sign[c] = face != 0.0 ? face : (net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0);
         net_.tangential_force[c] = net_.slide_sign[c] * net_.friction[c] * f_n;
         break;
       }
@@ -422,8 +552,8 @@ class PathFollower {
         open_contact(c, g);
         prune_rattlers();
         break;
-      case EventKind::closes:
-        net_.status[c] = ContactStatus::sticking;
+      case EventKind::closes:  // at the apex: the next consistency iteration settles its status
+        net_.status[c] = net_.friction[c] > 0.0 ? ContactStatus::sticking : ContactStatus::sliding;
         net_.tangential_force[c] = 0.0;
         net_.plastic_overlap[c] = g.overlap;  // touching with zero force
         break;
@@ -439,22 +569,21 @@ class PathFollower {
   }
 
   // Statuses that rounding or a correction left outside their domain: a sticking force beyond the
-  // cone is put on it (sliding), a compressive force that vanished opens the contact, unless the
-  // last response compresses it (a contact that just closed, or reached the cone at its apex, with
-  // zero force and a growing one: opening it would start a cycle of events at one load level).
+  // cone is put on it (sliding); a closed contact that the corrections pulled apart (h < h_p, no
+  // force) is put back to touching, at the apex, where the next consistency iteration settles its
+  // status (opening it here, before the response says so, started cycles of events at one load).
   bool sanitize_statuses() {
-    bool opened = false, changed = false;
+    bool changed = false;
     for (std::size_t c = 0; c < net_.size(); ++c) {
       if (net_.status[c] == ContactStatus::open) continue;
       const auto g = contact_geometry(s_, net_, c);
-      const double f_n = normal_force(s_, net_, c, g);
-      const bool compressed_by_response = c < dn_.size() && dn_[c] < 0.0;
-      if (!(f_n > analysis::kDefaultForceTolerance * mean_normal_force_) && !compressed_by_response) {
-        open_contact(c, g);
-        opened = changed = true;
-        ++events_;
+      if (g.overlap < net_.plastic_overlap[c]) {
+        if (net_.plastic_overlap[c] - g.overlap > kApexGap * mean_overlap_) changed = true;  // more than rounding
+        net_.plastic_overlap[c] = g.overlap;
+        net_.tangential_force[c] = 0.0;
         continue;
       }
+      const double f_n = normal_force(s_, net_, c, g);
       const double mu = net_.friction[c];
       if (net_.status[c] == ContactStatus::sticking && std::abs(net_.tangential_force[c]) > mu * f_n * (1.0 + 1e-9)) {
         net_.status[c] = ContactStatus::sliding;
@@ -464,11 +593,13 @@ class PathFollower {
         changed = true;
       }
     }
-    if (opened) prune_rattlers();
     return changed;
   }
 
-  // Grains left with too few closed contacts leave the network (as in analysis::coordination).
+  // Grains left with too few force-carrying contacts leave the network (as in analysis::coordination):
+  // they carry no force. A contact closed at the apex (F_N = 0) does not count: a grain whose closed
+  // contacts all carry no force has a floppy mode along which sliders at the apex have no stiffness,
+  // and its statuses would be decided by rounding.
   void prune_rattlers() {
     const int minimum = s_.contact.friction_coefficient > 0.0 ? 2 : 3;
     bool changed = true, any = false;
@@ -477,6 +608,8 @@ class PathFollower {
       std::vector<int> count(s_.particles.size(), 0);
       for (std::size_t c = 0; c < net_.size(); ++c) {
         if (net_.status[c] == ContactStatus::open) continue;
+        if (!(normal_force(s_, net_, c, contact_geometry(s_, net_, c)) > analysis::kDefaultForceTolerance * mean_normal_force_))
+          continue;
         ++count[net_.grain_i[c]];
         if (!net_.is_wall(c)) ++count[net_.grain_j[c]];
       }
@@ -607,9 +740,9 @@ class PathFollower {
   long long factored_at_event_ = 0, low_rank_updates_ = 0;
   double q_ = 0.0;
   double last_recorded_q_ = -1.0;
-  double diameter_ = 0.0, mean_radius_ = 0.0, mean_normal_stiffness_ = 1.0, mean_normal_force_ = 0.0;
+  double diameter_ = 0.0, mean_radius_ = 0.0, mean_normal_stiffness_ = 1.0, mean_normal_force_ = 0.0, mean_overlap_ = 0.0;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
-  long long events_ = 0, status_flips_ = 0, status_iterations_ = 0;
+  long long events_ = 0, status_flips_ = 0, status_iterations_ = 0, flicker_openings_ = 0;
   std::vector<double> dn_, dt_;
   std::vector<int> cascade_events_;          // events per contact in the current cascade
   std::vector<std::size_t> cascade_contacts_;  // the contacts that have some
