@@ -16,6 +16,10 @@ namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr int kMaxStatusIterations = 60;
+// A contact flipped this many times in one consistency iteration is cycling; the combinations of
+// the statuses of the cycling contacts are enumerated when there are at most kMaxCombinations.
+constexpr int kCycleFlips = 3;
+constexpr std::size_t kMaxCombinations = 256;
 constexpr std::size_t kStiffnessHistory = 20;
 // A contact below this fraction of the mean normal force whose status the consistency iteration
 // cannot settle is opened.
@@ -315,20 +319,264 @@ class PathFollower {
     return violation > scale ? violation / scale : 0.0;
   }
 
-  static std::uint8_t status_bit(ContactStatus status, double sign) {
-    switch (status) {
-      case ContactStatus::sticking: return 1;
-      case ContactStatus::open: return 2;
-      case ContactStatus::sliding: return sign >= 0.0 ? 4 : 8;
+  struct Flip {
+    std::size_t contact;
+    ContactStatus status;
+    double sign;
+    double violation;
+  };
+
+  // Non-associated rule: the force of a sliding contact does not depend on its du_T, so a grain
+  // whose frictional contacts all slide has a rotation that nothing resists, and K is singular (the
+  // grain's rotation column vanishes). Such a status set is never the consistent one: turning the
+  // grain changes du_T at all its contacts in the same sense, against the slip of the contacts
+  // whose friction torques balance the others'; those stick. So for each grain that the flips would
+  // leave without a sticking contact, one is kept (or made) sticking: the one whose flip to sliding
+  // is the least violated, else the slider closest to sticking (mu dF_N^trial - s dF_T^trial
+  // largest). Its own check then tells whether it may stick. Returns those grains.
+  std::vector<std::uint32_t> keep_rotations_resisted(std::vector<Flip>& flips) const {
+    std::vector<std::uint32_t> guarded;
+    if (associated()) return guarded;
+    std::vector<ContactStatus> next = net_.status;
+    std::vector<int> flip_of(net_.size(), -1);
+    for (std::size_t k = 0; k < flips.size(); ++k) {
+      next[flips[k].contact] = flips[k].status;
+      flip_of[flips[k].contact] = static_cast<int>(k);
     }
-    return 0;
+    std::vector<int> frictional(s_.particles.size(), 0), sticking(s_.particles.size(), 0);
+    auto count = [&](std::size_t c, int sign) {
+      if (next[c] == ContactStatus::open || net_.friction[c] == 0.0) return;
+      for (std::uint32_t g : {net_.grain_i[c], net_.is_wall(c) ? std::uint32_t(-1) : net_.grain_j[c]}) {
+        if (g == std::uint32_t(-1)) continue;
+        frictional[g] += sign;
+        if (next[c] == ContactStatus::sticking) sticking[g] += sign;
+      }
+    };
+    for (std::size_t c = 0; c < net_.size(); ++c) count(c, 1);
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      for (std::uint32_t g : {net_.grain_i[c], net_.is_wall(c) ? std::uint32_t(-1) : net_.grain_j[c]}) {
+        if (g == std::uint32_t(-1) || !net_.in_network[g] || frictional[g] == 0 || sticking[g] > 0) continue;
+        // Grain g has no sticking contact: choose the one to keep sticking among its sliders.
+        std::size_t best = net_.size();
+        double best_score = -kInfinity;
+        bool best_is_flip = false;
+        for (std::size_t d = 0; d < net_.size(); ++d) {
+          if (next[d] != ContactStatus::sliding || net_.friction[d] == 0.0) continue;
+          if (net_.grain_i[d] != g && (net_.is_wall(d) || net_.grain_j[d] != g)) continue;
+          const bool is_flip = flip_of[d] >= 0 && net_.status[d] == ContactStatus::sticking;
+          double score;
+          if (is_flip) {
+            score = -flips[flip_of[d]].violation;
+          } else {
+            const auto k = contact_stiffness(s_, net_, d, contact_geometry(s_, net_, d).overlap);
+            score = d < dn_.size() ? -net_.friction[d] * k.normal * dn_[d] + net_.slide_sign[d] * k.tangential * dt_[d] : 0.0;
+          }
+          if ((is_flip && !best_is_flip) || ((is_flip == best_is_flip) && score > best_score)) {
+            best = d;
+            best_score = score;
+            best_is_flip = is_flip;
+          }
+        }
+        if (best == net_.size()) continue;
+        count(best, -1);
+        next[best] = ContactStatus::sticking;
+        count(best, 1);
+        if (best_is_flip) {
+          flips[flip_of[best]].status = ContactStatus::sticking;  // dropped below
+        } else {
+          flip_of[best] = static_cast<int>(flips.size());
+          flips.push_back({best, ContactStatus::sticking, net_.slide_sign[best], 0.0});
+        }
+        guarded.push_back(g);
+      }
+    }
+    // A flip "to" the status the contact has is none.
+    flips.erase(std::remove_if(flips.begin(), flips.end(),
+                               [&](const Flip& f) { return f.status == net_.status[f.contact] && f.sign == net_.slide_sign[f.contact]; }),
+                flips.end());
+    return guarded;
+  }
+
+  // The closed frictional contacts of the given grains.
+  std::vector<std::size_t> contacts_of(const std::vector<std::uint32_t>& grains) const {
+    std::vector<bool> of(s_.particles.size(), false);
+    for (std::uint32_t g : grains) of[g] = true;
+    std::vector<std::size_t> contacts;
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      if (net_.status[c] == ContactStatus::open || net_.friction[c] == 0.0) continue;
+      if (of[net_.grain_i[c]] || (!net_.is_wall(c) && of[net_.grain_j[c]])) contacts.push_back(c);
+    }
+    return contacts;
+  }
+
+  // The contacts whose flips cycle (flipped at least twice), and the other closed contacts of a
+  // grain that two of them share: such a grain typically has every contact sliding, a rotation no
+  // slider resists, and needs one of its contacts to stick.
+  std::vector<std::size_t> cycling_contacts(const std::vector<int>& flipped) const {
+    std::vector<int> touches(s_.particles.size(), 0);
+    std::vector<bool> chosen(net_.size(), false);
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      if (flipped[c] < 2) continue;
+      chosen[c] = true;
+      ++touches[net_.grain_i[c]];
+      if (!net_.is_wall(c)) ++touches[net_.grain_j[c]];
+    }
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      if (net_.status[c] == ContactStatus::open) continue;
+      if (touches[net_.grain_i[c]] >= 2 || (!net_.is_wall(c) && touches[net_.grain_j[c]] >= 2)) chosen[c] = true;
+    }
+    std::vector<std::size_t> contacts;
+    for (std::size_t c = 0; c < net_.size(); ++c)
+      if (chosen[c]) contacts.push_back(c);
+    return contacts;
+  }
+
+  // The grains of the given contacts that carry almost no force (every contact below kFlickerForce
+  // of the mean normal force) leave the network: they have no consistent status because they are
+  // squeezed out of their cage (two contacts on the cone closing like a wedge), a rearrangement
+  // that carries no load. True if any did.
+  bool expel_weak_grains(const std::vector<std::size_t>& contacts) {
+    std::vector<double> largest(s_.particles.size(), 0.0);
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      if (net_.status[c] == ContactStatus::open) continue;
+      const double f_n = normal_force(s_, net_, c, contact_geometry(s_, net_, c));
+      largest[net_.grain_i[c]] = std::max(largest[net_.grain_i[c]], f_n);
+      if (!net_.is_wall(c)) largest[net_.grain_j[c]] = std::max(largest[net_.grain_j[c]], f_n);
+    }
+    bool any = false;
+    for (std::size_t c : contacts) {
+      for (std::uint32_t g : {net_.grain_i[c], net_.is_wall(c) ? net_.grain_i[c] : net_.grain_j[c]}) {
+        if (!net_.in_network[g] || !(largest[g] < kFlickerForce * mean_normal_force_)) continue;
+        for (std::size_t d = 0; d < net_.size(); ++d)
+          if (net_.status[d] != ContactStatus::open && (net_.grain_i[d] == g || (!net_.is_wall(d) && net_.grain_j[d] == g)))
+            open_contact(d, contact_geometry(s_, net_, d));
+        net_.in_network[g] = false;
+        ++expelled_grains_;
+        any = true;
+      }
+    }
+    if (any) {
+      number_dofs(s_, net_, options_);
+      pattern_ready_ = false;
+      prune_rattlers();
+    }
+    return any;
+  }
+
+  struct Enumeration {
+    std::size_t tried = 0;       // combinations solved (0: too many to try)
+    std::size_t consistent = 0;  // of which consistent, every contact of the network checked
+  };
+
+  // Every combination of the statuses of the given contacts (the others as they are): at the apex
+  // the statuses open, sticking and sliding on either face, elsewhere sticking or sliding (an open
+  // contact with a gap is consistent whatever the response). The first consistent combination is
+  // kept and its response returned in u; if none is, the statuses are restored. A consistent
+  // combination exists and is unique when the incremental problem is well posed; the flips of a
+  // guess-solve-check iteration, which changes every inconsistent contact at once, can cycle
+  // around it (two contacts of one grain, each consistent only when the other has flipped).
+  Enumeration enumerate(double direction, const std::vector<std::size_t>& contacts, Eigen::VectorXd& u) {
+    struct Option {
+      ContactStatus status;
+      double sign;
+    };
+    std::vector<std::vector<Option>> options;
+    std::size_t combinations = 1;
+    for (std::size_t c : contacts) {
+      const auto g = contact_geometry(s_, net_, c);
+      const bool frictional = net_.friction[c] > 0.0;
+      std::vector<Option> o;
+      if (at_apex(c, g)) {
+        o.push_back({ContactStatus::open, 1.0});
+        if (frictional) o.push_back({ContactStatus::sticking, 1.0});
+        o.push_back({ContactStatus::sliding, 1.0});
+        if (frictional) o.push_back({ContactStatus::sliding, -1.0});
+      } else if (net_.status[c] != ContactStatus::open && frictional) {
+        o.push_back({ContactStatus::sticking, 1.0});
+        o.push_back({ContactStatus::sliding, net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0});
+      } else {
+        o.push_back({net_.status[c], net_.slide_sign[c]});
+      }
+      combinations *= o.size();
+      if (combinations > kMaxCombinations) return {};
+      options.push_back(std::move(o));
+    }
+    struct Saved {
+      ContactStatus status;
+      double sign, tangential_force, plastic_overlap;
+    };
+    std::vector<Saved> saved;
+    for (std::size_t c : contacts) saved.push_back({net_.status[c], net_.slide_sign[c], net_.tangential_force[c], net_.plastic_overlap[c]});
+    auto set = [&](std::size_t k, const Option& o) {
+      const std::size_t c = contacts[k];
+      net_.status[c] = o.status;
+      net_.slide_sign[c] = o.sign;
+      net_.tangential_force[c] = saved[k].tangential_force;
+      net_.plastic_overlap[c] = saved[k].plastic_overlap;
+      if (o.status == ContactStatus::open) open_contact(c, contact_geometry(s_, net_, c));
+    };
+    Enumeration e;
+    std::vector<std::size_t> index(contacts.size(), 0), chosen;
+    double best_work = 0.0;
+    const Eigen::VectorXd b = load_vector(direction);
+    for (std::size_t combination = 0; combination < combinations; ++combination) {
+      for (std::size_t k = 0, rest = combination; k < contacts.size(); ++k) {
+        index[k] = rest % options[k].size();
+        rest /= options[k].size();
+        set(k, options[k][index[k]]);
+      }
+      ++e.tried;
+      if (!factor()) continue;
+      const Eigen::VectorXd trial = solver_.solve(b);
+      ++status_iterations_;
+      if (!trial.allFinite()) continue;
+      contact_increments(trial, dn_, dt_);
+      bool consistent = true;
+      for (std::size_t c = 0; c < net_.size() && consistent; ++c) {
+        if (net_.status[c] == ContactStatus::open && !in_network(c)) continue;
+        ContactStatus want;
+        double want_sign;
+        consistent = status_check(c, contact_geometry(s_, net_, c), want, want_sign) == 0.0;
+      }
+      if (!consistent) continue;
+      // Several consistent combinations: the response is not unique (a grain may roll on one
+      // contact or on another). The one kept has the largest second-order work b . u, the lowest
+      // incremental potential u.K u / 2 - b.u = -b.u / 2 of a symmetric tangent: the softest branch.
+      const double work = b.dot(trial);
+      if (e.consistent++ == 0 || work > best_work) {
+        chosen = index;
+        u = trial;
+        best_work = work;
+      }
+    }
+    ++status_enumerations_;
+    if (e.consistent > 1) ++ambiguous_statuses_;
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      if (e.consistent > 0) {
+        set(k, options[k][chosen[k]]);
+        if (saved[k].status != net_.status[contacts[k]] || saved[k].sign != net_.slide_sign[contacts[k]]) ++status_flips_;
+      } else {
+        set(k, {saved[k].status, saved[k].sign});
+        net_.plastic_overlap[contacts[k]] = saved[k].plastic_overlap;
+      }
+    }
+    if (e.consistent > 0) {
+      factor();
+      contact_increments(u, dn_, dt_);
+    }
+    return e;
   }
 
   // Solves for the response to a unit dq with statuses made consistent with it (SPEC 7.2, 7.3).
   bool consistent_response(double direction, Eigen::VectorXd& u, std::string& failure) {
     std::vector<int> flipped(net_.size(), 0);
-    std::vector<std::uint8_t> tried(net_.size(), 0);  // statuses had in this iteration (status_bit)
+    bool guard_enumerated = false;  // the grains without a sticking contact were enumerated once
     prune_rattlers();
+    {  // events may have left a grain with no sticking contact
+      std::vector<Flip> start;
+      keep_rotations_resisted(start);
+      for (const Flip& f : start) net_.status[f.contact] = f.status;
+    }
     for (int iteration = 0; iteration < kMaxStatusIterations; ++iteration) {
       const Eigen::VectorXd b = load_vector(direction);  // the DOFs change when grains leave the network
       if (!factor()) {
@@ -342,19 +590,15 @@ class PathFollower {
         return false;
       }
       contact_increments(u, dn_, dt_);
-      struct Flip {
-        std::size_t contact;
-        ContactStatus status;
-        double sign;
-      };
       std::vector<Flip> flips;
       std::size_t worst = 0;
       double worst_violation = 0.0;
       for (std::size_t c = 0; c < net_.size(); ++c) {
         if (net_.status[c] == ContactStatus::open && !in_network(c)) continue;
         const auto g = contact_geometry(s_, net_, c);
-        Flip f{c, net_.status[c], net_.slide_sign[c]};
+        Flip f{c, net_.status[c], net_.slide_sign[c], 0.0};
         const double violation = status_check(c, g, f.status, f.sign);
+        f.violation = violation;
         if (violation > 0.0) {
           if (violation > worst_violation) {
             worst_violation = violation;
@@ -366,6 +610,27 @@ class PathFollower {
       if (flips.empty()) return true;
       // All at once first; one at a time (the worst) if that does not settle.
       if (iteration >= kMaxStatusIterations / 2) flips = {flips[worst]};
+      std::vector<std::size_t> inconsistent;
+      for (const Flip& f : flips) inconsistent.push_back(f.contact);
+      const std::vector<Flip> unguarded = flips;
+      const std::vector<std::uint32_t> guarded = keep_rotations_resisted(flips);
+      if (flips.empty() && guard_enumerated) flips = unguarded;
+      if (flips.empty()) {
+        guard_enumerated = true;
+        // Every inconsistent contact is the last sticking one of its grain: which of the grain's
+        // contacts stick (with the other inconsistent contacts and those that cycled) is decided by
+        // trying them all.
+        std::vector<std::size_t> contacts = contacts_of(guarded);
+        for (std::size_t c : cycling_contacts(flipped)) contacts.push_back(c);
+        contacts.insert(contacts.end(), inconsistent.begin(), inconsistent.end());
+        std::sort(contacts.begin(), contacts.end());
+        contacts.erase(std::unique(contacts.begin(), contacts.end()), contacts.end());
+        const Enumeration e = enumerate(direction, contacts, u);
+        if (e.consistent > 0) return true;
+        if (expel_weak_grains(contacts)) continue;
+        // None with the rest of the network as it is: the flips go on, as asked, over the whole network.
+        flips = unguarded;
+      }
       // A contact that keeps flipping while it carries almost no force is about to open: its status
       // is undecided only by rounding, so it is opened rather than allowed to stall the path.
       bool opened = false;
@@ -382,24 +647,20 @@ class PathFollower {
         prune_rattlers();
         continue;
       }
-      for (Flip& f : flips) {
-        // A contact asked back into a status it already had in this iteration is cycling: it gets
-        // one of its statuses not tried yet instead (at the apex any of four, else the other one).
-        const std::size_t c = f.contact;
-        if (tried[c] == 0) tried[c] = status_bit(net_.status[c], net_.slide_sign[c]);
-        if (tried[c] & status_bit(f.status, f.sign)) {
-          const auto g = contact_geometry(s_, net_, c);
-          if (at_apex(c, g)) {
-            const Flip candidates[] = {{c, ContactStatus::sticking, 1.0}, {c, ContactStatus::open, 1.0},
-                                       {c, ContactStatus::sliding, 1.0}, {c, ContactStatus::sliding, -1.0}};
-            for (const Flip& candidate : candidates)
-              if (!(tried[c] & status_bit(candidate.status, candidate.sign)) && (net_.friction[c] > 0.0 || candidate.status != ContactStatus::sticking)) {
-                f = candidate;
-                break;
-              }
-          }
+      // A contact sent back to a status it had already left: the flips cycle. The statuses of the
+      // contacts that cycle are then tried in every combination, the others kept (see enumerate).
+      if (std::any_of(flips.begin(), flips.end(), [&](const Flip& f) { return flipped[f.contact] >= kCycleFlips; })) {
+        const std::vector<std::size_t> cycling = cycling_contacts(flipped);
+        const Enumeration e = enumerate(direction, cycling, u);
+        if (e.tried > 0) {
+          if (e.consistent > 0) return true;
+          if (expel_weak_grains(cycling)) continue;
+          failure = fmt::format("no consistent set of contact statuses: none of the {} combinations of the statuses of "
+                                "the {} contacts whose flips cycle is consistent", e.tried, cycling.size());
+          return false;
         }
-        tried[c] |= status_bit(f.status, f.sign);
+      }
+      for (const Flip& f : flips) {
         if (f.status == ContactStatus::open) {
           open_contact(f.contact, contact_geometry(s_, net_, f.contact));
         } else {
@@ -720,6 +981,8 @@ class PathFollower {
     out.factor_seconds = solver_.factor_seconds();
     out.solve_seconds = solver_.solve_seconds();
     out.status_flips = status_flips_;
+    out.status_enumerations = status_enumerations_;
+    out.ambiguous_statuses = ambiguous_statuses_;
     out.stiffness_history.assign(stiffness_history_.begin(), stiffness_history_.end());
     out.q_history.assign(q_history_.begin(), q_history_.end());
     settle_detached_grains();
@@ -743,6 +1006,7 @@ class PathFollower {
   double diameter_ = 0.0, mean_radius_ = 0.0, mean_normal_stiffness_ = 1.0, mean_normal_force_ = 0.0, mean_overlap_ = 0.0;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
   long long events_ = 0, status_flips_ = 0, status_iterations_ = 0, flicker_openings_ = 0;
+  long long status_enumerations_ = 0, ambiguous_statuses_ = 0, expelled_grains_ = 0;
   std::vector<double> dn_, dt_;
   std::vector<int> cascade_events_;          // events per contact in the current cascade
   std::vector<std::size_t> cascade_contacts_;  // the contacts that have some

@@ -58,6 +58,8 @@ struct SemOutcome {
   double factor_seconds = 0.0;     // wall time in the factorizations
   double solve_seconds = 0.0;      // wall time in the solves and the low-rank updates
   long long status_flips = 0;       // contacts whose status the consistency iteration changed
+  long long status_enumerations = 0;  // cycles of the iteration resolved by trying every combination of the cycling contacts
+  long long ambiguous_statuses = 0;   // of which more than one combination was consistent (a non-unique response)
   std::vector<double> stiffness_history;  // path stiffness of the last segments before the end (oldest first)
   std::vector<double> q_history;          // the q of those segments
 };
