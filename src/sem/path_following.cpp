@@ -526,6 +526,8 @@ class PathFollower {
         set(k, options[k][index[k]]);
       }
       ++e.tried;
+      std::vector<Flip> none;
+      if (!keep_rotations_resisted(none).empty()) continue;  // a grain would turn freely: K singular
       if (!factor()) continue;
       const Eigen::VectorXd trial = solver_.solve(b);
       ++status_iterations_;
@@ -571,6 +573,8 @@ class PathFollower {
   bool consistent_response(double direction, Eigen::VectorXd& u, std::string& failure) {
     std::vector<int> flipped(net_.size(), 0);
     bool guard_enumerated = false;  // the grains without a sticking contact were enumerated once
+    bool cycle_enumerated = false;  // so were the contacts that cycled
+    std::string cycle_note;
     prune_rattlers();
     {  // events may have left a grain with no sticking contact
       std::vector<Flip> start;
@@ -649,16 +653,17 @@ class PathFollower {
       }
       // A contact sent back to a status it had already left: the flips cycle. The statuses of the
       // contacts that cycle are then tried in every combination, the others kept (see enumerate).
-      if (std::any_of(flips.begin(), flips.end(), [&](const Flip& f) { return flipped[f.contact] >= kCycleFlips; })) {
+      // If none is consistent, the flips go on (other contacts may have to change too).
+      if (!cycle_enumerated &&
+          std::any_of(flips.begin(), flips.end(), [&](const Flip& f) { return flipped[f.contact] >= kCycleFlips; })) {
+        cycle_enumerated = true;
         const std::vector<std::size_t> cycling = cycling_contacts(flipped);
         const Enumeration e = enumerate(direction, cycling, u);
-        if (e.tried > 0) {
-          if (e.consistent > 0) return true;
-          if (expel_weak_grains(cycling)) continue;
-          failure = fmt::format("no consistent set of contact statuses: none of the {} combinations of the statuses of "
-                                "the {} contacts whose flips cycle is consistent", e.tried, cycling.size());
-          return false;
-        }
+        if (e.consistent > 0) return true;
+        if (expel_weak_grains(cycling)) continue;
+        if (e.tried > 0)
+          cycle_note = fmt::format(" (none of the {} combinations of the statuses of the {} contacts that cycled either)",
+                                   e.tried, cycling.size());
       }
       for (const Flip& f : flips) {
         if (f.status == ContactStatus::open) {
@@ -672,7 +677,7 @@ class PathFollower {
       if (std::any_of(flips.begin(), flips.end(), [](const Flip& f) { return f.status == ContactStatus::open; }))
         prune_rattlers();
     }
-    failure = fmt::format("no consistent set of contact statuses after {} iterations", kMaxStatusIterations);
+    failure = fmt::format("no consistent set of contact statuses after {} iterations{}", kMaxStatusIterations, cycle_note);
     return false;
   }
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "staircase/experiment/protocol_config.hpp"
@@ -143,6 +144,37 @@ TEST(LimitAnalysisSem, AssociatedPathEndsAtTheLimitLoadOfItsGeometry) {
   ASSERT_FALSE(na.reached_max_q);
   EXPECT_LT(na.q1, 0.95 * limit.q_u);
   EXPECT_LT(na.q1, a.q1);
+}
+
+// SPEC 8 again, on a sample where the associated path used to stop at half of q_u (0.505 q_u): a
+// contact closing at the apex of its cone found no consistent status (open and closing, sticking
+// outside the cone, sliding and dilating open again) and the path ended with a cascade of events.
+// With the apex treated as the vertex of a standard material (open iff du lies in the dual cone,
+// docs/theory.md 10.3) the associated path ends at q_u but for the geometric gap, of order the
+// strains (about q_u / kappa times the network's geometric amplification): measured 1.1 % here,
+// 0.7 to 1.8 % on other samples at kappa = 1e5, shrinking like 1 / kappa (slow test). Bound: 2 %.
+// The non-associated path, with the same statuses up to the first sliding, ends strictly below.
+TEST(LimitAnalysisSem, AssociatedPathReachesTheLimitLoadThroughContactsAtTheApex) {
+  const auto sample = prepared<2>({"sample.n=100", "contact.kappa=1e5", "sample.seed=2"});
+  const auto limit = sem::limit_analysis<2>(sample, limit_definition());
+  ASSERT_EQ(limit.status, sem::LimitStatus::optimal) << limit.reason;
+  sem::SemDef def;
+  def.pressure = 1.0;
+  def.max_q = 5.0;
+  def.record_dq = 0.01;
+  def.parts.sliding_rule = sem::SlidingRule::associated;
+  auto associated = sample;
+  const auto a = sem::follow_path(associated, def, {});
+  ASSERT_FALSE(a.reached_max_q);
+  std::printf("associated q1 / q_u = %.5f (%s)\n", a.q1 / limit.q_u, a.reason.c_str());
+  EXPECT_LE(a.q1, limit.q_u * (1.0 + 1e-9));
+  EXPECT_GT(a.q1, 0.98 * limit.q_u) << a.reason;
+  def.parts.sliding_rule = sem::SlidingRule::non_associated;
+  auto non_associated = sample;
+  const auto na = sem::follow_path(non_associated, def, {});
+  std::printf("non-associated q1 / q_u = %.5f (%s)\n", na.q1 / limit.q_u, na.reason.c_str());
+  ASSERT_FALSE(na.reached_max_q);
+  EXPECT_LT(na.q1, 0.95 * limit.q_u);
 }
 
 // 3D periodic (triaxial load, zero shear stresses): the inscribed pyramid's q_u rises as the number
