@@ -177,6 +177,8 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       extra["open_contacts"] = outcome.open;
       extra["factorizations"] = outcome.factorizations;
       extra["status_flips"] = outcome.status_flips;
+      extra["status_enumerations"] = outcome.status_enumerations;
+      extra["ambiguous_statuses"] = outcome.ambiguous_statuses;
       extra["low_rank_updates"] = outcome.low_rank_updates;
       extra["sem_solves"] = outcome.solves;
       extra["status_iterations"] = outcome.status_iterations;
