@@ -1,7 +1,9 @@
 // The associated SEM path against the limit load (the README's table "SEM against q_u"): for 60 and
 // 150 disks prepared at kappa = 1e5 and 1e6 (same seed), q1 of the associated path over q_u of the
 // initial network. The gap is geometric, so it must shrink as the springs stiffen (measured: from
-// 0.73 % to 0.21 % on 60 disks, 1.7 % to 0.36 % on 150); the non-associated path ends well below.
+// 0.73 % to 0.21 % on 60 disks, 0.74 % to 0.35 % on 150); the non-associated path ends well below.
+// It needs the contacts at the apex of the cone treated as the vertex of a standard material
+// (path_following.cpp, status_check): with a plain gap the 60 disks at 1e6 ended at 0.95 q_u.
 // Slow (tens of seconds: the stiff preparations), not in CI.
 #include <gtest/gtest.h>
 

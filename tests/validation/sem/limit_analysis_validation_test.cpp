@@ -118,7 +118,7 @@ TEST(LimitAnalysisSample, LimitLoadRisesWithFriction) {
 // it ends at q1 = 0.9927 q_u (measured): the gap is geometric. The LP on the geometry where the path
 // ended (same contacts, grains moved by the path) gives q1 to 4e-5 (measured), and the gap shrinks
 // with the strains, like 1 / kappa (README: 0.2 % at kappa = 1e6). With the non-associated rule
-// the path ends well below (measured 0.755 q_u): the lower-bound theorem holds, the limit is not
+// the path ends well below (measured 0.843 q_u): the lower-bound theorem holds, the limit is not
 // reached.
 TEST(LimitAnalysisSem, AssociatedPathEndsAtTheLimitLoadOfItsGeometry) {
   const auto sample = prepared<2>({"sample.n=60", "contact.kappa=1e5", "sample.seed=3"});
