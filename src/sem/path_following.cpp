@@ -188,6 +188,11 @@ class PathFollower {
     return b;
   }
 
+  // K^-1 b for the load of a unit dq (load_vector): a single DOF, the axial wall.
+  Eigen::VectorXd response(double direction) {
+    return solver_.solve_unit(net_.dofs.wall[1], -direction * s_.cell.face_area(1));
+  }
+
   // Brings the solver to the tangent of the current statuses: a fresh factorization of K when the
   // DOFs changed or the low-rank part grew too large or old, otherwise the low-rank change of every
   // contact whose status differs from the one the solver holds.
@@ -518,7 +523,7 @@ class PathFollower {
     Enumeration e;
     std::vector<std::size_t> index(contacts.size(), 0), chosen;
     double best_work = 0.0;
-    const Eigen::VectorXd b = load_vector(direction);
+    const Eigen::VectorXd b = load_vector(direction);  // no grain leaves the network here
     for (std::size_t combination = 0; combination < combinations; ++combination) {
       for (std::size_t k = 0, rest = combination; k < contacts.size(); ++k) {
         index[k] = rest % options[k].size();
@@ -529,7 +534,7 @@ class PathFollower {
       std::vector<Flip> none;
       if (!keep_rotations_resisted(none).empty()) continue;  // a grain would turn freely: K singular
       if (!factor()) continue;
-      const Eigen::VectorXd trial = solver_.solve(b);
+      const Eigen::VectorXd trial = response(direction);
       ++status_iterations_;
       if (!trial.allFinite()) continue;
       contact_increments(trial, dn_, dt_);
@@ -582,12 +587,11 @@ class PathFollower {
       for (const Flip& f : start) net_.status[f.contact] = f.status;
     }
     for (int iteration = 0; iteration < kMaxStatusIterations; ++iteration) {
-      const Eigen::VectorXd b = load_vector(direction);  // the DOFs change when grains leave the network
       if (!factor()) {
         failure = "singular consistent system (the factorization found no pivot)";
         return false;
       }
-      u = solver_.solve(b);
+      u = response(direction);
       ++status_iterations_;
       if (!u.allFinite()) {
         failure = "singular consistent system (non-finite response)";

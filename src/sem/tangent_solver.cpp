@@ -29,6 +29,7 @@ bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0, bool same_p
   size_ = k0.rows();
   lu_.factorize(k0);
   ++factorizations_;
+  unit_dof_ = -1;
   v_columns_.clear();
   z_.resize(size_, 0);
   capacitance_.resize(0, 0);
@@ -68,6 +69,25 @@ bool TangentSolver::refresh_capacitance() {
   if (capacitance_.rows() == 0) return true;
   capacitance_lu_.compute(capacitance_);
   return capacitance_lu_.rcond() > kSingularCapacitance;
+}
+
+Eigen::VectorXd TangentSolver::solve_unit(int dof, double scale) {
+  const auto start = std::chrono::steady_clock::now();
+  if (unit_dof_ != dof) {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(size_);
+    e[dof] = 1.0;
+    unit_solution_ = lu_.solve(e);
+    unit_dof_ = dof;
+    ++solves_;
+  }
+  Eigen::VectorXd y = scale * unit_solution_;
+  if (!v_columns_.empty()) {
+    Eigen::VectorXd t(static_cast<Eigen::Index>(v_columns_.size()));
+    for (std::size_t i = 0; i < v_columns_.size(); ++i) t[static_cast<Eigen::Index>(i)] = v_columns_[i].dot(y);
+    y.noalias() -= z_ * capacitance_lu_.solve(t);
+  }
+  solve_seconds_ += seconds_since(start);
+  return y;
 }
 
 Eigen::VectorXd TangentSolver::solve(const Eigen::VectorXd& b) {

@@ -31,6 +31,11 @@ class TangentSolver {
   // x = K^-1 b with the current operator.
   Eigen::VectorXd solve(const Eigen::VectorXd& b);
 
+  // x = K^-1 (scale e_dof): the load of a path, one DOF, whose direction holds from event to
+  // event. K0^-1 e_dof is kept from one call to the next until K0 is factorized again, so that
+  // after a low-rank update the response costs the Woodbury correction alone, no sparse solve.
+  Eigen::VectorXd solve_unit(int dof, double scale);
+
   int rank() const { return static_cast<int>(v_columns_.size()); }
   long long factorizations() const { return factorizations_; }
   long long solves() const { return solves_; }  // sparse triangular solve pairs, updates included
@@ -51,6 +56,8 @@ class TangentSolver {
   Eigen::Index size_ = 0;
   std::vector<SparseColumn> v_columns_;  // U enters only through Z = K0^-1 U
   Eigen::MatrixXd z_;            // K0^-1 U, one column per rank
+  int unit_dof_ = -1;            // K0^-1 e_unit_dof_ (solve_unit), -1 when none is kept
+  Eigen::VectorXd unit_solution_;
   Eigen::MatrixXd capacitance_;  // I + V^T Z
   Eigen::PartialPivLU<Eigen::MatrixXd> capacitance_lu_;
   long long factorizations_ = 0, solves_ = 0;
