@@ -231,7 +231,7 @@ class PathFollower {
     dn.assign(net_.size(), 0.0);
     dt.assign(net_.size(), 0.0);
     for (std::size_t c = 0; c < net_.size(); ++c) {
-      const auto g = contact_geometry(s_, net_, c);
+      const auto g = geometry(c);
       const auto terms = contact_terms(net_, c, g);
       Vec<2> du = Vec<2>::Zero();
       for (int a = 0; a < terms.count; ++a) du += terms.coefficient[a] * u[terms.dof[a]];
@@ -241,6 +241,17 @@ class PathFollower {
   }
 
   bool associated() const { return def_.parts.sliding_rule == SlidingRule::associated; }
+
+  // The geometry of contact c in the current configuration, computed for all contacts once per
+  // configuration (the path reads it about ten times per contact and event).
+  const ContactGeometry<2>& geometry(std::size_t c) const {
+    if (!geometry_valid_) {
+      geometry_cache_.resize(net_.size());
+      for (std::size_t d = 0; d < net_.size(); ++d) geometry_cache_[d] = contact_geometry(s_, net_, d);
+      geometry_valid_ = true;
+    }
+    return geometry_cache_[c];
+  }
 
   bool at_cone(std::size_t c, const ContactGeometry<2>& g) const {
     const double f_n = normal_force(s_, net_, c, g);
@@ -373,7 +384,7 @@ class PathFollower {
           if (is_flip) {
             score = -flips[flip_of[d]].violation;
           } else {
-            const auto k = contact_stiffness(s_, net_, d, contact_geometry(s_, net_, d).overlap);
+            const auto k = contact_stiffness(s_, net_, d, geometry(d).overlap);
             score = d < dn_.size() ? -net_.friction[d] * k.normal * dn_[d] + net_.slide_sign[d] * k.tangential * dt_[d] : 0.0;
           }
           if ((is_flip && !best_is_flip) || ((is_flip == best_is_flip) && score > best_score)) {
@@ -444,7 +455,7 @@ class PathFollower {
     std::vector<double> largest(s_.particles.size(), 0.0);
     for (std::size_t c = 0; c < net_.size(); ++c) {
       if (net_.status[c] == ContactStatus::open) continue;
-      const double f_n = normal_force(s_, net_, c, contact_geometry(s_, net_, c));
+      const double f_n = normal_force(s_, net_, c, geometry(c));
       largest[net_.grain_i[c]] = std::max(largest[net_.grain_i[c]], f_n);
       if (!net_.is_wall(c)) largest[net_.grain_j[c]] = std::max(largest[net_.grain_j[c]], f_n);
     }
@@ -454,7 +465,7 @@ class PathFollower {
         if (!net_.in_network[g] || !(largest[g] < kFlickerForce * mean_normal_force_)) continue;
         for (std::size_t d = 0; d < net_.size(); ++d)
           if (net_.status[d] != ContactStatus::open && (net_.grain_i[d] == g || (!net_.is_wall(d) && net_.grain_j[d] == g)))
-            open_contact(d, contact_geometry(s_, net_, d));
+            open_contact(d, geometry(d));
         net_.in_network[g] = false;
         ++expelled_grains_;
         any = true;
@@ -488,7 +499,7 @@ class PathFollower {
     std::vector<std::vector<Option>> options;
     std::size_t combinations = 1;
     for (std::size_t c : contacts) {
-      const auto g = contact_geometry(s_, net_, c);
+      const auto g = geometry(c);
       const bool frictional = net_.friction[c] > 0.0;
       std::vector<Option> o;
       if (at_apex(c, g)) {
@@ -518,7 +529,7 @@ class PathFollower {
       net_.slide_sign[c] = o.sign;
       net_.tangential_force[c] = saved[k].tangential_force;
       net_.plastic_overlap[c] = saved[k].plastic_overlap;
-      if (o.status == ContactStatus::open) open_contact(c, contact_geometry(s_, net_, c));
+      if (o.status == ContactStatus::open) open_contact(c, geometry(c));
     };
     Enumeration e;
     std::vector<std::size_t> index(contacts.size(), 0), chosen;
@@ -543,7 +554,7 @@ class PathFollower {
         if (net_.status[c] == ContactStatus::open && !in_network(c)) continue;
         ContactStatus want;
         double want_sign;
-        consistent = status_check(c, contact_geometry(s_, net_, c), want, want_sign) == 0.0;
+        consistent = status_check(c, geometry(c), want, want_sign) == 0.0;
       }
       if (!consistent) continue;
       // Several consistent combinations: the response is not unique (a grain may roll on one
@@ -603,7 +614,7 @@ class PathFollower {
       double worst_violation = 0.0;
       for (std::size_t c = 0; c < net_.size(); ++c) {
         if (net_.status[c] == ContactStatus::open && !in_network(c)) continue;
-        const auto g = contact_geometry(s_, net_, c);
+        const auto g = geometry(c);
         Flip f{c, net_.status[c], net_.slide_sign[c], 0.0};
         const double violation = status_check(c, g, f.status, f.sign);
         f.violation = violation;
@@ -643,7 +654,7 @@ class PathFollower {
       // is undecided only by rounding, so it is opened rather than allowed to stall the path.
       bool opened = false;
       for (const Flip& f : flips) {
-        const auto g = contact_geometry(s_, net_, f.contact);
+        const auto g = geometry(f.contact);
         if (++flipped[f.contact] >= 3 && net_.status[f.contact] != ContactStatus::open && !at_apex(f.contact, g) &&
             normal_force(s_, net_, f.contact, g) < kFlickerForce * mean_normal_force_) {
           open_contact(f.contact, g);
@@ -671,7 +682,7 @@ class PathFollower {
       }
       for (const Flip& f : flips) {
         if (f.status == ContactStatus::open) {
-          open_contact(f.contact, contact_geometry(s_, net_, f.contact));
+          open_contact(f.contact, geometry(f.contact));
         } else {
           net_.status[f.contact] = f.status;
           net_.slide_sign[f.contact] = f.sign;
@@ -695,7 +706,7 @@ class PathFollower {
   // along a ray from the apex inside its domain (sticking, sliding), or it stays open.
   void first_event(double& step, std::size_t& contact, EventKind& kind, double& sign) const {
     for (std::size_t c = 0; c < net_.size(); ++c) {
-      const auto g = contact_geometry(s_, net_, c);
+      const auto g = geometry(c);
       if (at_apex(c, g)) {
         ContactStatus want;
         double want_sign;
@@ -739,7 +750,7 @@ class PathFollower {
     contact_increments(du, dn, dt);
     std::vector<double> overlap_before(net_.size()), force_before(net_.size());
     for (std::size_t c = 0; c < net_.size(); ++c) {
-      const auto g = contact_geometry(s_, net_, c);
+      const auto g = geometry(c);
       overlap_before[c] = g.overlap;
       force_before[c] = normal_force(s_, net_, c, g);
     }
@@ -753,14 +764,15 @@ class PathFollower {
     }
     for (int k = 0; k < 2; ++k)
       if (net_.dofs.wall[k] >= 0) s_.cell.h(k, k) += du[net_.dofs.wall[k]];
+    geometry_valid_ = false;
     for (std::size_t c = 0; c < net_.size(); ++c) {
       if (net_.status[c] == ContactStatus::open) {
         // Associated: an open contact stays at the apex, its separation plastic dilation (status_check).
-        if (associated()) net_.plastic_overlap[c] = contact_geometry(s_, net_, c).overlap;
+        if (associated()) net_.plastic_overlap[c] = geometry(c).overlap;
         continue;
       }
       const double mu = net_.friction[c];
-      const auto g = contact_geometry(s_, net_, c);
+      const auto g = geometry(c);
       const auto k = contact_stiffness(s_, net_, c, overlap_before[c]);
       if (net_.status[c] == ContactStatus::sticking) {
         net_.tangential_force[c] -= k.tangential * dt[c];
@@ -809,7 +821,7 @@ class PathFollower {
 
   // face: the side of the cone reached (+1, -1), which the sign of F_T does not give at the apex.
   void apply_event(std::size_t c, EventKind kind, double face) {
-    const auto g = contact_geometry(s_, net_, c);
+    const auto g = geometry(c);
     switch (kind) {
       case EventKind::reaches_cone: {
         const double f_n = normal_force(s_, net_, c, g);
@@ -846,7 +858,7 @@ class PathFollower {
     bool changed = false;
     for (std::size_t c = 0; c < net_.size(); ++c) {
       if (net_.status[c] == ContactStatus::open) continue;
-      const auto g = contact_geometry(s_, net_, c);
+      const auto g = geometry(c);
       if (g.overlap < net_.plastic_overlap[c]) {
         if (net_.plastic_overlap[c] - g.overlap > kApexGap * mean_overlap_) changed = true;  // more than rounding
         net_.plastic_overlap[c] = g.overlap;
@@ -878,7 +890,7 @@ class PathFollower {
       std::vector<int> count(s_.particles.size(), 0);
       for (std::size_t c = 0; c < net_.size(); ++c) {
         if (net_.status[c] == ContactStatus::open) continue;
-        if (!(normal_force(s_, net_, c, contact_geometry(s_, net_, c)) > analysis::kDefaultForceTolerance * mean_normal_force_))
+        if (!(normal_force(s_, net_, c, geometry(c)) > analysis::kDefaultForceTolerance * mean_normal_force_))
           continue;
         ++count[net_.grain_i[c]];
         if (!net_.is_wall(c)) ++count[net_.grain_j[c]];
@@ -889,7 +901,7 @@ class PathFollower {
         changed = any = true;
         for (std::size_t c = 0; c < net_.size(); ++c)
           if (net_.status[c] != ContactStatus::open && (net_.grain_i[c] == g || (!net_.is_wall(c) && net_.grain_j[c] == g)))
-            open_contact(c, contact_geometry(s_, net_, c));
+            open_contact(c, geometry(c));
       }
     }
     if (any) {
@@ -957,6 +969,7 @@ class PathFollower {
         moved = true;
       }
       if (!moved) return;
+      geometry_valid_ = false;
     }
   }
 
@@ -1017,6 +1030,8 @@ class PathFollower {
   long long events_ = 0, status_flips_ = 0, status_iterations_ = 0, flicker_openings_ = 0;
   long long status_enumerations_ = 0, ambiguous_statuses_ = 0, expelled_grains_ = 0;
   std::vector<double> dn_, dt_;
+  mutable std::vector<ContactGeometry<2>> geometry_cache_;
+  mutable bool geometry_valid_ = false;
   std::vector<int> cascade_events_;          // events per contact in the current cascade
   std::vector<std::size_t> cascade_contacts_;  // the contacts that have some
   std::deque<double> stiffness_history_, q_history_;

@@ -1,5 +1,7 @@
 #include "staircase/sem/tangent_solver.hpp"
 
+#include <algorithm>
+
 namespace staircase::sem {
 namespace {
 
@@ -31,7 +33,7 @@ bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0, bool same_p
   ++factorizations_;
   unit_dof_ = -1;
   v_columns_.clear();
-  z_.resize(size_, 0);
+  if (z_.rows() != size_) z_.resize(size_, 0);  // the columns in use are the first rank() ones
   capacitance_.resize(0, 0);
   factor_seconds_ += seconds_since(start);
   return lu_.info() == Eigen::Success;
@@ -53,8 +55,9 @@ bool TangentSolver::update(const int* dofs, int count, const Eigen::MatrixXd& bl
       u[dofs[a]] += svd.matrixU()(a, i) * sigma[i];
     }
     v_columns_.push_back(std::move(v));
-    z_.conservativeResize(size_, z_.cols() + 1);
-    z_.col(z_.cols() - 1) = lu_.solve(u);
+    const Eigen::Index column = static_cast<Eigen::Index>(v_columns_.size()) - 1;
+    if (column >= z_.cols()) z_.conservativeResize(size_, std::max<Eigen::Index>(16, 2 * z_.cols()));  // room ahead: no copy per rank
+    z_.col(column) = lu_.solve(u);
     ++solves_;
   }
   const Eigen::Index r = static_cast<Eigen::Index>(v_columns_.size());
@@ -84,7 +87,7 @@ Eigen::VectorXd TangentSolver::solve_unit(int dof, double scale) {
   if (!v_columns_.empty()) {
     Eigen::VectorXd t(static_cast<Eigen::Index>(v_columns_.size()));
     for (std::size_t i = 0; i < v_columns_.size(); ++i) t[static_cast<Eigen::Index>(i)] = v_columns_[i].dot(y);
-    y.noalias() -= z_ * capacitance_lu_.solve(t);
+    y.noalias() -= z_.leftCols(static_cast<Eigen::Index>(v_columns_.size())) * capacitance_lu_.solve(t);
   }
   solve_seconds_ += seconds_since(start);
   return y;
@@ -97,7 +100,7 @@ Eigen::VectorXd TangentSolver::solve(const Eigen::VectorXd& b) {
   if (!v_columns_.empty()) {
     Eigen::VectorXd t(static_cast<Eigen::Index>(v_columns_.size()));
     for (std::size_t i = 0; i < v_columns_.size(); ++i) t[static_cast<Eigen::Index>(i)] = v_columns_[i].dot(y);
-    y.noalias() -= z_ * capacitance_lu_.solve(t);
+    y.noalias() -= z_.leftCols(static_cast<Eigen::Index>(v_columns_.size())) * capacitance_lu_.solve(t);
   }
   solve_seconds_ += seconds_since(start);
   return y;

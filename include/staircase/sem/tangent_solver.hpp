@@ -55,7 +55,7 @@ class TangentSolver {
   bool analyzed_ = false;
   Eigen::Index size_ = 0;
   std::vector<SparseColumn> v_columns_;  // U enters only through Z = K0^-1 U
-  Eigen::MatrixXd z_;            // K0^-1 U, one column per rank
+  Eigen::MatrixXd z_;            // K0^-1 U, one column per rank (the first rank() columns; more allocated)
   int unit_dof_ = -1;            // K0^-1 e_unit_dof_ (solve_unit), -1 when none is kept
   Eigen::VectorXd unit_solution_;
   Eigen::MatrixXd capacitance_;  // I + V^T Z
