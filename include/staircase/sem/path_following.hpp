@@ -5,7 +5,10 @@
 // linear, dU = K(status)^-1 b dq, so the path is followed from event to event: a sticking contact
 // reaching the Coulomb cone, a sliding contact sticking again (found by the status iteration), a
 // contact opening, an open contact closing again. Statuses are made consistent with each increment
-// (guess, solve, check, flip); positions, normals, levers and forces are updated as the path goes,
+// (guess, solve, check, flip; a contact at the apex of its cone gets the one status its response
+// allows, a grain is never left with every contact sliding under the non-associated rule, and a
+// cycle of flips is settled by trying the combinations of the cycling contacts: docs/theory.md
+// 10.3.1, 10.3.2); positions, normals, levers and forces are updated as the path goes,
 // and the small out-of-balance forces that the finite steps leave are removed by Newton corrections
 // with the same tangent matrix. No contact is created (exact in the rigid limit).
 //
