@@ -16,10 +16,19 @@ namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr int kMaxStatusIterations = 60;
+// A contact flipped this many times in one consistency iteration is cycling; the combinations of
+// the statuses of the cycling contacts are enumerated when there are at most kMaxCombinations.
+constexpr int kCycleFlips = 3;
+constexpr std::size_t kMaxCombinations = 256;
 constexpr std::size_t kStiffnessHistory = 20;
 // A contact below this fraction of the mean normal force whose status the consistency iteration
 // cannot settle is opened.
 constexpr double kFlickerForce = 1e-4;
+// An open contact whose gap is below this fraction of the mean overlap touches: it is at the apex
+// of its Coulomb cone, where its status is decided by the response (see status_check).
+constexpr double kApexGap = 1e-9;
+// Relative rounding allowed in the consistency conditions of the statuses.
+constexpr double kStatusRounding = 1e-10;
 // K is refactorized when its low-rank part exceeds this rank, or when the factorized K0 is this many
 // events old (K0 holds the geometry and forces of its state: the geometric terms drift slowly).
 constexpr int kMaxLowRank = 64;
@@ -73,6 +82,7 @@ class PathFollower {
     double fn = 0.0;
     for (std::size_t c = 0; c < net_.size(); ++c) fn += normal_force(s, net_, c, contact_geometry(s, net_, c));
     mean_normal_force_ = net_.size() ? fn / static_cast<double>(net_.size()) : 0.0;
+    mean_overlap_ = mean_normal_force_ / mean_normal_stiffness_;
     const double axial = s.cell.h(1, 1) > 0.0 ? s.wall_force_upper[1] / s.cell.face_area(1) : 0.0;
     q_ = axial - def.pressure;
   }
@@ -122,7 +132,8 @@ class PathFollower {
         }
         std::size_t event_contact = 0;
         EventKind event = EventKind::none;
-        first_event(step, event_contact, event);
+        double event_sign = 0.0;
+        first_event(step, event_contact, event, event_sign);
         if (event != EventKind::none) at_record = false;
         move(u * step);
         q_ += direction * step;
@@ -149,7 +160,7 @@ class PathFollower {
           return finish(out, "no consistent set of contact statuses (events cascade at one load level)");
         fresh = event != EventKind::none;
         if (fresh) {
-          apply_event(event_contact, event);
+          apply_event(event_contact, event, event_sign);
           ++events_;
         }
         if (sanitize_statuses()) fresh = true;
@@ -175,6 +186,11 @@ class PathFollower {
     Eigen::VectorXd b = Eigen::VectorXd::Zero(net_.dofs.size);
     b[net_.dofs.wall[1]] = -direction * s_.cell.face_area(1);  // dF_ext on the axial wall: -dq A
     return b;
+  }
+
+  // K^-1 b for the load of a unit dq (load_vector): a single DOF, the axial wall.
+  Eigen::VectorXd response(double direction) {
+    return solver_.solve_unit(net_.dofs.wall[1], -direction * s_.cell.face_area(1));
   }
 
   // Brings the solver to the tangent of the current statuses: a fresh factorization of K when the
@@ -215,7 +231,7 @@ class PathFollower {
     dn.assign(net_.size(), 0.0);
     dt.assign(net_.size(), 0.0);
     for (std::size_t c = 0; c < net_.size(); ++c) {
-      const auto g = contact_geometry(s_, net_, c);
+      const auto g = geometry(c);
       const auto terms = contact_terms(net_, c, g);
       Vec<2> du = Vec<2>::Zero();
       for (int a = 0; a < terms.count; ++a) du += terms.coefficient[a] * u[terms.dof[a]];
@@ -224,117 +240,507 @@ class PathFollower {
     }
   }
 
+  bool associated() const { return def_.parts.sliding_rule == SlidingRule::associated; }
+
+  // The geometry of contact c in the current configuration, computed for all contacts once per
+  // configuration (the path reads it about ten times per contact and event).
+  const ContactGeometry<2>& geometry(std::size_t c) const {
+    if (!geometry_valid_) {
+      geometry_cache_.resize(net_.size());
+      for (std::size_t d = 0; d < net_.size(); ++d) geometry_cache_[d] = contact_geometry(s_, net_, d);
+      geometry_valid_ = true;
+    }
+    return geometry_cache_[c];
+  }
+
   bool at_cone(std::size_t c, const ContactGeometry<2>& g) const {
     const double f_n = normal_force(s_, net_, c, g);
     return std::abs(net_.tangential_force[c]) >= net_.friction[c] * f_n * (1.0 - 1e-9);
   }
 
+  // A contact at the apex of its Coulomb cone (F_N = F_T = 0, touching): closed with no normal force
+  // left, or open with no gap. Under the associated rule every open contact is at the apex: its
+  // separation is plastic dilation, not a gap (see status_check).
+  bool at_apex(std::size_t c, const ContactGeometry<2>& g) const {
+    if (net_.status[c] == ContactStatus::open)
+      return associated() || g.overlap - net_.plastic_overlap[c] >= -kApexGap * mean_overlap_;
+    return !(normal_force(s_, net_, c, g) > analysis::kDefaultForceTolerance * mean_normal_force_);
+  }
+
+  // How far the status of contact c is from consistent with the response (dn_, dt_) per unit dq:
+  // 0 when it is consistent (to rounding), else the violation in units of the rounding allowed, with
+  // the status (and slide sign) the response asks for in want, want_sign (SPEC 7.2).
+  //
+  // Away from the apex: a sliding contact goes on sliding iff s dF_T^trial >= mu dF_N^trial, a
+  // sticking contact on the cone slides iff its trial increment points out of it; an open contact
+  // with a gap is free.
+  //
+  // At the apex the three statuses partition the trial increments (dF_N, dF_T) = -(K_N du_N, K_T du_T):
+  //   sticking  iff the trial lies in the cone, mu dF_N >= |dF_T|;
+  //   open      iff the contact does not press: du_N >= 0 (non-associated, a unilateral contact), or,
+  //             associated, iff du lies in the dual cone, du_N >= mu |du_T| (the plastic flow of a
+  //             standard material at the apex is any outward normal of the cone there: the polar
+  //             cone; this is the return of the trial to the apex in the metric of K^-1);
+  //   sliding   otherwise, on the face of the trial's side, s = sign(dF_T) (F_T = 0 says nothing):
+  //             then F_N grows, -K_N du_N > 0 (non-associated) or -k_a (du_N + s mu du_T) > 0.
+  // Each contact thus has exactly one consistent status for a given response. With the "open iff
+  // du_N >= 0" of a gap under the associated rule, a contact closing at the apex with a large slip
+  // had none (open closes it, sticking leaves the cone, sliding dilates it open again).
+  double status_check(std::size_t c, const ContactGeometry<2>& g, ContactStatus& want, double& want_sign) const {
+    const double mu = net_.friction[c];
+    const ContactStatus status = net_.status[c];
+    want = status;
+    want_sign = net_.slide_sign[c];
+    const bool apex = at_apex(c, g);
+    if (!apex && (status == ContactStatus::open || mu == 0.0)) return 0.0;
+    const auto k = contact_stiffness(s_, net_, c, g.overlap);
+    const double trial_n = -k.normal * dn_[c], trial_t = -k.tangential * dt_[c];
+    const double scale = kStatusRounding * (std::abs(trial_n) * std::max(mu, 1.0) + std::abs(trial_t)) + 1e-300;
+    double violation = 0.0;
+    if (apex) {
+      const double inside = mu * trial_n - std::abs(trial_t);  // >= 0: the trial is in the cone
+      const double opening = associated() ? -trial_n - mu * k.normal * std::abs(dt_[c]) : -trial_n;  // K_N du_N [- mu K_N |du_T|]
+      const double ka = mu > 0.0 && associated() ? k.normal * k.tangential / (k.tangential + mu * mu * k.normal) : k.normal;
+      switch (status) {
+        case ContactStatus::open: violation = -opening; break;
+        case ContactStatus::sticking: violation = mu > 0.0 ? -inside : kInfinity; break;
+        case ContactStatus::sliding: {
+          const double s = net_.slide_sign[c];
+          const double rate_n = associated() ? -ka * (dn_[c] + s * mu * dt_[c]) : trial_n;
+          violation = -rate_n * k.normal / ka;  // F_N may not fall below zero (in units of K_N du)
+          if (mu > 0.0) violation = std::max(violation, mu * trial_n - s * trial_t);  // the loading condition
+          break;
+        }
+      }
+      if (!(violation > scale)) return 0.0;
+      if (mu > 0.0 && inside >= 0.0) {
+        want = ContactStatus::sticking;
+      } else if (opening >= 0.0) {
+        want = ContactStatus::open;
+      } else {
+        want = ContactStatus::sliding;
+        want_sign = trial_t >= 0.0 ? 1.0 : -1.0;
+      }
+      return std::min(violation, std::numeric_limits<double>::max()) / scale;
+    }
+    if (status == ContactStatus::sliding) {
+      violation = mu * trial_n - net_.slide_sign[c] * trial_t;  // > 0: it sticks
+      want = ContactStatus::sticking;
+    } else if (at_cone(c, g)) {
+      const double sign = net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0;
+      violation = sign * trial_t - mu * trial_n;  // > 0: it slides
+      want = ContactStatus::sliding;
+      want_sign = sign;
+    }
+    return violation > scale ? violation / scale : 0.0;
+  }
+
+  struct Flip {
+    std::size_t contact;
+    ContactStatus status;
+    double sign;
+    double violation;
+  };
+
+  // Non-associated rule: the force of a sliding contact does not depend on its du_T, so a grain
+  // whose frictional contacts all slide has a rotation that nothing resists, and K is singular (the
+  // grain's rotation column vanishes). Such a status set is never the consistent one: turning the
+  // grain changes du_T at all its contacts in the same sense, against the slip of the contacts
+  // whose friction torques balance the others'; those stick. So for each grain that the flips would
+  // leave without a sticking contact, one is kept (or made) sticking: the one whose flip to sliding
+  // is the least violated, else the slider closest to sticking (mu dF_N^trial - s dF_T^trial
+  // largest). Its own check then tells whether it may stick. Returns those grains.
+  std::vector<std::uint32_t> keep_rotations_resisted(std::vector<Flip>& flips) const {
+    std::vector<std::uint32_t> guarded;
+    if (associated()) return guarded;
+    std::vector<ContactStatus> next = net_.status;
+    std::vector<int> flip_of(net_.size(), -1);
+    for (std::size_t k = 0; k < flips.size(); ++k) {
+      next[flips[k].contact] = flips[k].status;
+      flip_of[flips[k].contact] = static_cast<int>(k);
+    }
+    std::vector<int> frictional(s_.particles.size(), 0), sticking(s_.particles.size(), 0);
+    auto count = [&](std::size_t c, int sign) {
+      if (next[c] == ContactStatus::open || net_.friction[c] == 0.0) return;
+      for (std::uint32_t g : {net_.grain_i[c], net_.is_wall(c) ? std::uint32_t(-1) : net_.grain_j[c]}) {
+        if (g == std::uint32_t(-1)) continue;
+        frictional[g] += sign;
+        if (next[c] == ContactStatus::sticking) sticking[g] += sign;
+      }
+    };
+    for (std::size_t c = 0; c < net_.size(); ++c) count(c, 1);
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      for (std::uint32_t g : {net_.grain_i[c], net_.is_wall(c) ? std::uint32_t(-1) : net_.grain_j[c]}) {
+        if (g == std::uint32_t(-1) || !net_.in_network[g] || frictional[g] == 0 || sticking[g] > 0) continue;
+        // Grain g has no sticking contact: choose the one to keep sticking among its sliders.
+        std::size_t best = net_.size();
+        double best_score = -kInfinity;
+        bool best_is_flip = false;
+        for (std::size_t d = 0; d < net_.size(); ++d) {
+          if (next[d] != ContactStatus::sliding || net_.friction[d] == 0.0) continue;
+          if (net_.grain_i[d] != g && (net_.is_wall(d) || net_.grain_j[d] != g)) continue;
+          const bool is_flip = flip_of[d] >= 0 && net_.status[d] == ContactStatus::sticking;
+          double score;
+          if (is_flip) {
+            score = -flips[flip_of[d]].violation;
+          } else {
+            const auto k = contact_stiffness(s_, net_, d, geometry(d).overlap);
+            score = d < dn_.size() ? -net_.friction[d] * k.normal * dn_[d] + net_.slide_sign[d] * k.tangential * dt_[d] : 0.0;
+          }
+          if ((is_flip && !best_is_flip) || ((is_flip == best_is_flip) && score > best_score)) {
+            best = d;
+            best_score = score;
+            best_is_flip = is_flip;
+          }
+        }
+        if (best == net_.size()) continue;
+        count(best, -1);
+        next[best] = ContactStatus::sticking;
+        count(best, 1);
+        if (best_is_flip) {
+          flips[flip_of[best]].status = ContactStatus::sticking;  // dropped below
+        } else {
+          flip_of[best] = static_cast<int>(flips.size());
+          flips.push_back({best, ContactStatus::sticking, net_.slide_sign[best], 0.0});
+        }
+        guarded.push_back(g);
+      }
+    }
+    // A flip "to" the status the contact has is none.
+    flips.erase(std::remove_if(flips.begin(), flips.end(),
+                               [&](const Flip& f) { return f.status == net_.status[f.contact] && f.sign == net_.slide_sign[f.contact]; }),
+                flips.end());
+    return guarded;
+  }
+
+  // The closed frictional contacts of the given grains.
+  std::vector<std::size_t> contacts_of(const std::vector<std::uint32_t>& grains) const {
+    std::vector<bool> of(s_.particles.size(), false);
+    for (std::uint32_t g : grains) of[g] = true;
+    std::vector<std::size_t> contacts;
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      if (net_.status[c] == ContactStatus::open || net_.friction[c] == 0.0) continue;
+      if (of[net_.grain_i[c]] || (!net_.is_wall(c) && of[net_.grain_j[c]])) contacts.push_back(c);
+    }
+    return contacts;
+  }
+
+  // The contacts whose flips cycle (flipped at least twice), and the other closed contacts of a
+  // grain that two of them share: such a grain typically has every contact sliding, a rotation no
+  // slider resists, and needs one of its contacts to stick.
+  std::vector<std::size_t> cycling_contacts(const std::vector<int>& flipped) const {
+    std::vector<int> touches(s_.particles.size(), 0);
+    std::vector<bool> chosen(net_.size(), false);
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      if (flipped[c] < 2) continue;
+      chosen[c] = true;
+      ++touches[net_.grain_i[c]];
+      if (!net_.is_wall(c)) ++touches[net_.grain_j[c]];
+    }
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      if (net_.status[c] == ContactStatus::open) continue;
+      if (touches[net_.grain_i[c]] >= 2 || (!net_.is_wall(c) && touches[net_.grain_j[c]] >= 2)) chosen[c] = true;
+    }
+    std::vector<std::size_t> contacts;
+    for (std::size_t c = 0; c < net_.size(); ++c)
+      if (chosen[c]) contacts.push_back(c);
+    return contacts;
+  }
+
+  // The grains of the given contacts that carry almost no force (every contact below kFlickerForce
+  // of the mean normal force) leave the network: they have no consistent status because they are
+  // squeezed out of their cage (two contacts on the cone closing like a wedge), a rearrangement
+  // that carries no load. True if any did.
+  bool expel_weak_grains(const std::vector<std::size_t>& contacts) {
+    std::vector<double> largest(s_.particles.size(), 0.0);
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      if (net_.status[c] == ContactStatus::open) continue;
+      const double f_n = normal_force(s_, net_, c, geometry(c));
+      largest[net_.grain_i[c]] = std::max(largest[net_.grain_i[c]], f_n);
+      if (!net_.is_wall(c)) largest[net_.grain_j[c]] = std::max(largest[net_.grain_j[c]], f_n);
+    }
+    bool any = false;
+    for (std::size_t c : contacts) {
+      for (std::uint32_t g : {net_.grain_i[c], net_.is_wall(c) ? net_.grain_i[c] : net_.grain_j[c]}) {
+        if (!net_.in_network[g] || !(largest[g] < kFlickerForce * mean_normal_force_)) continue;
+        for (std::size_t d = 0; d < net_.size(); ++d)
+          if (net_.status[d] != ContactStatus::open && (net_.grain_i[d] == g || (!net_.is_wall(d) && net_.grain_j[d] == g)))
+            open_contact(d, geometry(d));
+        net_.in_network[g] = false;
+        ++expelled_grains_;
+        any = true;
+      }
+    }
+    if (any) {
+      number_dofs(s_, net_, options_);
+      pattern_ready_ = false;
+      prune_rattlers();
+    }
+    return any;
+  }
+
+  struct Enumeration {
+    std::size_t tried = 0;       // combinations solved (0: too many to try)
+    std::size_t consistent = 0;  // of which consistent, every contact of the network checked
+  };
+
+  // Every combination of the statuses of the given contacts (the others as they are): at the apex
+  // the statuses open, sticking and sliding on either face, elsewhere sticking or sliding (an open
+  // contact with a gap is consistent whatever the response). The first consistent combination is
+  // kept and its response returned in u; if none is, the statuses are restored. A consistent
+  // combination exists and is unique when the incremental problem is well posed; the flips of a
+  // guess-solve-check iteration, which changes every inconsistent contact at once, can cycle
+  // around it (two contacts of one grain, each consistent only when the other has flipped).
+  Enumeration enumerate(double direction, const std::vector<std::size_t>& contacts, Eigen::VectorXd& u) {
+    struct Option {
+      ContactStatus status;
+      double sign;
+    };
+    std::vector<std::vector<Option>> options;
+    std::size_t combinations = 1;
+    for (std::size_t c : contacts) {
+      const auto g = geometry(c);
+      const bool frictional = net_.friction[c] > 0.0;
+      std::vector<Option> o;
+      if (at_apex(c, g)) {
+        o.push_back({ContactStatus::open, 1.0});
+        if (frictional) o.push_back({ContactStatus::sticking, 1.0});
+        o.push_back({ContactStatus::sliding, 1.0});
+        if (frictional) o.push_back({ContactStatus::sliding, -1.0});
+      } else if (net_.status[c] != ContactStatus::open && frictional) {
+        o.push_back({ContactStatus::sticking, 1.0});
+        o.push_back({ContactStatus::sliding, net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0});
+      } else {
+        o.push_back({net_.status[c], net_.slide_sign[c]});
+      }
+      combinations *= o.size();
+      if (combinations > kMaxCombinations) return {};
+      options.push_back(std::move(o));
+    }
+    struct Saved {
+      ContactStatus status;
+      double sign, tangential_force, plastic_overlap;
+    };
+    std::vector<Saved> saved;
+    for (std::size_t c : contacts) saved.push_back({net_.status[c], net_.slide_sign[c], net_.tangential_force[c], net_.plastic_overlap[c]});
+    auto set = [&](std::size_t k, const Option& o) {
+      const std::size_t c = contacts[k];
+      net_.status[c] = o.status;
+      net_.slide_sign[c] = o.sign;
+      net_.tangential_force[c] = saved[k].tangential_force;
+      net_.plastic_overlap[c] = saved[k].plastic_overlap;
+      if (o.status == ContactStatus::open) open_contact(c, geometry(c));
+    };
+    Enumeration e;
+    std::vector<std::size_t> index(contacts.size(), 0), chosen;
+    double best_work = 0.0;
+    const Eigen::VectorXd b = load_vector(direction);  // no grain leaves the network here
+    for (std::size_t combination = 0; combination < combinations; ++combination) {
+      for (std::size_t k = 0, rest = combination; k < contacts.size(); ++k) {
+        index[k] = rest % options[k].size();
+        rest /= options[k].size();
+        set(k, options[k][index[k]]);
+      }
+      ++e.tried;
+      std::vector<Flip> none;
+      if (!keep_rotations_resisted(none).empty()) continue;  // a grain would turn freely: K singular
+      if (!factor()) continue;
+      const Eigen::VectorXd trial = response(direction);
+      ++status_iterations_;
+      if (!trial.allFinite()) continue;
+      contact_increments(trial, dn_, dt_);
+      bool consistent = true;
+      for (std::size_t c = 0; c < net_.size() && consistent; ++c) {
+        if (net_.status[c] == ContactStatus::open && !in_network(c)) continue;
+        ContactStatus want;
+        double want_sign;
+        consistent = status_check(c, geometry(c), want, want_sign) == 0.0;
+      }
+      if (!consistent) continue;
+      // Several consistent combinations: the response is not unique (a grain may roll on one
+      // contact or on another). The one kept has the largest second-order work b . u, the lowest
+      // incremental potential u.K u / 2 - b.u = -b.u / 2 of a symmetric tangent: the softest branch.
+      const double work = b.dot(trial);
+      if (e.consistent++ == 0 || work > best_work) {
+        chosen = index;
+        u = trial;
+        best_work = work;
+      }
+    }
+    ++status_enumerations_;
+    if (e.consistent > 1) ++ambiguous_statuses_;
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      if (e.consistent > 0) {
+        set(k, options[k][chosen[k]]);
+        if (saved[k].status != net_.status[contacts[k]] || saved[k].sign != net_.slide_sign[contacts[k]]) ++status_flips_;
+      } else {
+        set(k, {saved[k].status, saved[k].sign});
+        net_.plastic_overlap[contacts[k]] = saved[k].plastic_overlap;
+      }
+    }
+    if (e.consistent > 0) {
+      factor();
+      contact_increments(u, dn_, dt_);
+    }
+    return e;
+  }
+
   // Solves for the response to a unit dq with statuses made consistent with it (SPEC 7.2, 7.3).
   bool consistent_response(double direction, Eigen::VectorXd& u, std::string& failure) {
     std::vector<int> flipped(net_.size(), 0);
+    bool guard_enumerated = false;  // the grains without a sticking contact were enumerated once
+    bool cycle_enumerated = false;  // so were the contacts that cycled
+    std::string cycle_note;
+    prune_rattlers();
+    {  // events may have left a grain with no sticking contact
+      std::vector<Flip> start;
+      keep_rotations_resisted(start);
+      for (const Flip& f : start) net_.status[f.contact] = f.status;
+    }
     for (int iteration = 0; iteration < kMaxStatusIterations; ++iteration) {
-      const Eigen::VectorXd b = load_vector(direction);  // the DOFs change when grains leave the network
       if (!factor()) {
         failure = "singular consistent system (the factorization found no pivot)";
         return false;
       }
-      u = solver_.solve(b);
+      u = response(direction);
       ++status_iterations_;
       if (!u.allFinite()) {
         failure = "singular consistent system (non-finite response)";
         return false;
       }
       contact_increments(u, dn_, dt_);
-      // A contact slides iff the elastic trial increment points out of the cone: s dF_T >= mu dF_N.
-      std::size_t worst = net_.size();
+      std::vector<Flip> flips;
+      std::size_t worst = 0;
       double worst_violation = 0.0;
-      std::vector<std::size_t> flips;
       for (std::size_t c = 0; c < net_.size(); ++c) {
-        const double mu = net_.friction[c];
-        if (net_.status[c] == ContactStatus::open || mu == 0.0) continue;
-        const auto g = contact_geometry(s_, net_, c);
-        const auto k = contact_stiffness(s_, net_, c, g.overlap);
-        const double trial_n = -k.normal * dn_[c], trial_t = -k.tangential * dt_[c];
-        const double scale = 1e-10 * (std::abs(trial_n) * mu + std::abs(trial_t));
-        double violation = 0.0;
-        if (net_.status[c] == ContactStatus::sliding) {
-          violation = mu * trial_n - net_.slide_sign[c] * trial_t;  // > 0: it sticks
-        } else if (at_cone(c, g)) {
-          const double sign = net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0;
-          violation = sign * trial_t - mu * trial_n;  // > 0: it slides
-        }
-        if (violation > scale) {
-          flips.push_back(c);
-          if (violation / (scale + 1e-300) > worst_violation) {
-            worst_violation = violation / (scale + 1e-300);
-            worst = c;
+        if (net_.status[c] == ContactStatus::open && !in_network(c)) continue;
+        const auto g = geometry(c);
+        Flip f{c, net_.status[c], net_.slide_sign[c], 0.0};
+        const double violation = status_check(c, g, f.status, f.sign);
+        f.violation = violation;
+        if (violation > 0.0) {
+          if (violation > worst_violation) {
+            worst_violation = violation;
+            worst = flips.size();
           }
+          flips.push_back(f);
         }
       }
       if (flips.empty()) return true;
       // All at once first; one at a time (the worst) if that does not settle.
-      if (iteration >= kMaxStatusIterations / 2) flips.assign(1, worst);
+      if (iteration >= kMaxStatusIterations / 2) flips = {flips[worst]};
+      std::vector<std::size_t> inconsistent;
+      for (const Flip& f : flips) inconsistent.push_back(f.contact);
+      const std::vector<Flip> unguarded = flips;
+      const std::vector<std::uint32_t> guarded = keep_rotations_resisted(flips);
+      if (flips.empty() && guard_enumerated) flips = unguarded;
+      if (flips.empty()) {
+        guard_enumerated = true;
+        // Every inconsistent contact is the last sticking one of its grain: which of the grain's
+        // contacts stick (with the other inconsistent contacts and those that cycled) is decided by
+        // trying them all.
+        std::vector<std::size_t> contacts = contacts_of(guarded);
+        for (std::size_t c : cycling_contacts(flipped)) contacts.push_back(c);
+        contacts.insert(contacts.end(), inconsistent.begin(), inconsistent.end());
+        std::sort(contacts.begin(), contacts.end());
+        contacts.erase(std::unique(contacts.begin(), contacts.end()), contacts.end());
+        const Enumeration e = enumerate(direction, contacts, u);
+        if (e.consistent > 0) return true;
+        if (expel_weak_grains(contacts)) continue;
+        // None with the rest of the network as it is: the flips go on, as asked, over the whole network.
+        flips = unguarded;
+      }
       // A contact that keeps flipping while it carries almost no force is about to open: its status
       // is undecided only by rounding, so it is opened rather than allowed to stall the path.
       bool opened = false;
-      for (std::size_t c : flips) {
-        const auto g = contact_geometry(s_, net_, c);
-        if (++flipped[c] >= 3 && normal_force(s_, net_, c, g) < kFlickerForce * mean_normal_force_) {
-          open_contact(c, g);
+      for (const Flip& f : flips) {
+        const auto g = geometry(f.contact);
+        if (++flipped[f.contact] >= 3 && net_.status[f.contact] != ContactStatus::open && !at_apex(f.contact, g) &&
+            normal_force(s_, net_, f.contact, g) < kFlickerForce * mean_normal_force_) {
+          open_contact(f.contact, g);
           opened = true;
+          ++flicker_openings_;
         }
       }
       if (opened) {
         prune_rattlers();
         continue;
       }
-      for (std::size_t c : flips) {
-        if (net_.status[c] == ContactStatus::sliding) {
-          net_.status[c] = ContactStatus::sticking;
+      // A contact sent back to a status it had already left: the flips cycle. The statuses of the
+      // contacts that cycle are then tried in every combination, the others kept (see enumerate).
+      // If none is consistent, the flips go on (other contacts may have to change too).
+      if (!cycle_enumerated &&
+          std::any_of(flips.begin(), flips.end(), [&](const Flip& f) { return flipped[f.contact] >= kCycleFlips; })) {
+        cycle_enumerated = true;
+        const std::vector<std::size_t> cycling = cycling_contacts(flipped);
+        const Enumeration e = enumerate(direction, cycling, u);
+        if (e.consistent > 0) return true;
+        if (expel_weak_grains(cycling)) continue;
+        if (e.tried > 0)
+          cycle_note = fmt::format(" (none of the {} combinations of the statuses of the {} contacts that cycled either)",
+                                   e.tried, cycling.size());
+      }
+      for (const Flip& f : flips) {
+        if (f.status == ContactStatus::open) {
+          open_contact(f.contact, geometry(f.contact));
         } else {
-          net_.status[c] = ContactStatus::sliding;
-          net_.slide_sign[c] = net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0;
+          net_.status[f.contact] = f.status;
+          net_.slide_sign[f.contact] = f.sign;
         }
         ++status_flips_;
       }
+      if (std::any_of(flips.begin(), flips.end(), [](const Flip& f) { return f.status == ContactStatus::open; }))
+        prune_rattlers();
     }
-    failure = fmt::format("no consistent set of contact statuses after {} iterations", kMaxStatusIterations);
+    failure = fmt::format("no consistent set of contact statuses after {} iterations{}", kMaxStatusIterations, cycle_note);
     return false;
   }
 
-  // The largest step (in units of dq) before an event, with the rates of the last consistent response.
-  void first_event(double& step, std::size_t& contact, EventKind& kind) const {
+  // Both grains of contact c are in the network (an open contact of a grain that left it is gone).
+  bool in_network(std::size_t c) const {
+    return net_.in_network[net_.grain_i[c]] && (net_.is_wall(c) || net_.in_network[net_.grain_j[c]]);
+  }
+
+  // The largest step (in units of dq) before an event, with the rates of the last consistent
+  // response. A contact at the apex whose status the response satisfies has none: its force grows
+  // along a ray from the apex inside its domain (sticking, sliding), or it stays open.
+  void first_event(double& step, std::size_t& contact, EventKind& kind, double& sign) const {
     for (std::size_t c = 0; c < net_.size(); ++c) {
-      const auto g = contact_geometry(s_, net_, c);
+      const auto g = geometry(c);
+      if (at_apex(c, g)) {
+        ContactStatus want;
+        double want_sign;
+        if (status_check(c, g, want, want_sign) == 0.0) continue;
+      }
       const auto k = contact_stiffness(s_, net_, c, g.overlap);
       const double mu = net_.friction[c];
-      auto consider = [&](double candidate, EventKind what) {
+      auto consider = [&](double candidate, EventKind what, double face) {
         candidate = std::max(candidate, 0.0);
         if (candidate < step) {
           step = candidate;
           contact = c;
           kind = what;
+          sign = face;
         }
       };
       if (net_.status[c] == ContactStatus::open) {
         const double gap_rate = -dn_[c];  // d(h - h_p)/dq
         const double h = g.overlap - net_.plastic_overlap[c];
-        if (gap_rate > 0.0 && net_.in_network[net_.grain_i[c]] && (net_.is_wall(c) || net_.in_network[net_.grain_j[c]]))
-          consider(-h / gap_rate, EventKind::closes);
+        if (gap_rate > 0.0 && !associated() && in_network(c)) consider(-h / gap_rate, EventKind::closes, 0.0);
         continue;
       }
       const double f_n = normal_force(s_, net_, c, g);
       double rate_n = -k.normal * dn_[c], rate_t = -k.tangential * dt_[c];
       if (net_.status[c] == ContactStatus::sliding) {
         const double smu = net_.slide_sign[c] * mu;
-        if (def_.parts.sliding_rule == SlidingRule::associated && mu > 0.0)
+        if (associated() && mu > 0.0)
           rate_n = -k.normal * k.tangential / (k.tangential + mu * mu * k.normal) * (dn_[c] + smu * dt_[c]);
       } else {
         const double f_t = net_.tangential_force[c];
-        if (rate_t - mu * rate_n > 0.0) consider((mu * f_n - f_t) / (rate_t - mu * rate_n), EventKind::reaches_cone);
-        if (rate_t + mu * rate_n < 0.0) consider(-(mu * f_n + f_t) / (rate_t + mu * rate_n), EventKind::reaches_cone);
+        if (rate_t - mu * rate_n > 0.0) consider((mu * f_n - f_t) / (rate_t - mu * rate_n), EventKind::reaches_cone, 1.0);
+        if (rate_t + mu * rate_n < 0.0) consider(-(mu * f_n + f_t) / (rate_t + mu * rate_n), EventKind::reaches_cone, -1.0);
       }
-      if (rate_n < 0.0) consider(f_n / -rate_n, EventKind::opens);
+      if (rate_n < 0.0) consider(f_n / -rate_n, EventKind::opens, 0.0);
     }
   }
 
@@ -344,7 +750,7 @@ class PathFollower {
     contact_increments(du, dn, dt);
     std::vector<double> overlap_before(net_.size()), force_before(net_.size());
     for (std::size_t c = 0; c < net_.size(); ++c) {
-      const auto g = contact_geometry(s_, net_, c);
+      const auto g = geometry(c);
       overlap_before[c] = g.overlap;
       force_before[c] = normal_force(s_, net_, c, g);
     }
@@ -358,10 +764,15 @@ class PathFollower {
     }
     for (int k = 0; k < 2; ++k)
       if (net_.dofs.wall[k] >= 0) s_.cell.h(k, k) += du[net_.dofs.wall[k]];
+    geometry_valid_ = false;
     for (std::size_t c = 0; c < net_.size(); ++c) {
-      if (net_.status[c] == ContactStatus::open) continue;
+      if (net_.status[c] == ContactStatus::open) {
+        // Associated: an open contact stays at the apex, its separation plastic dilation (status_check).
+        if (associated()) net_.plastic_overlap[c] = geometry(c).overlap;
+        continue;
+      }
       const double mu = net_.friction[c];
-      const auto g = contact_geometry(s_, net_, c);
+      const auto g = geometry(c);
       const auto k = contact_stiffness(s_, net_, c, overlap_before[c]);
       if (net_.status[c] == ContactStatus::sticking) {
         net_.tangential_force[c] -= k.tangential * dt[c];
@@ -408,13 +819,14 @@ class PathFollower {
     residual_ = largest_out_of_balance(out_of_balance(s_, net_, applied_stress()));
   }
 
-  void apply_event(std::size_t c, EventKind kind) {
-    const auto g = contact_geometry(s_, net_, c);
+  // face: the side of the cone reached (+1, -1), which the sign of F_T does not give at the apex.
+  void apply_event(std::size_t c, EventKind kind, double face) {
+    const auto g = geometry(c);
     switch (kind) {
       case EventKind::reaches_cone: {
         const double f_n = normal_force(s_, net_, c, g);
         net_.status[c] = ContactStatus::sliding;
-        net_.slide_sign[c] = net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0;
+        net_.slide_sign[c] = face != 0.0 ? face : (net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0);
         net_.tangential_force[c] = net_.slide_sign[c] * net_.friction[c] * f_n;
         break;
       }
@@ -422,8 +834,8 @@ class PathFollower {
         open_contact(c, g);
         prune_rattlers();
         break;
-      case EventKind::closes:
-        net_.status[c] = ContactStatus::sticking;
+      case EventKind::closes:  // at the apex: the next consistency iteration settles its status
+        net_.status[c] = net_.friction[c] > 0.0 ? ContactStatus::sticking : ContactStatus::sliding;
         net_.tangential_force[c] = 0.0;
         net_.plastic_overlap[c] = g.overlap;  // touching with zero force
         break;
@@ -439,22 +851,21 @@ class PathFollower {
   }
 
   // Statuses that rounding or a correction left outside their domain: a sticking force beyond the
-  // cone is put on it (sliding), a compressive force that vanished opens the contact, unless the
-  // last response compresses it (a contact that just closed, or reached the cone at its apex, with
-  // zero force and a growing one: opening it would start a cycle of events at one load level).
+  // cone is put on it (sliding); a closed contact that the corrections pulled apart (h < h_p, no
+  // force) is put back to touching, at the apex, where the next consistency iteration settles its
+  // status (opening it here, before the response says so, started cycles of events at one load).
   bool sanitize_statuses() {
-    bool opened = false, changed = false;
+    bool changed = false;
     for (std::size_t c = 0; c < net_.size(); ++c) {
       if (net_.status[c] == ContactStatus::open) continue;
-      const auto g = contact_geometry(s_, net_, c);
-      const double f_n = normal_force(s_, net_, c, g);
-      const bool compressed_by_response = c < dn_.size() && dn_[c] < 0.0;
-      if (!(f_n > analysis::kDefaultForceTolerance * mean_normal_force_) && !compressed_by_response) {
-        open_contact(c, g);
-        opened = changed = true;
-        ++events_;
+      const auto g = geometry(c);
+      if (g.overlap < net_.plastic_overlap[c]) {
+        if (net_.plastic_overlap[c] - g.overlap > kApexGap * mean_overlap_) changed = true;  // more than rounding
+        net_.plastic_overlap[c] = g.overlap;
+        net_.tangential_force[c] = 0.0;
         continue;
       }
+      const double f_n = normal_force(s_, net_, c, g);
       const double mu = net_.friction[c];
       if (net_.status[c] == ContactStatus::sticking && std::abs(net_.tangential_force[c]) > mu * f_n * (1.0 + 1e-9)) {
         net_.status[c] = ContactStatus::sliding;
@@ -464,11 +875,13 @@ class PathFollower {
         changed = true;
       }
     }
-    if (opened) prune_rattlers();
     return changed;
   }
 
-  // Grains left with too few closed contacts leave the network (as in analysis::coordination).
+  // Grains left with too few force-carrying contacts leave the network (as in analysis::coordination):
+  // they carry no force. A contact closed at the apex (F_N = 0) does not count: a grain whose closed
+  // contacts all carry no force has a floppy mode along which sliders at the apex have no stiffness,
+  // and its statuses would be decided by rounding.
   void prune_rattlers() {
     const int minimum = s_.contact.friction_coefficient > 0.0 ? 2 : 3;
     bool changed = true, any = false;
@@ -477,6 +890,8 @@ class PathFollower {
       std::vector<int> count(s_.particles.size(), 0);
       for (std::size_t c = 0; c < net_.size(); ++c) {
         if (net_.status[c] == ContactStatus::open) continue;
+        if (!(normal_force(s_, net_, c, geometry(c)) > analysis::kDefaultForceTolerance * mean_normal_force_))
+          continue;
         ++count[net_.grain_i[c]];
         if (!net_.is_wall(c)) ++count[net_.grain_j[c]];
       }
@@ -486,7 +901,7 @@ class PathFollower {
         changed = any = true;
         for (std::size_t c = 0; c < net_.size(); ++c)
           if (net_.status[c] != ContactStatus::open && (net_.grain_i[c] == g || (!net_.is_wall(c) && net_.grain_j[c] == g)))
-            open_contact(c, contact_geometry(s_, net_, c));
+            open_contact(c, geometry(c));
       }
     }
     if (any) {
@@ -554,6 +969,7 @@ class PathFollower {
         moved = true;
       }
       if (!moved) return;
+      geometry_valid_ = false;
     }
   }
 
@@ -587,6 +1003,8 @@ class PathFollower {
     out.factor_seconds = solver_.factor_seconds();
     out.solve_seconds = solver_.solve_seconds();
     out.status_flips = status_flips_;
+    out.status_enumerations = status_enumerations_;
+    out.ambiguous_statuses = ambiguous_statuses_;
     out.stiffness_history.assign(stiffness_history_.begin(), stiffness_history_.end());
     out.q_history.assign(q_history_.begin(), q_history_.end());
     settle_detached_grains();
@@ -607,10 +1025,13 @@ class PathFollower {
   long long factored_at_event_ = 0, low_rank_updates_ = 0;
   double q_ = 0.0;
   double last_recorded_q_ = -1.0;
-  double diameter_ = 0.0, mean_radius_ = 0.0, mean_normal_stiffness_ = 1.0, mean_normal_force_ = 0.0;
+  double diameter_ = 0.0, mean_radius_ = 0.0, mean_normal_stiffness_ = 1.0, mean_normal_force_ = 0.0, mean_overlap_ = 0.0;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
-  long long events_ = 0, status_flips_ = 0, status_iterations_ = 0;
+  long long events_ = 0, status_flips_ = 0, status_iterations_ = 0, flicker_openings_ = 0;
+  long long status_enumerations_ = 0, ambiguous_statuses_ = 0, expelled_grains_ = 0;
   std::vector<double> dn_, dt_;
+  mutable std::vector<ContactGeometry<2>> geometry_cache_;
+  mutable bool geometry_valid_ = false;
   std::vector<int> cascade_events_;          // events per contact in the current cascade
   std::vector<std::size_t> cascade_contacts_;  // the contacts that have some
   std::deque<double> stiffness_history_, q_history_;
