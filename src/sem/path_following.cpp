@@ -79,6 +79,11 @@ class PathFollower {
 
   SemOutcome run(const SemObserver& on_record) {
     SemOutcome out;
+    // The path starts from an equilibrium of the network: the out-of-balance forces the DEM state
+    // keeps (within its tolerance) would otherwise work on the first segment, outside the energy
+    // balance (measured: 2e-6 of the work of the first 0.05 P on 100 disks).
+    if (factor()) correct(true);
+    ledger_.start(s_, net_);
     record(on_record, false);
     double next_record = std::floor(q_ / def_.record_dq + 1e-9) * def_.record_dq + def_.record_dq;
     bool first_leg = true;
@@ -114,6 +119,7 @@ class PathFollower {
         }
         // The step: to the first event, the next record level or the end of the leg.
         double step = direction * (leg.target - q_);
+        if (def_.max_step > 0.0) step = std::min(step, def_.max_step);
         bool at_record = false;
         const double to_record = direction * (next_record - q_);
         if (to_record > 0.0 && to_record <= step) {
@@ -124,7 +130,7 @@ class PathFollower {
         EventKind event = EventKind::none;
         first_event(step, event_contact, event);
         if (event != EventKind::none) at_record = false;
-        move(u * step);
+        move(u * step, direction * step);
         q_ += direction * step;
         correct(at_record || direction * (leg.target - q_) <= 1e-12 * def_.pressure);
         last_work_ = step * step * work;
@@ -338,8 +344,10 @@ class PathFollower {
     }
   }
 
-  // Moves the DOFs by du and updates the forces by the incremental laws of the statuses.
-  void move(const Eigen::VectorXd& du) {
+  // Moves the DOFs by du and updates the forces by the incremental laws of the statuses; the load
+  // changes by dq along the move (the energy ledger integrates its work).
+  void move(const Eigen::VectorXd& du, double dq = 0.0) {
+    ledger_.before_move(s_, net_, applied_stress());
     std::vector<double> dn, dt;
     contact_increments(du, dn, dt);
     std::vector<double> overlap_before(net_.size()), force_before(net_.size());
@@ -376,6 +384,7 @@ class PathFollower {
       }
       net_.tangential_force[c] = smu * normal_force(s_, net_, c, g);  // h_p just updated: F_el(h - h_p)
     }
+    ledger_.after_move(s_, net_, dt, applied_stress() + Vec<2>(0.0, dq));
   }
 
   double largest_out_of_balance(const Eigen::VectorXd& r) const {
@@ -572,6 +581,7 @@ class PathFollower {
     point.path_stiffness = last_stiffness_;
     point.second_order_work = last_work_;
     point.residual = residual_;
+    point.energy = ledger_.balance(s_, net_);
     on_record(s_, point);
   }
 
@@ -589,6 +599,7 @@ class PathFollower {
     out.status_flips = status_flips_;
     out.stiffness_history.assign(stiffness_history_.begin(), stiffness_history_.end());
     out.q_history.assign(q_history_.begin(), q_history_.end());
+    out.energy = ledger_.balance(s_, net_);
     settle_detached_grains();
     write_back(s_, net_);
     dynamics::evaluate_forces(s_);
@@ -601,6 +612,7 @@ class PathFollower {
   NetworkOptions options_;
   ContactNetwork<2> net_;
   TangentSolver solver_;
+  EnergyLedger ledger_;
   bool pattern_ready_ = false;
   std::vector<ContactStatus> solver_status_;  // the statuses (and slide signs) of the solver's operator
   std::vector<double> solver_sign_;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "staircase/sem/energy_ledger.hpp"
 #include "staircase/sem/stiffness_matrix.hpp"
 
 namespace staircase::sem {
@@ -31,6 +32,8 @@ struct SemDef {
   double tolerance = 1e-5;         // out-of-balance force allowed, in units of P a (grains) and P L (walls)
   double divergence_factor = 1e4;  // q1 when the axial compliance exceeds this many times the initial one
   long long max_events = 10000000;
+  double max_step = 0.0;           // largest change of q in one linear step (0: none; steps cut finer
+                                   // than the events, for the step-length dependence of the energy balance)
 };
 
 struct SemPoint {
@@ -42,6 +45,7 @@ struct SemPoint {
   double path_stiffness = 0.0;      // (dU . K dU) / |dU|^2 along the response, in units of the mean K_N
   double second_order_work = 0.0;   // dF_ext . dU over the last event-to-event segment [energy]
   double residual = 0.0;            // largest out-of-balance force after the corrections (units above)
+  EnergyBalance energy;             // the energy ledger since the start of the path (energy_ledger.hpp)
 };
 
 struct SemOutcome {
@@ -60,6 +64,7 @@ struct SemOutcome {
   long long status_flips = 0;       // contacts whose status the consistency iteration changed
   std::vector<double> stiffness_history;  // path stiffness of the last segments before the end (oldest first)
   std::vector<double> q_history;          // the q of those segments
+  EnergyBalance energy;                   // the energy ledger at the last equilibrium state
 };
 
 using SemObserver = std::function<void(dynamics::System<2>&, const SemPoint&)>;

@@ -1,0 +1,72 @@
+#pragma once
+// The energy ledger of the SEM path (issue 6; SPEC 4: work of the external load = elastic energy
+// change + frictional dissipation, statics having no kinetic energy and no dashpots).
+//
+// The path is a chain of moves: the linear step of a segment, U -> U + du, with the wall loads
+// changing linearly with q along it, and the Newton corrections, at constant load. Per move A -> B:
+//   boundary work      W = -sum_walls int sigma_k A_k dL_k; sigma_k and the face area A_k are both
+//                      linear along the move, their product quadratic: Simpson's rule is exact.
+//   elastic energy     a state function of the network, sum over closed contacts of
+//                      int F_el d(h - h_p) + F_T^2 / (2 K_T)  (1/2 K_N (h - h_p)^2 for the linear law).
+//   friction           sliding contacts: the work of the contact force on the plastic part of the
+//                      relative displacement, -F_T du_T^p + F_N dh_p, with the mean force of the move
+//                      (exact for the linear law, whose forces are linear along the move) and
+//                      du_T^p = du_T - du_T^e, du_T^e = -dF_T / K_T. du_T is the tangential increment
+//                      the path follower applied (in the geometry at the start of the move).
+//   status changes     the energy a contact loses when its status changes between moves (a force
+//                      clipped onto the cone, a contact opened with a residual force) is dissipated:
+//                      booked into friction_dissipation, and reported apart as `released`.
+// The residual W - dE - D is not zero by construction: W comes from the loads on the walls, dE and
+// D from the contact states. It measures how well the discrete path conserves energy: the
+// tangential increments use the geometry at the start of each move, the normals turn and the levers
+// change during it, and each state is in equilibrium only to the correction tolerance. Those errors
+// are of second order in the length of a move, so the residual of a path falls like the length
+// of its moves (docs/theory.md 13.3, where it is measured).
+#include <vector>
+
+#include "staircase/sem/stiffness_matrix.hpp"
+
+namespace staircase::sem {
+
+struct EnergyBalance {
+  double boundary_work = 0.0;         // work of the wall loads on the sample since the start [energy]
+  double elastic_energy = 0.0;        // stored in the contact springs now [energy]
+  double elastic_change = 0.0;        // elastic_energy less its value at the start [energy]
+  double friction_dissipation = 0.0;  // plastic work of sliding, plus `released` [energy]
+  double released = 0.0;              // part of friction_dissipation lost at status changes [energy]
+  double residual = 0.0;              // boundary_work - elastic_change - friction_dissipation [energy]
+};
+
+// Elastic energy of the closed contacts of the network in the current configuration of s.
+double network_elastic_energy(const dynamics::System<2>& system, const ContactNetwork<2>& network);
+
+class EnergyLedger {
+ public:
+  // The reference state: the start of the path.
+  void start(const dynamics::System<2>& system, const ContactNetwork<2>& network);
+  // Before a move: the forces and the wall loads of state A (the applied wall stresses sigma_x, sigma_y).
+  void before_move(const dynamics::System<2>& system, const ContactNetwork<2>& network, const Vec<2>& wall_stress);
+  // After it: du_t the tangential increments the move applied per contact, wall_stress the applied
+  // stresses at B (the load moves linearly from A's to B's).
+  void after_move(const dynamics::System<2>& system, const ContactNetwork<2>& network, const std::vector<double>& du_t,
+                  const Vec<2>& wall_stress);
+  // The balance in the current state (energy changes since the last move booked as released).
+  EnergyBalance balance(const dynamics::System<2>& system, const ContactNetwork<2>& network);
+
+ private:
+  struct ContactState {
+    double normal_force, tangential_force, plastic_overlap, tangential_stiffness;
+  };
+  // The state of closed contact c; adds its elastic energy to energy.
+  ContactState contact_state(const dynamics::System<2>& system, const ContactNetwork<2>& network, std::size_t c,
+                            double& energy) const;
+  void book_status_changes(double energy_now);
+
+  double start_energy_ = 0.0;
+  double tracked_energy_ = 0.0;  // the elastic energy the ledger accounts for (after the last move)
+  double work_ = 0.0, plastic_work_ = 0.0, released_ = 0.0;
+  std::vector<ContactState> before_;
+  Vec<2> stress_before_ = Vec<2>::Zero(), area_before_ = Vec<2>::Zero(), length_before_ = Vec<2>::Zero();
+};
+
+}  // namespace staircase::sem
