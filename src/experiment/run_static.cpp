@@ -143,8 +143,10 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       ProgressLine progress(c.text("output.progress"));
       StateColumns<2> state_columns(c.boolean("output.indeterminacy"), false);  // issue 6
       state_columns.start(s);
+      // The energy ledger of the path (issue 6; no viscous dissipation in statics): the DEM's names.
       std::vector<std::string> columns = {"events", "sliding_contacts", "open_contacts", "min_eigenvalue",
-                                          "second_order_work", "out_of_balance"};
+                                          "second_order_work", "out_of_balance", "boundary_work",
+                                          "friction_dissipation", "energy_residual"};
       for (const auto& name : state_columns.names()) columns.push_back(name);
       CurveTable<2> curve(out / "curve.csv", pressure, columns);
       const sem::SemDef def = sem_definition(c, pressure, unload_at);
@@ -153,10 +155,14 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       auto last = Clock::now();
       const auto outcome = sem::follow_path(s, def, [&](dynamics::System<2>& sys, const sem::SemPoint& point) {
         sem_only += seconds_since(last);
-        const auto m = analysis::measure_state(sys, criterion);
+        auto m = analysis::measure_state(sys, criterion);
+        // The springs of the network, F_el(h - h_p): the DEM's view ignores the dilation h_p of
+        // associated sliding (the same energy for the non-associated rule).
+        m.elastic_energy = point.energy.elastic_energy;
         std::vector<double> values = {static_cast<double>(point.events), static_cast<double>(point.sliding),
                                       static_cast<double>(point.open), point.path_stiffness, point.second_order_work,
-                                      point.residual};
+                                      point.residual, point.energy.boundary_work, point.energy.friction_dissipation,
+                                      point.energy.residual};
         for (double v : state_columns.values(sys, m)) values.push_back(v);
         curve.add(sys, m, point.unloading ? "unloading" : "loading", {}, values);
         curve.flush_if_stale();
@@ -183,6 +189,12 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       extra["sem_factor_seconds"] = outcome.factor_seconds;
       extra["sem_solve_seconds"] = outcome.solve_seconds;
       extra["sliding_rule"] = c.text("test.sliding_rule");
+      // The ledger of the path in the DEM's places (summary "energy", reset at the start of the test).
+      s.energy.boundary_work = outcome.energy.boundary_work;
+      s.energy.friction_dissipation = outcome.energy.friction_dissipation;
+      extra["elastic_energy"] = outcome.energy.elastic_energy;
+      extra["energy_residual"] = outcome.energy.residual;
+      extra["energy_released"] = outcome.energy.released;
       nlohmann::json history = nlohmann::json::array();
       for (std::size_t k = 0; k < outcome.stiffness_history.size(); ++k)
         history.push_back({{"q_over_p", outcome.q_history[k] / pressure}, {"min_eigenvalue", outcome.stiffness_history[k]}});

@@ -7,35 +7,31 @@ namespace {
 
 bool closed(const ContactNetwork<2>& net, std::size_t c) { return net.status[c] != ContactStatus::open; }
 
-// The elastic energy of closed contact c in geometry g.
-double contact_energy(const dynamics::System<2>& s, const ContactNetwork<2>& net, std::size_t c, const ContactGeometry<2>& g) {
-  const double h = g.overlap - net.plastic_overlap[c];
-  if (!(h > 0.0)) return 0.0;
+}  // namespace
+
+double EnergyLedger::snapshot(const dynamics::System<2>& s, const ContactNetwork<2>& net, std::vector<ContactState>& states) {
+  states.resize(net.size());
+  // One pass, one dispatch of the law: the ledger runs at every move of the path.
   return std::visit(
       [&](const auto& law) {
-        const double kt = law.normal(h, net.effective_radius[c]).tangential_stiffness;
-        const double f_t = net.tangential_force[c];
-        return law.normal_energy(h, net.effective_radius[c]) + (kt > 0.0 ? 0.5 * f_t * f_t / kt : 0.0);
+        double energy = 0.0;
+        for (std::size_t c = 0; c < net.size(); ++c) {
+          if (!closed(net, c)) continue;
+          const double h = contact_geometry(s, net, c).overlap - net.plastic_overlap[c];
+          const auto response = law.normal(h > 0.0 ? h : 0.0, net.effective_radius[c]);
+          const double f_t = net.tangential_force[c], k_t = response.tangential_stiffness;
+          // As normal_force() and contact_stiffness(): F_el(h - h_p), K_T of that overlap.
+          states[c] = {h > 0.0 ? response.elastic_force : 0.0, f_t, net.plastic_overlap[c], k_t};
+          if (h > 0.0) energy += law.normal_energy(h, net.effective_radius[c]) + (k_t > 0.0 ? 0.5 * f_t * f_t / k_t : 0.0);
+        }
+        return energy;
       },
       s.contact.elastic);
 }
 
-}  // namespace
-
 double network_elastic_energy(const dynamics::System<2>& s, const ContactNetwork<2>& net) {
-  double e = 0.0;
-  for (std::size_t c = 0; c < net.size(); ++c)
-    if (closed(net, c)) e += contact_energy(s, net, c, contact_geometry(s, net, c));
-  return e;
-}
-
-EnergyLedger::ContactState EnergyLedger::contact_state(const dynamics::System<2>& s, const ContactNetwork<2>& net,
-                                                       std::size_t c, double& energy) const {
-  const auto g = contact_geometry(s, net, c);
-  energy += contact_energy(s, net, c, g);
-  // The path follower's tangential stiffness of a move is that of the overlap at its start.
-  return {normal_force(s, net, c, g), net.tangential_force[c], net.plastic_overlap[c],
-          contact_stiffness(s, net, c, g.overlap).tangential};
+  std::vector<EnergyLedger::ContactState> states;
+  return EnergyLedger::snapshot(s, net, states);
 }
 
 void EnergyLedger::start(const dynamics::System<2>& s, const ContactNetwork<2>& net) {
@@ -49,11 +45,7 @@ void EnergyLedger::book_status_changes(double energy_now) {
 }
 
 void EnergyLedger::before_move(const dynamics::System<2>& s, const ContactNetwork<2>& net, const Vec<2>& wall_stress) {
-  before_.resize(net.size());
-  double energy = 0.0;
-  for (std::size_t c = 0; c < net.size(); ++c)
-    if (closed(net, c)) before_[c] = contact_state(s, net, c, energy);
-  book_status_changes(energy);
+  book_status_changes(snapshot(s, net, before_));
   stress_before_ = wall_stress;
   for (int k = 0; k < 2; ++k) {
     area_before_[k] = s.cell.face_area(k);
@@ -77,22 +69,19 @@ void EnergyLedger::after_move(const dynamics::System<2>& s, const ContactNetwork
     work_ -= displacement * (load_a + 4.0 * load_mid + load_b) / 6.0;
   }
   // Sliding contacts: the plastic part of the relative displacement, against the mean force.
-  double energy = 0.0;
+  tracked_energy_ = snapshot(s, net, after_);
   for (std::size_t c = 0; c < net.size(); ++c) {
-    if (!closed(net, c)) continue;
-    const ContactState b = contact_state(s, net, c, energy);
     if (net.status[c] != ContactStatus::sliding) continue;
-    const ContactState& a = before_[c];
+    const ContactState &a = before_[c], &b = after_[c];
     const double mean_n = 0.5 * (a.normal_force + b.normal_force), mean_t = 0.5 * (a.tangential_force + b.tangential_force);
     const double elastic_t = a.tangential_stiffness > 0.0 ? -(b.tangential_force - a.tangential_force) / a.tangential_stiffness : 0.0;
     const double plastic_t = du_t[c] - elastic_t;
     plastic_work_ += -mean_t * plastic_t + mean_n * (b.plastic_overlap - a.plastic_overlap);
   }
-  tracked_energy_ = energy;
 }
 
 EnergyBalance EnergyLedger::balance(const dynamics::System<2>& s, const ContactNetwork<2>& net) {
-  book_status_changes(network_elastic_energy(s, net));
+  book_status_changes(snapshot(s, net, after_));
   EnergyBalance b;
   b.boundary_work = work_;
   b.elastic_energy = tracked_energy_;

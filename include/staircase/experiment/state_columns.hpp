@@ -13,7 +13,8 @@
 //                                  moments: 2 (F_11 - F_22) in 2D, 5 (F_11 - (F_22 + F_33)/2) in 3D
 //   fabric_xx, fabric_yy[, fabric_zz]  diagonal of F = <n (x) n> (force-carrying grain pairs)
 //   contacts_opened, contacts_created  force-carrying contacts (pairs and walls) lost / gained since the start
-// The SEM path (test.kind = "sem") has all but the four energy columns.
+// The SEM path (test.kind = "sem") has all but the four energy columns: it writes its own ledger
+// (sem/energy_ledger.hpp: boundary_work, friction_dissipation, energy_residual; no viscous term).
 // The reference is kept in checkpoints (save / restore) so that a resumed test counts from its start.
 #include <cstdint>
 #include <string>

@@ -17,11 +17,12 @@
 //                      clipped onto the cone, a contact opened with a residual force) is dissipated:
 //                      booked into friction_dissipation, and reported apart as `released`.
 // The residual W - dE - D is not zero by construction: W comes from the loads on the walls, dE and
-// D from the contact states. It measures how well the discrete path conserves energy: the
-// tangential increments use the geometry at the start of each move, the normals turn and the levers
-// change during it, and each state is in equilibrium only to the correction tolerance. Those errors
-// are of second order in the length of a move, so the residual of a path falls like the length
-// of its moves (docs/theory.md 13.3, where it is measured).
+// D from the contact states. Per move it is the work of the out-of-balance forces (trapezoid rule)
+// plus terms of the discrete kinematics (the tangential increment taken in the geometry at the
+// start of the move). The out-of-balance force a linear step leaves is of first order in it, the
+// tangent being held over a segment, so each move leaves a residual of second order and the path
+// one that falls like the step length; at the default tolerance the corrections' own residual
+// forces set a floor. Measured in docs/theory.md 13.5 and tests/validation/sem/sem_energy_test.cpp.
 #include <vector>
 
 #include "staircase/sem/stiffness_matrix.hpp"
@@ -53,19 +54,22 @@ class EnergyLedger {
   // The balance in the current state (energy changes since the last move booked as released).
   EnergyBalance balance(const dynamics::System<2>& system, const ContactNetwork<2>& network);
 
- private:
+  // The state of a closed contact that the ledger compares across a move (the path follower's K_T of
+  // a move is that of its start).
   struct ContactState {
     double normal_force, tangential_force, plastic_overlap, tangential_stiffness;
   };
-  // The state of closed contact c; adds its elastic energy to energy.
-  ContactState contact_state(const dynamics::System<2>& system, const ContactNetwork<2>& network, std::size_t c,
-                            double& energy) const;
+  // The states of the closed contacts of the network, and their elastic energy.
+  static double snapshot(const dynamics::System<2>& system, const ContactNetwork<2>& network,
+                         std::vector<ContactState>& states);
+
+ private:
   void book_status_changes(double energy_now);
 
   double start_energy_ = 0.0;
   double tracked_energy_ = 0.0;  // the elastic energy the ledger accounts for (after the last move)
   double work_ = 0.0, plastic_work_ = 0.0, released_ = 0.0;
-  std::vector<ContactState> before_;
+  std::vector<ContactState> before_, after_;
   Vec<2> stress_before_ = Vec<2>::Zero(), area_before_ = Vec<2>::Zero(), length_before_ = Vec<2>::Zero();
 };
 
