@@ -79,10 +79,6 @@ class PathFollower {
 
   SemOutcome run(const SemObserver& on_record) {
     SemOutcome out;
-    // The path starts from an equilibrium of the network: the out-of-balance forces the DEM state
-    // keeps (within its tolerance) would otherwise work on the first segment, outside the energy
-    // balance (measured: 2e-6 of the work of the first 0.05 P on 100 disks).
-    if (factor()) correct(true);
     ledger_.start(s_, net_);
     record(on_record, false);
     double next_record = std::floor(q_ / def_.record_dq + 1e-9) * def_.record_dq + def_.record_dq;

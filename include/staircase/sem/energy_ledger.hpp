@@ -21,8 +21,9 @@
 // plus terms of the discrete kinematics (the tangential increment taken in the geometry at the
 // start of the move). The out-of-balance force a linear step leaves is of first order in it, the
 // tangent being held over a segment, so each move leaves a residual of second order and the path
-// one that falls like the step length; at the default tolerance the corrections' own residual
-// forces set a floor. Measured in docs/theory.md 13.5 and tests/validation/sem/sem_energy_test.cpp.
+// one that falls like the step length; on the first segment the out-of-balance forces of the
+// prepared DEM state (in equilibrium to its tolerance only) work too, and at the default tolerance
+// the corrections' own residual forces set a floor. Measured in docs/theory.md 13.5 and tests/validation/sem/sem_energy_test.cpp.
 #include <vector>
 
 #include "staircase/sem/stiffness_matrix.hpp"
