@@ -156,8 +156,9 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       const auto outcome = sem::follow_path(s, def, [&](dynamics::System<2>& sys, const sem::SemPoint& point) {
         sem_only += seconds_since(last);
         auto m = analysis::measure_state(sys, criterion);
-        // The springs of the network, F_el(h - h_p): the DEM's view ignores the dilation h_p of
-        // associated sliding (the same energy for the non-associated rule).
+        // The springs of the network, F_el(h - h_p), which the energy balance uses: the DEM's view
+        // ignores the dilation h_p of associated sliding and, near q1, counts the overlaps of grains
+        // that the path lets interpenetrate without a contact (theory 13.5).
         m.elastic_energy = point.energy.elastic_energy;
         std::vector<double> values = {static_cast<double>(point.events), static_cast<double>(point.sliding),
                                       static_cast<double>(point.open), point.path_stiffness, point.second_order_work,
