@@ -173,6 +173,7 @@ class Ensemble {
     const std::string resolved = config.resolved_toml();
     check_same_configuration(dir_, resolved);
     fs::create_directories(dir_ / "samples");
+    io::remove_stale_temporaries(dir_);  // from a killed run
     io::write_file_atomically(dir_ / "config.resolved.toml", resolved);
     display_ = std::make_unique<EnsembleDisplay>(dir_ / study::kEnsembleLog);
     std::deque<long long> queue;

@@ -18,21 +18,7 @@ void prepare_output(const io::Config& c, const std::filesystem::path& out, bool 
   if (ec) throw io::InputError(fmt::format("--out {}: cannot create the folder: {}", out.string(), ec.message()));
   std::filesystem::remove(out / "summary.json", ec);  // a stale summary would claim a finished run
   if (!resuming) std::filesystem::remove(checkpoint_path(out), ec);  // nor resume another run
-  if (resuming) {
-    // The temporaries of the atomic writes a SIGKILL interrupted ("<name>.tmp.<pid>").
-    std::vector<std::filesystem::path> stale;
-    for (const auto& folder : {out, out / "vtk"}) {
-      if (!std::filesystem::is_directory(folder, ec)) continue;
-      for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
-        const std::string name = entry.path().filename().string();
-        const auto tmp = name.rfind(".tmp.");
-        if (entry.is_regular_file(ec) && tmp != std::string::npos && tmp + 5 < name.size() &&
-            name.find_first_not_of("0123456789", tmp + 5) == std::string::npos)
-          stale.push_back(entry.path());
-      }
-    }
-    for (const auto& path : stale) std::filesystem::remove(path, ec);
-  }
+  io::remove_stale_temporaries(out);  // of the atomic writes of a run killed in this folder
   io::write_file_atomically(out / "config.resolved.toml", c.resolved_toml());
 }
 

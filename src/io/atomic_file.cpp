@@ -1,10 +1,12 @@
 #include "staircase/io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <system_error>
+#include <vector>
 
 namespace staircase::io {
 namespace {
@@ -82,6 +84,30 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
   AtomicFileWriter writer(path);
   writer.write(content);
   writer.commit();
+}
+
+int remove_stale_temporaries(const std::filesystem::path& folder) {
+  std::vector<std::filesystem::path> stale;  // collected first: no removal while iterating
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec)) return 0;
+  for (auto it = std::filesystem::recursive_directory_iterator(folder, ec); !ec && it != std::filesystem::end(it);
+       it.increment(ec)) {
+    if (!it->is_regular_file(ec)) continue;
+    const std::string name = it->path().filename().string();
+    const auto mark = name.rfind(".tmp.");
+    if (mark == std::string::npos) continue;
+    const std::string pid_text = name.substr(mark + 5);
+    if (pid_text.empty() || pid_text.size() > 9 || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long pid = std::stol(pid_text);
+    if (pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM)) continue;  // its writer lives
+    stale.push_back(it->path());
+  }
+  int removed = 0;
+  for (const auto& path : stale) {
+    std::error_code ignored;
+    if (std::filesystem::remove(path, ignored)) ++removed;
+  }
+  return removed;
 }
 
 }  // namespace staircase::io

@@ -38,4 +38,9 @@ class AtomicFileWriter {
 // Writes content to path through an AtomicFileWriter.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);
 
+// Removes, anywhere under folder, the temporaries ("NAME.tmp.PID") of writers whose process no
+// longer exists: a run killed while writing leaves one behind, and a rerun in the same folder
+// must not keep it. Temporaries of live processes are left alone. Returns how many were removed.
+int remove_stale_temporaries(const std::filesystem::path& folder);
+
 }  // namespace staircase::io

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -27,6 +29,20 @@ std::size_t entries(const std::filesystem::path& folder) {
 }
 
 }  // namespace
+
+TEST(AtomicFile, StaleTemporariesOfDeadWritersAreRemovedAndLiveOnesKept) {
+  io::testing::TempFolder folder;
+  std::filesystem::create_directories(folder / "sub");
+  const auto dead = folder / "sub" / "summary.json.tmp.999999999";  // above any pid_max
+  const auto live = folder / ("curve.csv.tmp." + std::to_string(::getpid()));
+  const auto other = folder / "notes.tmp.txt";
+  for (const auto& p : {dead, live, other}) std::ofstream(p) << "x";
+  EXPECT_EQ(io::remove_stale_temporaries(folder.path()), 1);
+  EXPECT_FALSE(std::filesystem::exists(dead));
+  EXPECT_TRUE(std::filesystem::exists(live));
+  EXPECT_TRUE(std::filesystem::exists(other));
+  EXPECT_EQ(io::remove_stale_temporaries(folder / "missing"), 0);
+}
 
 TEST(AtomicFile, WritesContentAndLeavesNoTemporary) {
   io::testing::TempFolder dir;
