@@ -84,24 +84,24 @@ Eigen::VectorXd TangentSolver::solve_unit(int dof, double scale) {
     ++solves_;
   }
   Eigen::VectorXd y = scale * unit_solution_;
-  if (!v_columns_.empty()) {
-    Eigen::VectorXd t(static_cast<Eigen::Index>(v_columns_.size()));
-    for (std::size_t i = 0; i < v_columns_.size(); ++i) t[static_cast<Eigen::Index>(i)] = v_columns_[i].dot(y);
-    y.noalias() -= z_.leftCols(static_cast<Eigen::Index>(v_columns_.size())) * capacitance_lu_.solve(t);
-  }
+  apply_updates(y);
   solve_seconds_ += seconds_since(start);
   return y;
+}
+
+void TangentSolver::apply_updates(Eigen::VectorXd& y) const {
+  // Woodbury: (K0 + U V^T)^-1 b = y - Z C^-1 V^T y, with y = K0^-1 b, Z = K0^-1 U, C = I + V^T Z.
+  if (v_columns_.empty()) return;
+  Eigen::VectorXd t(static_cast<Eigen::Index>(v_columns_.size()));
+  for (std::size_t i = 0; i < v_columns_.size(); ++i) t[static_cast<Eigen::Index>(i)] = v_columns_[i].dot(y);
+  y.noalias() -= z_.leftCols(static_cast<Eigen::Index>(v_columns_.size())) * capacitance_lu_.solve(t);
 }
 
 Eigen::VectorXd TangentSolver::solve(const Eigen::VectorXd& b) {
   const auto start = std::chrono::steady_clock::now();
   Eigen::VectorXd y = lu_.solve(b);
   ++solves_;
-  if (!v_columns_.empty()) {
-    Eigen::VectorXd t(static_cast<Eigen::Index>(v_columns_.size()));
-    for (std::size_t i = 0; i < v_columns_.size(); ++i) t[static_cast<Eigen::Index>(i)] = v_columns_[i].dot(y);
-    y.noalias() -= z_.leftCols(static_cast<Eigen::Index>(v_columns_.size())) * capacitance_lu_.solve(t);
-  }
+  apply_updates(y);
   solve_seconds_ += seconds_since(start);
   return y;
 }

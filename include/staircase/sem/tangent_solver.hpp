@@ -50,6 +50,8 @@ class TangentSolver {
   };
 
   bool refresh_capacitance();
+  // y <- the solution with the low-rank updates, from y = K0^-1 b (the Woodbury correction).
+  void apply_updates(Eigen::VectorXd& y) const;
 
   Eigen::KLU<Eigen::SparseMatrix<double>> lu_;
   bool analyzed_ = false;
