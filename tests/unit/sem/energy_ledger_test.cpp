@@ -9,6 +9,8 @@
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/sem/energy_ledger.hpp"
 
+#include "walled_box.hpp"
+
 namespace staircase {
 namespace {
 
@@ -23,12 +25,7 @@ struct Disk {
 
 // Both walls of each axis: the lower fixed, the upper stress-controlled (a DOF of the network).
 Disk make_disk() {
-  dynamics::System<2> s;
-  s.cell.h = Mat<2>::Zero();
-  s.cell.h(0, 0) = kLx;
-  s.cell.h(1, 1) = kLy;
-  s.cell.h_start = s.cell.h;
-  s.cell.boundary.fill(geometry::AxisBoundary::walls);
+  auto s = sem::testing::walled_box(kLx, kLy);
   for (auto& d : s.cell.driver) d.control = geometry::AxisControl::stress;
   s.particles.add(Vec<2>(0.5 * kLx, 0.5 * kLy), kRadius, 1.0);
   s.contact.elastic = contact::LinearSpring{kNormal, kTangential};

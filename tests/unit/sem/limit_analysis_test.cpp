@@ -9,18 +9,15 @@
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/sem/limit_analysis.hpp"
 
+#include "walled_box.hpp"
+
 namespace staircase {
 namespace {
 
 constexpr double kRadius = 0.5, kOverlap = 1e-4, kPressure = 1.0;
 
 dynamics::System<2> walled_box(double width, double height, double mu, double wall_mu) {
-  dynamics::System<2> s;
-  s.cell.h = Mat<2>::Zero();
-  s.cell.h(0, 0) = width;
-  s.cell.h(1, 1) = height;
-  s.cell.h_start = s.cell.h;
-  s.cell.boundary.fill(geometry::AxisBoundary::walls);
+  auto s = sem::testing::walled_box(width, height);
   s.contact.elastic = contact::LinearSpring{1e5, 5e4};
   s.contact.friction_coefficient = mu;
   s.contact.wall_friction_coefficient = wall_mu;

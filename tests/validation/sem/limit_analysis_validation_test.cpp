@@ -114,6 +114,17 @@ TEST(LimitAnalysisSample, LimitLoadRisesWithFriction) {
   }
 }
 
+// The SEM path of a sample under the given sliding rule, recorded every 0.01 P, until it fails
+// (the cap of 5 P is never reached on these samples).
+sem::SemOutcome path_to_failure(dynamics::System<2>& sample, sem::SlidingRule rule) {
+  sem::SemDef def;
+  def.pressure = 1.0;
+  def.max_q = 5.0;
+  def.record_dq = 0.01;
+  def.parts.sliding_rule = rule;
+  return sem::follow_path(sample, def, {});
+}
+
 // SPEC 8: with the associated rule the SEM path fails at q_u. On this sample (60 disks, kappa 1e5)
 // it ends at q1 = 0.9927 q_u (measured): the gap is geometric. The LP on the geometry where the path
 // ended (same contacts, grains moved by the path) gives q1 to 4e-5 (measured), and the gap shrinks
@@ -124,13 +135,8 @@ TEST(LimitAnalysisSem, AssociatedPathEndsAtTheLimitLoadOfItsGeometry) {
   const auto sample = prepared<2>({"sample.n=60", "contact.kappa=1e5", "sample.seed=3"});
   const auto limit = sem::limit_analysis<2>(sample, limit_definition());
   ASSERT_EQ(limit.status, sem::LimitStatus::optimal) << limit.reason;
-  sem::SemDef def;
-  def.pressure = 1.0;
-  def.max_q = 5.0;
-  def.record_dq = 0.01;
-  def.parts.sliding_rule = sem::SlidingRule::associated;
   auto associated = sample;
-  const auto a = sem::follow_path(associated, def, {});
+  const auto a = path_to_failure(associated, sem::SlidingRule::associated);
   ASSERT_FALSE(a.reached_max_q);
   EXPECT_LE(a.q1, limit.q_u);
   EXPECT_GT(a.q1, 0.985 * limit.q_u) << a.reason;
@@ -138,9 +144,8 @@ TEST(LimitAnalysisSem, AssociatedPathEndsAtTheLimitLoadOfItsGeometry) {
   ASSERT_EQ(moved.status, sem::LimitStatus::optimal) << moved.reason;
   EXPECT_NEAR(a.q1 / moved.q_u, 1.0, 1e-3);
 
-  def.parts.sliding_rule = sem::SlidingRule::non_associated;
   auto non_associated = sample;
-  const auto na = sem::follow_path(non_associated, def, {});
+  const auto na = path_to_failure(non_associated, sem::SlidingRule::non_associated);
   ASSERT_FALSE(na.reached_max_q);
   EXPECT_LT(na.q1, 0.95 * limit.q_u);
   EXPECT_LT(na.q1, a.q1);
@@ -158,20 +163,14 @@ TEST(LimitAnalysisSem, AssociatedPathReachesTheLimitLoadThroughContactsAtTheApex
   const auto sample = prepared<2>({"sample.n=100", "contact.kappa=1e5", "sample.seed=2"});
   const auto limit = sem::limit_analysis<2>(sample, limit_definition());
   ASSERT_EQ(limit.status, sem::LimitStatus::optimal) << limit.reason;
-  sem::SemDef def;
-  def.pressure = 1.0;
-  def.max_q = 5.0;
-  def.record_dq = 0.01;
-  def.parts.sliding_rule = sem::SlidingRule::associated;
   auto associated = sample;
-  const auto a = sem::follow_path(associated, def, {});
+  const auto a = path_to_failure(associated, sem::SlidingRule::associated);
   ASSERT_FALSE(a.reached_max_q);
   std::printf("associated q1 / q_u = %.5f (%s)\n", a.q1 / limit.q_u, a.reason.c_str());
   EXPECT_LE(a.q1, limit.q_u * (1.0 + 1e-9));
   EXPECT_GT(a.q1, 0.98 * limit.q_u) << a.reason;
-  def.parts.sliding_rule = sem::SlidingRule::non_associated;
   auto non_associated = sample;
-  const auto na = sem::follow_path(non_associated, def, {});
+  const auto na = path_to_failure(non_associated, sem::SlidingRule::non_associated);
   std::printf("non-associated q1 / q_u = %.5f (%s)\n", na.q1 / limit.q_u, na.reason.c_str());
   ASSERT_FALSE(na.reached_max_q);
   EXPECT_LT(na.q1, 0.95 * limit.q_u);

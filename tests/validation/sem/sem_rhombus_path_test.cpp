@@ -32,6 +32,8 @@
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/sem/path_following.hpp"
 
+#include "../../unit/sem/walled_box.hpp"
+
 namespace staircase {
 namespace {
 
@@ -47,12 +49,7 @@ dynamics::System<2> rhombus(double mu) {
     d = 2.0 * kRadius - grain_overlap;
     side = 2.0 * (d * std::cos(kAngle) + kRadius - wall_overlap);
   }
-  dynamics::System<2> s;
-  s.cell.h = Mat<2>::Zero();
-  s.cell.h(0, 0) = side;
-  s.cell.h(1, 1) = side;
-  s.cell.h_start = s.cell.h;
-  s.cell.boundary.fill(geometry::AxisBoundary::walls);
+  auto s = sem::testing::walled_box(side, side);
   s.contact.elastic = contact::LinearSpring{kNormalStiffness, kTangentialStiffness};
   s.contact.friction_coefficient = mu;
   s.contact.wall_friction_coefficient = 0.0;
