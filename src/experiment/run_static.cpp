@@ -65,6 +65,8 @@ sem::SemDef sem_definition(const io::Config& c, double pressure, const std::vect
   def.tolerance = c.real("test.tolerance");
   def.divergence_factor = c.real("test.sem_divergence");
   def.max_events = c.integer("test.max_events");
+  def.equilibrium_correction = c.boolean("test.equilibrium_correction");
+  def.energy_step_budget = c.real("test.energy_step_budget");
   return def;
 }
 
@@ -188,6 +190,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       extra["ambiguous_statuses"] = outcome.ambiguous_statuses;
       extra["low_rank_updates"] = outcome.low_rank_updates;
       extra["sem_solves"] = outcome.solves;
+      extra["sem_corrections"] = outcome.corrections;
       extra["status_iterations"] = outcome.status_iterations;
       extra["sem_factor_seconds"] = outcome.factor_seconds;
       extra["sem_solve_seconds"] = outcome.solve_seconds;

@@ -115,6 +115,15 @@ const std::vector<KeyInfo>& config_schema() {
        "yield, 3D: faces of the pyramid inscribed in the Coulomb cone (q_u is then a lower bound; the "
        "circumscribed pyramid gives qu_over_p_upper)", {}, true},
       {"test.max_events", T::integer, "-", 10000000LL, 10000000LL, "sem: budget of events (status changes)", {}, true},
+      {"test.equilibrium_correction", T::boolean, "-", false, false,
+       "sem: Newton corrections after every linear step and event down to the rounding floor, each step booked "
+       "from one equilibrium state to the next, so that the energy balance residual falls like the square of "
+       "the step (with test.energy_step_budget: to round-off); about 1.5 times the solves (false: corrections "
+       "to 0.1 test.tolerance between records, 1e-3 at records)"},
+      {"test.energy_step_budget", T::real, "-", 0.0, 0.0,
+       "sem, with test.equilibrium_correction: the linear steps are cut so that each leaves an energy "
+       "residual below this fraction of its work (1e-11: the energy balance at round-off, about twice the "
+       "solves of the uncorrected path; 0: from event to event)", {}, false, true},
       {"test.unload_at", T::text, "-", std::string(""), std::string(""),
        "biaxial_sic: values of q/P, triaxial_src: axial strains, where the load is reversed; comma-separated, "
        "ascending (empty: none)"},

@@ -45,6 +45,11 @@ void EnergyLedger::book_status_changes(double energy_now) {
 }
 
 void EnergyLedger::before_move(const dynamics::System<2>& s, const ContactNetwork<2>& net, const Vec<2>& wall_stress) {
+  if (in_step_) {
+    if (step_started_) return;  // state A is the step's start
+    step_started_ = true;
+    step_du_t_.assign(net.size(), 0.0);
+  }
   book_status_changes(snapshot(s, net, before_));
   stress_before_ = wall_stress;
   for (int k = 0; k < 2; ++k) {
@@ -55,6 +60,27 @@ void EnergyLedger::before_move(const dynamics::System<2>& s, const ContactNetwor
 
 void EnergyLedger::after_move(const dynamics::System<2>& s, const ContactNetwork<2>& net,
                               const std::vector<double>& du_t, const Vec<2>& wall_stress) {
+  if (in_step_) {  // each move of a step goes from its start: the last one is the step's
+    step_du_t_ = du_t;
+    return;
+  }
+  book_move(s, net, du_t, wall_stress);
+}
+
+void EnergyLedger::begin_step() {
+  in_step_ = true;
+  step_started_ = false;
+}
+
+void EnergyLedger::end_step(const dynamics::System<2>& s, const ContactNetwork<2>& net, const Vec<2>& wall_stress) {
+  in_step_ = false;
+  if (step_started_) book_move(s, net, step_du_t_, wall_stress);
+  step_started_ = false;
+}
+
+void EnergyLedger::book_move(const dynamics::System<2>& s, const ContactNetwork<2>& net, const std::vector<double>& du_t,
+                             const Vec<2>& wall_stress) {
+  const double work_before = work_, plastic_before = plastic_work_, energy_before = tracked_energy_;
   // The walls: sigma and A linear along the move, so the load sigma A is quadratic in the move's
   // parameter and Simpson's rule integrates it exactly; an outward move against the load is
   // negative work.
@@ -78,6 +104,9 @@ void EnergyLedger::after_move(const dynamics::System<2>& s, const ContactNetwork
     const double plastic_t = du_t[c] - elastic_t;
     plastic_work_ += -mean_t * plastic_t + mean_n * (b.plastic_overlap - a.plastic_overlap);
   }
+  last_move_.work = work_ - work_before;
+  last_move_.residual = last_move_.work - (tracked_energy_ - energy_before) - (plastic_work_ - plastic_before);
+  last_move_.elastic_energy = tracked_energy_;
 }
 
 EnergyBalance EnergyLedger::balance(const dynamics::System<2>& s, const ContactNetwork<2>& net) {

@@ -9,6 +9,7 @@
 
 #include "staircase/analysis/coordination.hpp"
 #include "staircase/dynamics/forces.hpp"
+#include "staircase/sem/equilibrium_correction.hpp"
 #include "staircase/sem/tangent_solver.hpp"
 
 namespace staircase::sem {
@@ -35,6 +36,12 @@ constexpr int kMaxLowRank = 64;
 // A contact with more events than this in one cascade (at one load level) is cycling.
 constexpr int kMaxCascadeVisits = 4;
 constexpr long long kMaxFactorAge = 64;
+// The equilibrium corrections (def.equilibrium_correction): the out-of-balance force aimed at, in
+// units of P a, unless the rounding of the overlaps sets a higher floor; and the most per step.
+constexpr double kCorrectionTarget = 1e-12;
+constexpr int kMaxCorrections = 12;
+// Corrections that stall above this many times their target refactorize K.
+constexpr double kStalledCorrection = 10.0;
 
 // One leg of the load program: from the current q to target, loading (q rising) or unloading.
 struct Leg {
@@ -89,6 +96,7 @@ class PathFollower {
 
   SemOutcome run(const SemObserver& on_record) {
     SemOutcome out;
+    if (def_.equilibrium_correction) start_in_equilibrium();
     ledger_.start(s_, net_);
     record(on_record, false);
     double next_record = std::floor(q_ / def_.record_dq + 1e-9) * def_.record_dq + def_.record_dq;
@@ -126,6 +134,7 @@ class PathFollower {
         // The step: to the first event, the next record level or the end of the leg.
         double step = direction * (leg.target - q_);
         if (def_.max_step > 0.0) step = std::min(step, def_.max_step);
+        if (def_.equilibrium_correction && def_.energy_step_budget > 0.0) step = std::min(step, chord_control_.limit());
         bool at_record = false;
         const double to_record = direction * (next_record - q_);
         if (to_record > 0.0 && to_record <= step) {
@@ -137,9 +146,15 @@ class PathFollower {
         double event_sign = 0.0;
         first_event(step, event_contact, event, event_sign);
         if (event != EventKind::none) at_record = false;
+        if (def_.equilibrium_correction) begin_step(u * step, event == EventKind::opens ? event_contact : net_.size());
         move(u * step, direction * step);
         q_ += direction * step;
         correct(at_record || direction * (leg.target - q_) <= 1e-12 * def_.pressure);
+        if (def_.equilibrium_correction) {
+          ledger_.end_step(s_, net_, applied_stress());
+          const auto& booked = ledger_.last_move();
+          chord_control_.update(step, booked.work, booked.residual, energy_rounding(booked.elastic_energy));
+        }
         last_work_ = step * step * work;
         last_stiffness_ = stiffness;
         // Events at one load level follow one another (a cascade); a cascade in which one contact
@@ -166,6 +181,7 @@ class PathFollower {
           ++events_;
         }
         if (sanitize_statuses()) fresh = true;
+        if (fresh && def_.equilibrium_correction) equilibrate_statuses();
         if (at_record) {
           q_ = next_record;  // the step was cut there: no drift of the recorded levels
           record(on_record, leg.unloading);
@@ -758,6 +774,7 @@ class PathFollower {
       overlap_before[c] = g.overlap;
       force_before[c] = normal_force(s_, net_, c, g);
     }
+    const Eigen::VectorXd positions_before = def_.equilibrium_correction ? dof_positions() : Eigen::VectorXd();
     auto& p = s_.particles;
     for (std::size_t g = 0; g < p.size(); ++g) {
       if (const int tr = net_.dofs.translation[g]; tr >= 0) {
@@ -769,6 +786,7 @@ class PathFollower {
     for (int k = 0; k < 2; ++k)
       if (net_.dofs.wall[k] >= 0) s_.cell.h(k, k) += du[net_.dofs.wall[k]];
     geometry_valid_ = false;
+    if (def_.equilibrium_correction) midpoint_increments(du, positions_before, dn, dt);
     for (std::size_t c = 0; c < net_.size(); ++c) {
       if (net_.status[c] == ContactStatus::open) {
         // Associated: an open contact stays at the apex, its separation plastic dilation (status_check).
@@ -794,6 +812,40 @@ class PathFollower {
     ledger_.after_move(s_, net_, dt, applied_stress() + Vec<2>(0.0, dq));
   }
 
+  // The positions of the translation and wall DOFs (the rotations: zero, the disks' geometry does not
+  // depend on their angles).
+  Eigen::VectorXd dof_positions() const {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(net_.dofs.size);
+    for (std::size_t g = 0; g < s_.particles.size(); ++g)
+      if (const int tr = net_.dofs.translation[g]; tr >= 0) {
+        x[tr] = s_.particles.x[0][g];
+        x[tr + 1] = s_.particles.x[1][g];
+      }
+    for (int k = 0; k < 2; ++k)
+      if (net_.dofs.wall[k] >= 0) x[net_.dofs.wall[k]] = s_.cell.h(k, k);
+    return x;
+  }
+
+  // The contact increments of a move integrated by the trapezoid rule over its geometry: dn, dt
+  // computed in the geometry of the start (A) become the mean of the increments in the geometries
+  // of A and B, with the displacement as realized (positions_before: dof_positions() at A). The
+  // geometry of A alone leaves an error of second order in the move, F_T (du_T(B) - du_T(A)) / 2,
+  // in the energy balance (docs/theory.md 13.5); the increments added to the coordinates round, by
+  // 1e-8 of a move's own work.
+  void midpoint_increments(const Eigen::VectorXd& du, const Eigen::VectorXd& positions_before, std::vector<double>& dn,
+                           std::vector<double>& dt) const {
+    // dU realized = du + e; the mean of the two geometries applied to du, the rounding e in B's.
+    Eigen::VectorXd realized = dof_positions() - positions_before;
+    for (std::size_t g = 0; g < s_.particles.size(); ++g)
+      if (const int rot = net_.dofs.rotation[g]; rot >= 0) realized[rot] = du[rot];
+    std::vector<double> dn_b, dt_b;
+    contact_increments(2.0 * realized - du, dn_b, dt_b);
+    for (std::size_t c = 0; c < dn.size(); ++c) {
+      dn[c] = 0.5 * (dn[c] + dn_b[c]);
+      dt[c] = 0.5 * (dt[c] + dt_b[c]);
+    }
+  }
+
   double largest_out_of_balance(const Eigen::VectorXd& r) const {
     const double unit_force = def_.pressure * diameter_;
     double worst = 0.0;
@@ -812,6 +864,7 @@ class PathFollower {
   // records a residual of a tenth of the tolerance is left (it is of relative order 1e-6 of the
   // forces and does not move the events); recorded states are corrected to 1e-3 of it.
   void correct(bool at_record) {
+    if (def_.equilibrium_correction) return restore();
     const double allowed = (at_record ? 1e-3 : 1e-1) * def_.tolerance;
     for (int iteration = 0; iteration < 4; ++iteration) {
       const Eigen::VectorXd r = out_of_balance(s_, net_, applied_stress());
@@ -820,8 +873,111 @@ class PathFollower {
       const Eigen::VectorXd delta = solver_.solve(r);
       if (!delta.allFinite()) return;
       move(delta);
+      ++corrections_;
     }
     residual_ = largest_out_of_balance(out_of_balance(s_, net_, applied_stress()));
+  }
+
+  // The rounding of the elastic energy E of the network: each contact's, F_N h / 2, is computed
+  // from an overlap h rounded by eps a (the branch vector of two grains, a long), F_N eps a, a
+  // fraction 2 eps a / h of it: about 2 eps (a / h_mean) E in all, one sign taken for the bound.
+  double energy_rounding(double elastic_energy) const {
+    return 2.0 * std::numeric_limits<double>::epsilon() * diameter_ / mean_overlap_ * std::abs(elastic_energy);
+  }
+
+  // A step from the current state by the increment the path follower is about to move it by
+  // (restore() corrects that increment).
+  // opening: the contact that the step's event opens (net_.size(): none).
+  void begin_step(const Eigen::VectorXd& increment, std::size_t opening) {
+    step_start_.save(s_, net_);
+    step_increment_ = increment;
+    opening_contact_ = opening;
+    ledger_.begin_step();
+  }
+
+  // The step ends where the predicted normal force of the contact it opens is zero; the corrections
+  // move it by their own small amount, to either side. On the tension side the contact's force is
+  // clipped to zero while K still has its stiffness, and the modified Newton iteration stalls (at
+  // 1e-8 to 1e-6 P a, measured). So during the step's corrections that contact carries the tension
+  // of its spring, K_N (h - h_p) (and s mu times it, sliding): the forces stay smooth, the
+  // corrections converge, and the event opens it at a force of the order of the corrections', which
+  // the equilibration after the event removes (equilibrate_statuses).
+  void add_opening_tension(Eigen::VectorXd& r) const {
+    const std::size_t c = opening_contact_;
+    if (c >= net_.size() || net_.status[c] == ContactStatus::open) return;
+    const auto& g = geometry(c);
+    const double stretch = g.overlap - net_.plastic_overlap[c];
+    if (!(stretch < 0.0)) return;  // pressing: normal_force() has it
+    const double f_n = contact_stiffness(s_, net_, c, g.overlap).normal * stretch;
+    const double f_t = net_.status[c] == ContactStatus::sliding ? net_.slide_sign[c] * net_.friction[c] * f_n : 0.0;
+    const Vec<2> force = f_n * g.normal + f_t * Vec<2>(-g.normal[1], g.normal[0]);
+    const auto terms = contact_terms(net_, c, g);
+    for (int a = 0; a < terms.count; ++a) r[terms.dof[a]] += terms.coefficient[a].dot(force);
+  }
+
+  // To equilibrium, to the rounding floor, with the factorization at hand (equilibrium_correction.hpp).
+  void restore() {
+    const CorrectionHooks hooks{[&] {
+                                  Eigen::VectorXd r = out_of_balance(s_, net_, applied_stress());
+                                  add_opening_tension(r);
+                                  return r;
+                                },
+                                [&](const Eigen::VectorXd& r) { return largest_out_of_balance(r); },
+                                [&](const Eigen::VectorXd& r) { return solver_.solve(r); },
+                                [&](const Eigen::VectorXd& increment) {
+                                  step_start_.restore(s_, net_);
+                                  geometry_valid_ = false;
+                                  move(increment);
+                                }};
+    CorrectionOutcome outcome = restore_equilibrium(hooks, {correction_target_, kMaxCorrections}, step_increment_);
+    corrections_ += outcome.iterations;
+    if (outcome.residual > kStalledCorrection * correction_target_ && full_factorization()) {
+      // The held K0 is too far from the tangent (towards q1, where K becomes singular, measured: the
+      // corrections stall at 1e-5 to 1e-4 P a): Newton with K of the current state.
+      outcome = restore_equilibrium(hooks, {correction_target_, kMaxCorrections}, step_increment_);
+      corrections_ += outcome.iterations;
+    }
+    residual_ = outcome.residual;
+  }
+
+  // The prepared state is in equilibrium to the DEM's tolerance only: the path starts from the
+  // equilibrium state of the network next to it (the ledger's reference), with the statuses the
+  // DEM left (a force the corrections took beyond the cone is put on it).
+  void start_in_equilibrium() {
+    double largest_coordinate = 0.0;
+    for (int k = 0; k < 2; ++k) largest_coordinate = std::max(largest_coordinate, std::abs(s_.cell.h(k, k)));
+    double largest_stiffness = 0.0;
+    for (std::size_t c = 0; c < net_.size(); ++c)
+      largest_stiffness = std::max(largest_stiffness, contact_stiffness(s_, net_, c, geometry(c).overlap).normal);
+    correction_target_ = std::max(kCorrectionTarget, rounding_floor(largest_coordinate, largest_stiffness, def_.pressure * diameter_));
+    // Before a step is measured: C = 1 / (kappa P^2), kappa = a / h_mean the stiffness number, as
+    // measured (C kappa P^2 = 0.9 on the first long steps of the 100-disk validation sample, growing
+    // to about 20 towards q = 0.3 P).
+    chord_control_ = ChordStepControl(def_.energy_step_budget, mean_overlap_ / diameter_ / (def_.pressure * def_.pressure));
+    if (!factor()) return;
+    begin_step(Eigen::VectorXd::Zero(net_.dofs.size), net_.size());
+    restore();
+    ledger_.end_step(s_, net_, applied_stress());  // the ledger starts after
+    sanitize_statuses();
+  }
+
+  // An event, or a force put back on its cone, changes forces by the small amount that the step's
+  // corrections moved the event off its predicted place: the state is brought back to equilibrium
+  // with the new statuses (the tangent the next response needs anyway), a move of its own, at
+  // constant load. Left to the next step, that out-of-balance force would work along it, a residual
+  // of first order in the step.
+  void equilibrate_statuses() {
+    prune_rattlers();
+    {  // as the consistency iteration starts: a grain with every contact sliding would turn freely
+      std::vector<Flip> start;
+      keep_rotations_resisted(start);
+      for (const Flip& f : start) net_.status[f.contact] = f.status;
+    }
+    if (!factor()) return;  // the consistency iteration reports it
+    begin_step(Eigen::VectorXd::Zero(net_.dofs.size), net_.size());
+    restore();
+    ledger_.end_step(s_, net_, applied_stress());
+    sanitize_statuses();
   }
 
   // face: the side of the cone reached (+1, -1), which the sign of F_T does not give at the apex.
@@ -1005,6 +1161,7 @@ class PathFollower {
     out.factorizations = solver_.factorizations();
     out.low_rank_updates = low_rank_updates_;
     out.solves = solver_.solves();
+    out.corrections = corrections_;
     out.status_iterations = status_iterations_;
     out.factor_seconds = solver_.factor_seconds();
     out.solve_seconds = solver_.solve_seconds();
@@ -1035,6 +1192,12 @@ class PathFollower {
   double last_recorded_q_ = -1.0;
   double diameter_ = 0.0, mean_radius_ = 0.0, mean_normal_stiffness_ = 1.0, mean_normal_force_ = 0.0, mean_overlap_ = 0.0;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
+  double correction_target_ = kCorrectionTarget;
+  StepStart step_start_;             // the state the current step started from
+  Eigen::VectorXd step_increment_;   // and its increment
+  std::size_t opening_contact_ = 0;  // the contact the step opens (add_opening_tension)
+  ChordStepControl chord_control_{0.0, 0.0};
+  long long corrections_ = 0;
   long long events_ = 0, status_flips_ = 0, status_iterations_ = 0, flicker_openings_ = 0;
   long long status_enumerations_ = 0, ambiguous_statuses_ = 0, expelled_grains_ = 0;
   std::vector<double> dn_, dt_;

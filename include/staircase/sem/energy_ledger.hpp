@@ -23,7 +23,11 @@
 // tangent being held over a segment, so each move leaves a residual of second order and the path
 // one that falls like the step length; on the first segment the out-of-balance forces of the
 // prepared DEM state (in equilibrium to its tolerance only) work too, and at the default tolerance
-// the corrections' own residual forces set a floor. Measured in docs/theory.md 13.5 and tests/validation/sem/sem_energy_test.cpp.
+// the corrections' own residual forces set a floor. With the equilibrium corrections
+// (equilibrium_correction.hpp) each step is booked from one equilibrium state to the next
+// (begin_step, end_step) and only the third-order work along its chord is left: the path's residual
+// falls like the square of the step, to round-off with the steps cut to a budget. Measured in
+// docs/theory.md 13.5, 13.5.1 and tests/validation/sem/sem_energy_test.cpp.
 #include <vector>
 
 #include "staircase/sem/stiffness_matrix.hpp"
@@ -52,6 +56,22 @@ class EnergyLedger {
   // stresses at B (the load moves linearly from A's to B's).
   void after_move(const dynamics::System<2>& system, const ContactNetwork<2>& network, const std::vector<double>& du_t,
                   const Vec<2>& wall_stress);
+  // A linear step and the corrections that bring it back to equilibrium, booked as one move from
+  // the equilibrium state before the step (the first before_move after begin_step) to the one after
+  // the corrections (end_step, wall_stress the applied stresses there). Each move between starts
+  // from the step's start (equilibrium_correction.hpp): the last one's tangential increments are
+  // the step's. The intermediate states of a step are out of balance, so the trapezoid rule over
+  // separate moves would book the work of their out-of-balance forces, a residual of second order
+  // per step; between two equilibrium states the generalized forces of the contacts equal the wall
+  // loads at both ends, and the trapezoid rule over the chord leaves third order only
+  // (docs/theory.md 13.5).
+  void begin_step();
+  void end_step(const dynamics::System<2>& system, const ContactNetwork<2>& network, const Vec<2>& wall_stress);
+  // The last move (or step) booked: its boundary work and its own residual, W - dE - D.
+  struct MoveBalance {
+    double work = 0.0, residual = 0.0, elastic_energy = 0.0;  // elastic_energy: at its end
+  };
+  const MoveBalance& last_move() const { return last_move_; }
   // The balance in the current state (energy changes since the last move booked as released).
   EnergyBalance balance(const dynamics::System<2>& system, const ContactNetwork<2>& network);
 
@@ -66,11 +86,16 @@ class EnergyLedger {
 
  private:
   void book_status_changes(double energy_now);
+  void book_move(const dynamics::System<2>& system, const ContactNetwork<2>& network, const std::vector<double>& du_t,
+                 const Vec<2>& wall_stress);
 
   double start_energy_ = 0.0;
   double tracked_energy_ = 0.0;  // the elastic energy the ledger accounts for (after the last move)
   double work_ = 0.0, plastic_work_ = 0.0, released_ = 0.0;
   std::vector<ContactState> before_, after_;
+  MoveBalance last_move_;
+  bool in_step_ = false, step_started_ = false;  // between begin_step and end_step; A recorded
+  std::vector<double> step_du_t_;                // the tangential increments of the step (its last move)
   Vec<2> stress_before_ = Vec<2>::Zero(), area_before_ = Vec<2>::Zero(), length_before_ = Vec<2>::Zero();
 };
 

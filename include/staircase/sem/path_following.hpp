@@ -37,6 +37,14 @@ struct SemDef {
   long long max_events = 10000000;
   double max_step = 0.0;           // largest change of q in one linear step (0: none; steps cut finer
                                    // than the events, for the step-length dependence of the energy balance)
+  bool equilibrium_correction = false; // every state of the path brought to equilibrium, to the rounding
+                                       // floor (equilibrium_correction.hpp); false: the out-of-balance
+                                       // forces a step leaves are corrected to 0.1 tolerance only (records:
+                                       // 1e-3 tolerance), and the energy ledger books the step and its
+                                       // corrections as separate moves
+  double energy_step_budget = 0.0;     // with equilibrium_correction: the steps cut so that each leaves an
+                                       // energy residual below this fraction of its work (ChordStepControl;
+                                       // 0: event to event)
 };
 
 struct SemPoint {
@@ -61,6 +69,7 @@ struct SemOutcome {
   long long factorizations = 0;    // sparse LU factorizations of K
   long long low_rank_updates = 0;  // contact status changes applied as low-rank updates of K
   long long solves = 0;            // sparse solves with the factorized K (responses, corrections, updates)
+  long long corrections = 0;       // of which Newton corrections of the out-of-balance forces
   long long status_iterations = 0; // solves of the consistency iteration (one per trial set of statuses)
   double factor_seconds = 0.0;     // wall time in the factorizations
   double solve_seconds = 0.0;      // wall time in the solves and the low-rank updates
