@@ -6,6 +6,7 @@
 #include <limits>
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include "staircase/analysis/coordination.hpp"
 #include "staircase/dynamics/forces.hpp"
@@ -35,6 +36,23 @@ constexpr int kMaxLowRank = 64;
 // A contact with more events than this in one cascade (at one load level) is cycling.
 constexpr int kMaxCascadeVisits = 4;
 constexpr long long kMaxFactorAge = 64;
+
+// The path is serial code: the force evaluations of its records run on one thread too. An OpenMP
+// team's start and barriers cost milliseconds each when the cores are shared (a 4900-disk record
+// took tens of ms on the loaded 2-core machine, against 1 ms on one thread), and the results do
+// not change (the force loop sums in pair order on any number of threads). The observer of the
+// records runs with the threads the caller had.
+class SerialSection {
+ public:
+  SerialSection() : saved_(omp_get_max_threads()) { omp_set_num_threads(1); }
+  ~SerialSection() { omp_set_num_threads(saved_); }
+  SerialSection(const SerialSection&) = delete;
+  SerialSection& operator=(const SerialSection&) = delete;
+  int saved() const { return saved_; }
+
+ private:
+  int saved_;
+};
 
 // One leg of the load program: from the current q to target, loading (q rising) or unloading.
 struct Leg {
@@ -994,7 +1012,9 @@ class PathFollower {
     point.second_order_work = last_work_;
     point.residual = residual_;
     point.energy = ledger_.balance(s_, net_);
+    omp_set_num_threads(serial_.saved());
     on_record(s_, point);
+    omp_set_num_threads(1);
   }
 
   SemOutcome& finish(SemOutcome& out, const std::string& reason) {
@@ -1003,6 +1023,7 @@ class PathFollower {
     out.events = events_;
     std::tie(out.sliding, out.open) = counts();
     out.factorizations = solver_.factorizations();
+    out.refactorizations = solver_.refactorizations();
     out.low_rank_updates = low_rank_updates_;
     out.solves = solver_.solves();
     out.status_iterations = status_iterations_;
@@ -1021,6 +1042,7 @@ class PathFollower {
     return out;
   }
 
+  SerialSection serial_;  // first: the constructor's force evaluation is serial too
   dynamics::System<2>& s_;
   SemDef def_;
   NetworkOptions options_;
