@@ -1,6 +1,7 @@
 #include "staircase/sem/tangent_solver.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace staircase::sem {
 namespace {
@@ -16,27 +17,87 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
+void TangentSolver::base_solve(Eigen::VectorXd& x) {
+  klu_solve(symbolic_, numeric_, static_cast<int>(size_), 1, x.data(), &common_);
+}
+
 double TangentSolver::SparseColumn::dot(const Eigen::VectorXd& x) const {
   double sum = 0.0;
   for (std::size_t k = 0; k < dof.size(); ++k) sum += value[k] * x[dof[k]];
   return sum;
 }
 
-bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0, bool same_pattern) {
+TangentSolver::TangentSolver() { klu_defaults(&common_); }
+
+TangentSolver::~TangentSolver() {
+  free_numeric();
+  if (symbolic_) klu_free_symbolic(&symbolic_, &common_);
+}
+
+void TangentSolver::free_numeric() {
+  if (numeric_) klu_free_numeric(&numeric_, &common_);
+  numeric_ = nullptr;
+}
+
+bool TangentSolver::fresh_factor(const Eigen::SparseMatrix<double>& k0) {
+  free_numeric();
+  numeric_ = klu_factor(const_cast<int*>(k0.outerIndexPtr()), const_cast<int*>(k0.innerIndexPtr()),
+                        const_cast<double*>(k0.valuePtr()), symbolic_, &common_);
+  if (!numeric_) return false;
+  diagonal_pivots_ = true;
+  for (Eigen::Index k = 0; k < size_ && diagonal_pivots_; ++k) diagonal_pivots_ = numeric_->Pnum[k] == symbolic_->P[k];
+  return common_.status == KLU_OK;
+}
+
+bool TangentSolver::pivots_still_chosen() {
+  // klu_factor takes the diagonal entry x_k of the eliminated column as pivot when
+  // |x_k| >= tol max_i |x_i| over the rows not yet pivotal, and L(i, k) = x_i / x_k: the test holds
+  // iff |L(i, k)| <= 1 / tol. A small margin leaves the ties to a fresh factorization.
+  l_p_.resize(size_ + 1);
+  l_i_.resize(static_cast<std::size_t>(numeric_->lnz));
+  l_x_.resize(static_cast<std::size_t>(numeric_->lnz));
+  if (!klu_extract(numeric_, symbolic_, l_p_.data(), l_i_.data(), l_x_.data(), nullptr, nullptr, nullptr, nullptr,
+                   nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, &common_))
+    return false;
+  const double bound = (1.0 - 1e-9) / common_.tol;
+  for (double x : l_x_)
+    if (!(std::abs(x) <= bound)) return false;
+  return true;
+}
+
+bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0_in, bool same_pattern) {
   const auto start = std::chrono::steady_clock::now();
-  if (!same_pattern || !analyzed_ || k0.rows() != size_) {
-    lu_.analyzePattern(k0);
-    analyzed_ = true;
+  Eigen::SparseMatrix<double> compressed;
+  const Eigen::SparseMatrix<double>* k0 = &k0_in;
+  if (!k0_in.isCompressed()) {
+    compressed = k0_in;
+    compressed.makeCompressed();
+    k0 = &compressed;
   }
-  size_ = k0.rows();
-  lu_.factorize(k0);
+  bool ok = false;
+  if (!same_pattern || !symbolic_ || k0->rows() != size_) {
+    free_numeric();
+    if (symbolic_) klu_free_symbolic(&symbolic_, &common_);
+    size_ = k0->rows();
+    symbolic_ = klu_analyze(static_cast<int>(size_), const_cast<int*>(k0->outerIndexPtr()),
+                            const_cast<int*>(k0->innerIndexPtr()), &common_);
+    ok = symbolic_ && fresh_factor(*k0);
+  } else if (numeric_ && diagonal_pivots_ &&
+             klu_refactor(const_cast<int*>(k0->outerIndexPtr()), const_cast<int*>(k0->innerIndexPtr()),
+                          const_cast<double*>(k0->valuePtr()), symbolic_, numeric_, &common_) &&
+             common_.status == KLU_OK && pivots_still_chosen()) {
+    ok = true;
+    ++refactorizations_;
+  } else {
+    ok = fresh_factor(*k0);
+  }
   ++factorizations_;
   unit_dof_ = -1;
   v_columns_.clear();
   if (z_.rows() != size_) z_.resize(size_, 0);  // the columns in use are the first rank() ones
   capacitance_.resize(0, 0);
   factor_seconds_ += seconds_since(start);
-  return lu_.info() == Eigen::Success;
+  return ok;
 }
 
 bool TangentSolver::update(const int* dofs, int count, const Eigen::MatrixXd& block) {
@@ -57,7 +118,8 @@ bool TangentSolver::update(const int* dofs, int count, const Eigen::MatrixXd& bl
     v_columns_.push_back(std::move(v));
     const Eigen::Index column = static_cast<Eigen::Index>(v_columns_.size()) - 1;
     if (column >= z_.cols()) z_.conservativeResize(size_, std::max<Eigen::Index>(16, 2 * z_.cols()));  // room ahead: no copy per rank
-    z_.col(column) = lu_.solve(u);
+    base_solve(u);
+    z_.col(column) = u;
     ++solves_;
   }
   const Eigen::Index r = static_cast<Eigen::Index>(v_columns_.size());
@@ -79,7 +141,8 @@ Eigen::VectorXd TangentSolver::solve_unit(int dof, double scale) {
   if (unit_dof_ != dof) {
     Eigen::VectorXd e = Eigen::VectorXd::Zero(size_);
     e[dof] = 1.0;
-    unit_solution_ = lu_.solve(e);
+    base_solve(e);
+    unit_solution_ = std::move(e);
     unit_dof_ = dof;
     ++solves_;
   }
@@ -99,7 +162,8 @@ void TangentSolver::apply_updates(Eigen::VectorXd& y) const {
 
 Eigen::VectorXd TangentSolver::solve(const Eigen::VectorXd& b) {
   const auto start = std::chrono::steady_clock::now();
-  Eigen::VectorXd y = lu_.solve(b);
+  Eigen::VectorXd y = b;
+  base_solve(y);
   ++solves_;
   apply_updates(y);
   solve_seconds_ += seconds_since(start);

@@ -59,6 +59,7 @@ struct SemOutcome {
   std::size_t sliding = 0;
   std::size_t open = 0;
   long long factorizations = 0;    // sparse LU factorizations of K
+  long long refactorizations = 0;  // of which reused the pivots of the previous one (klu_refactor)
   long long low_rank_updates = 0;  // contact status changes applied as low-rank updates of K
   long long solves = 0;            // sparse solves with the factorized K (responses, corrections, updates)
   long long status_iterations = 0; // solves of the consistency iteration (one per trial set of statuses)

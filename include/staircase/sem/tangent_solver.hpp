@@ -2,8 +2,9 @@
 // Solves K x = b along an SEM path, where K changes by a few contacts at each event.
 //
 // K = K0 + U V^T: K0 is factorized once (KLU, SuiteSparse's sparse LU, chosen over Eigen's SparseLU
-// and UMFPACK by bench/sem_solver_bench; the symbolic analysis is kept while the pattern holds),
-// and each event adds the low-rank change of one contact's block (a status change alters a block
+// and UMFPACK by bench/sem_solver_bench; the symbolic analysis is kept while the pattern holds, and
+// so are the pivots where they still are the ones a fresh factorization would choose: see
+// factorize), and each event adds the low-rank change of one contact's block (a status change alters a block
 // of rank 1 to 3). The Woodbury identity then gives
 //   K^-1 b = y - Z (I + V^T Z)^-1 V^T y,   y = K0^-1 b,   Z = K0^-1 U,
 // so an event costs a few sparse triangular solves and a small dense factorization instead of a
@@ -13,15 +14,24 @@
 
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
-#include <Eigen/KLUSupport>
+#include <klu.h>
 
 namespace staircase::sem {
 
 class TangentSolver {
  public:
+  TangentSolver();
+  ~TangentSolver();
+  TangentSolver(const TangentSolver&) = delete;
+  TangentSolver& operator=(const TangentSolver&) = delete;
+
   // Factorizes K0 and drops the low-rank part. same_pattern: the sparsity pattern is that of the
-  // previous call, so the symbolic analysis is reused. False when the numeric factorization failed
-  // (a singular K0).
+  // previous call, so the symbolic analysis is reused, and the numeric factorization too where it
+  // can: klu_refactor (about 4 times faster than klu_factor) reuses the previous pivot sequence,
+  // which is kept only when klu_factor would choose the same one, every pivot on the diagonal and
+  // the diagonal preference test passed (|L| <= 1 / tol); the factors are then those of klu_factor
+  // (the same operations in the same order). False when the numeric factorization failed (a
+  // singular K0).
   bool factorize(const Eigen::SparseMatrix<double>& k0, bool same_pattern);
 
   // Adds P B P^T to the operator, P the columns of the identity at dofs (B count x count, dense).
@@ -38,6 +48,7 @@ class TangentSolver {
 
   int rank() const { return static_cast<int>(v_columns_.size()); }
   long long factorizations() const { return factorizations_; }
+  long long refactorizations() const { return refactorizations_; }  // of which reused the pivots
   long long solves() const { return solves_; }  // sparse triangular solve pairs, updates included
   double factor_seconds() const { return factor_seconds_; }
   double solve_seconds() const { return solve_seconds_; }
@@ -50,11 +61,19 @@ class TangentSolver {
   };
 
   bool refresh_capacitance();
+  void free_numeric();
+  void base_solve(Eigen::VectorXd& x);  // x <- K0^-1 x
+  bool fresh_factor(const Eigen::SparseMatrix<double>& k0);
+  bool pivots_still_chosen();  // the refactorized pivots pass klu_factor's test
   // y <- the solution with the low-rank updates, from y = K0^-1 b (the Woodbury correction).
   void apply_updates(Eigen::VectorXd& y) const;
 
-  Eigen::KLU<Eigen::SparseMatrix<double>> lu_;
-  bool analyzed_ = false;
+  klu_common common_;
+  klu_symbolic* symbolic_ = nullptr;
+  klu_numeric* numeric_ = nullptr;
+  bool diagonal_pivots_ = false;  // the last klu_factor chose every pivot on the diagonal
+  std::vector<int> l_p_, l_i_;    // L, extracted to check the pivots of a refactorization
+  std::vector<double> l_x_;
   Eigen::Index size_ = 0;
   std::vector<SparseColumn> v_columns_;  // U enters only through Z = K0^-1 U
   Eigen::MatrixXd z_;            // K0^-1 U, one column per rank (the first rank() columns; more allocated)
@@ -62,7 +81,7 @@ class TangentSolver {
   Eigen::VectorXd unit_solution_;
   Eigen::MatrixXd capacitance_;  // I + V^T Z
   Eigen::PartialPivLU<Eigen::MatrixXd> capacitance_lu_;
-  long long factorizations_ = 0, solves_ = 0;
+  long long factorizations_ = 0, refactorizations_ = 0, solves_ = 0;
   double factor_seconds_ = 0.0, solve_seconds_ = 0.0;
 };
 
