@@ -40,6 +40,7 @@ void TangentSolver::free_numeric() {
 }
 
 bool TangentSolver::fresh_factor(const Eigen::SparseMatrix<double>& k0) {
+  sparse_.clear();
   free_numeric();
   numeric_ = klu_factor(const_cast<int*>(k0.outerIndexPtr()), const_cast<int*>(k0.innerIndexPtr()),
                         const_cast<double*>(k0.valuePtr()), symbolic_, &common_);
@@ -53,16 +54,7 @@ bool TangentSolver::pivots_still_chosen() {
   // klu_factor takes the diagonal entry x_k of the eliminated column as pivot when
   // |x_k| >= tol max_i |x_i| over the rows not yet pivotal, and L(i, k) = x_i / x_k: the test holds
   // iff |L(i, k)| <= 1 / tol. A small margin leaves the ties to a fresh factorization.
-  l_p_.resize(size_ + 1);
-  l_i_.resize(static_cast<std::size_t>(numeric_->lnz));
-  l_x_.resize(static_cast<std::size_t>(numeric_->lnz));
-  if (!klu_extract(numeric_, symbolic_, l_p_.data(), l_i_.data(), l_x_.data(), nullptr, nullptr, nullptr, nullptr,
-                   nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, &common_))
-    return false;
-  const double bound = (1.0 - 1e-9) / common_.tol;
-  for (double x : l_x_)
-    if (!(std::abs(x) <= bound)) return false;
-  return true;
+  return sparse_.extract(numeric_, symbolic_, &common_) && sparse_.largest_multiplier() <= (1.0 - 1e-9) / common_.tol;
 }
 
 bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0_in, bool same_pattern) {
@@ -75,6 +67,7 @@ bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0_in, bool sam
     k0 = &compressed;
   }
   bool ok = false;
+  sparse_.clear();
   if (!same_pattern || !symbolic_ || k0->rows() != size_) {
     free_numeric();
     if (symbolic_) klu_free_symbolic(&symbolic_, &common_);
@@ -92,6 +85,7 @@ bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0_in, bool sam
     ok = fresh_factor(*k0);
   }
   ++factorizations_;
+  if (!sparse_.ready() && ok) sparse_.extract(numeric_, symbolic_, &common_);
   unit_dof_ = -1;
   v_columns_.clear();
   if (z_.rows() != size_) z_.resize(size_, 0);  // the columns in use are the first rank() ones
@@ -118,7 +112,11 @@ bool TangentSolver::update(const int* dofs, int count, const Eigen::MatrixXd& bl
     v_columns_.push_back(std::move(v));
     const Eigen::Index column = static_cast<Eigen::Index>(v_columns_.size()) - 1;
     if (column >= z_.cols()) z_.conservativeResize(size_, std::max<Eigen::Index>(16, 2 * z_.cols()));  // room ahead: no copy per rank
-    base_solve(u);
+    if (sparse_.ready()) {
+      sparse_.solve(u, dofs, count);
+    } else {
+      base_solve(u);
+    }
     z_.col(column) = u;
     ++solves_;
   }

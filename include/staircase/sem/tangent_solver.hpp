@@ -7,14 +7,16 @@
 // factorize), and each event adds the low-rank change of one contact's block (a status change alters a block
 // of rank 1 to 3). The Woodbury identity then gives
 //   K^-1 b = y - Z (I + V^T Z)^-1 V^T y,   y = K0^-1 b,   Z = K0^-1 U,
-// so an event costs a few sparse triangular solves and a small dense factorization instead of a
-// sparse factorization. The caller decides when to refactorize (rank() too large, or K0 too old).
+// so an event costs a few sparse triangular solves (of right-hand sides with a few nonzeros:
+// SparseRhsSolve) and a small dense factorization instead of a sparse factorization. The caller decides when to refactorize (rank() too large, or K0 too old).
 #include <chrono>
 #include <vector>
 
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
 #include <klu.h>
+
+#include "staircase/sem/sparse_rhs_solve.hpp"
 
 namespace staircase::sem {
 
@@ -72,8 +74,7 @@ class TangentSolver {
   klu_symbolic* symbolic_ = nullptr;
   klu_numeric* numeric_ = nullptr;
   bool diagonal_pivots_ = false;  // the last klu_factor chose every pivot on the diagonal
-  std::vector<int> l_p_, l_i_;    // L, extracted to check the pivots of a refactorization
-  std::vector<double> l_x_;
+  SparseRhsSolve sparse_;         // the factors again, for the update columns (a few nonzeros)
   Eigen::Index size_ = 0;
   std::vector<SparseColumn> v_columns_;  // U enters only through Z = K0^-1 U
   Eigen::MatrixXd z_;            // K0^-1 U, one column per rank (the first rank() columns; more allocated)

@@ -1,0 +1,48 @@
+#pragma once
+// K0^-1 b for a right-hand side b with a few nonzeros (a Woodbury column of TangentSolver: the
+// change of one contact's block touches at most six DOFs), with the factors of a KLU factorization.
+//
+// KLU solves (R^-1 K0)(P, Q) = L U by a forward pass over every column of L and a backward pass over
+// every column of U. For such a b, the forward pass only needs the columns of L in the reach of b's
+// nonzeros in the graph of L (Gilbert and Peierls): about 12 % of L for a contact of a 4900-disk
+// network (AMD ordering), so the solve costs the backward pass and little more. The columns of the
+// reach are taken in increasing order and each pass does the operations of klu_solve in its order,
+// so the result is klu_solve's to the bit (up to the sign of zeros).
+#include <vector>
+
+#include <Eigen/Dense>
+#include <klu.h>
+
+namespace staircase::sem {
+
+class SparseRhsSolve {
+ public:
+  // Copies the factors out of a factorization with one diagonal block (no BTF off-diagonal part);
+  // false (and unusable) otherwise.
+  bool extract(klu_numeric* numeric, klu_symbolic* symbolic, klu_common* common);
+  bool ready() const { return ready_; }
+  void clear() { ready_ = false; }
+
+  // The largest |L(i, k)| below the diagonal (the pivot test of a refactorization).
+  double largest_multiplier() const;
+
+  // x <- K0^-1 x, x zero but at rows.
+  void solve(Eigen::VectorXd& x, const int* rows, int count);
+
+ private:
+  bool ready_ = false;
+  int n_ = 0;
+  std::vector<int> l_p_, l_i_, u_p_, u_i_;  // the off-diagonal parts of L and U, by column
+  std::vector<double> l_x_, u_x_, u_diag_;
+  std::vector<int> row_perm_, row_pos_, col_perm_;  // P, P^-1, Q
+  std::vector<double> row_scale_;                   // R, in the pivot order (klu_extract's Rs)
+  std::vector<double> work_;                        // zero between calls
+  std::vector<char> in_reach_;                      // zero between calls
+  bool scaled_ = false;
+  std::vector<int> reach_, stack_;
+  // klu_extract's output, kept to avoid allocations
+  std::vector<int> ep_, ei_;
+  std::vector<double> ex_;
+};
+
+}  // namespace staircase::sem

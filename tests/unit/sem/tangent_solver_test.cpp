@@ -1,0 +1,126 @@
+// TangentSolver and SparseRhsSolve against direct solutions: the solve of a right-hand side with a
+// few nonzeros is klu_solve's, the low-rank (Woodbury) updates give the solution of the updated
+// matrix, and a refactorization reuses the pivots only where klu_factor would choose them again.
+#include <gtest/gtest.h>
+
+#include <Eigen/SparseLU>
+
+#include "staircase/sem/sparse_rhs_solve.hpp"
+#include "staircase/sem/tangent_solver.hpp"
+
+namespace staircase {
+namespace {
+
+// An unsymmetric matrix with the pattern of a 2D lattice (a stiffness-like 5-point stencil, the
+// off-diagonal couplings unequal both ways), diagonally dominant by the factor dominance.
+Eigen::SparseMatrix<double> lattice_matrix(int side, double dominance, double skew) {
+  const int n = side * side;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x) {
+      const int i = y * side + x;
+      t.emplace_back(i, i, 4.0 * dominance + 0.01 * (i % 7));
+      const int neighbours[4][2] = {{x + 1, y}, {x - 1, y}, {x, y + 1}, {x, y - 1}};
+      for (const auto& nb : neighbours) {
+        if (nb[0] < 0 || nb[0] >= side || nb[1] < 0 || nb[1] >= side) continue;
+        const int j = nb[1] * side + nb[0];
+        t.emplace_back(i, j, -1.0 + (i < j ? skew : -skew));
+      }
+    }
+  Eigen::SparseMatrix<double> k(n, n);
+  k.setFromTriplets(t.begin(), t.end());
+  k.makeCompressed();
+  return k;
+}
+
+Eigen::VectorXd direct_solve(const Eigen::SparseMatrix<double>& k, const Eigen::VectorXd& b) {
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu(k);
+  return lu.solve(b);
+}
+
+double relative_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return (a - b).norm() / b.norm();
+}
+
+TEST(SparseRhsSolve, EqualsTheDenseRightHandSideSolveOfKlu) {
+  auto k = lattice_matrix(30, 1.2, 0.3);
+  const int n = static_cast<int>(k.rows());
+  klu_common common;
+  klu_defaults(&common);
+  klu_symbolic* symbolic = klu_analyze(n, k.outerIndexPtr(), k.innerIndexPtr(), &common);
+  klu_numeric* numeric = klu_factor(k.outerIndexPtr(), k.innerIndexPtr(), k.valuePtr(), symbolic, &common);
+  ASSERT_NE(numeric, nullptr);
+  sem::SparseRhsSolve sparse;
+  ASSERT_TRUE(sparse.extract(numeric, symbolic, &common));
+  for (int first : {0, 17, 311, 899 - 3}) {
+    const int rows[3] = {first, first + 1, (first + 450) % n};
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+    for (int a = 0; a < 3; ++a) b[rows[a]] = 1.0 + a;
+    Eigen::VectorXd dense = b;
+    klu_solve(symbolic, numeric, n, 1, dense.data(), &common);
+    Eigen::VectorXd x = b;
+    sparse.solve(x, rows, 3);
+    EXPECT_LE(relative_difference(x, dense), 1e-15) << "rows from " << first;
+    EXPECT_LE((k * x - b).norm() / b.norm(), 1e-12);
+  }
+  klu_free_numeric(&numeric, &common);
+  klu_free_symbolic(&symbolic, &common);
+}
+
+TEST(TangentSolver, LowRankUpdatesSolveTheUpdatedMatrix) {
+  const auto k0 = lattice_matrix(20, 1.1, 0.2);
+  const int n = static_cast<int>(k0.rows());
+  sem::TangentSolver solver;
+  ASSERT_TRUE(solver.factorize(k0, false));
+  // Two "contacts": blocks on a few DOFs each, one of rank 1, one of rank 2.
+  const int dofs_a[2] = {5, 6};
+  Eigen::MatrixXd block_a(2, 2);
+  block_a << 0.7, -0.7, 0.35, -0.35;  // rank 1
+  const int dofs_b[3] = {100, 120, 399};
+  Eigen::MatrixXd block_b(3, 3);
+  block_b << 1.0, 0.2, 0.0, -0.3, 0.5, 0.1, 0.0, 0.0, 0.0;  // rank 2
+  ASSERT_TRUE(solver.update(dofs_a, 2, block_a));
+  ASSERT_TRUE(solver.update(dofs_b, 3, block_b));
+  EXPECT_EQ(solver.rank(), 3);
+  Eigen::SparseMatrix<double> k = k0;
+  for (int a = 0; a < 2; ++a)
+    for (int c = 0; c < 2; ++c) k.coeffRef(dofs_a[a], dofs_a[c]) += block_a(a, c);
+  for (int a = 0; a < 3; ++a)
+    for (int c = 0; c < 3; ++c) k.coeffRef(dofs_b[a], dofs_b[c]) += block_b(a, c);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k, b)), 1e-12);
+  Eigen::VectorXd unit = Eigen::VectorXd::Zero(n);
+  unit[n - 1] = 2.5;
+  EXPECT_LE(relative_difference(solver.solve_unit(n - 1, 2.5), direct_solve(k, unit)), 1e-12);
+}
+
+TEST(TangentSolver, RefactorizesWithTheSamePivotsOnlyWhenKluWouldChooseThem) {
+  auto k = lattice_matrix(20, 1.1, 0.2);
+  const int n = static_cast<int>(k.rows());
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, 1.0, 3.0);
+  sem::TangentSolver solver;
+  ASSERT_TRUE(solver.factorize(k, false));
+  EXPECT_EQ(solver.refactorizations(), 0);
+  // New values, same pattern, still diagonally dominant: the diagonal pivots hold.
+  for (int i = 0; i < k.nonZeros(); ++i) k.valuePtr()[i] *= 1.0 + 0.05 * ((i * 7919) % 11) / 11.0;
+  ASSERT_TRUE(solver.factorize(k, true));
+  EXPECT_EQ(solver.refactorizations(), 1);
+  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k, b)), 1e-12);
+  // A diagonal entry far below its column (1e-6 of the couplings): klu_factor pivots off the
+  // diagonal there, so the pivots of the last factorization are not reused.
+  k.coeffRef(210, 210) = 1e-6;
+  ASSERT_TRUE(solver.factorize(k, true));
+  EXPECT_EQ(solver.refactorizations(), 1);
+  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k, b)), 1e-10);
+  // Back to a dominant diagonal: the last klu_factor pivoted off the diagonal, so a fresh one again.
+  k.coeffRef(210, 210) = 4.4;
+  ASSERT_TRUE(solver.factorize(k, true));
+  EXPECT_EQ(solver.refactorizations(), 1);
+  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k, b)), 1e-12);
+  ASSERT_TRUE(solver.factorize(k, true));
+  EXPECT_EQ(solver.refactorizations(), 2);
+  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k, b)), 1e-12);
+}
+
+}  // namespace
+}  // namespace staircase
