@@ -1,7 +1,6 @@
 #include "staircase/sem/tangent_solver.hpp"
 
 #include <algorithm>
-#include <cmath>
 
 namespace staircase::sem {
 namespace {
