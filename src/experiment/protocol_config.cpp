@@ -18,6 +18,7 @@ prep::ProtocolDef protocol_from(const io::Config& c, const dynamics::System<D>& 
   if (def.low_pressure > def.pressure)
     throw io::InputError(fmt::format("sample.low_pressure = {} must not exceed sample.pressure = {}", def.low_pressure, def.pressure));
   const double low = def.low_pressure > 0.0 ? def.low_pressure : def.pressure;
+  def.frictionless_tolerance = c.real("sample.frictionless_tolerance");
   def.friction = s.contact.friction_coefficient;
   def.pressure_ratio = c.real("test.pressure_ratio");
   if (!(def.pressure_ratio > 1.0))

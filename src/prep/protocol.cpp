@@ -145,17 +145,24 @@ ProtocolOutcome run_protocol(dynamics::System<D>& s, const ProtocolDef& def, con
       dynamics::set_friction_unloaded(s, 0.0);
       if (!compress_stage(s, def, def.pressure, false, "", observer, out)) return out;
       break;
-    case SampleState::A:
+    case SampleState::A: {
+      // The frictionless packing near jamming keeps rearranging under stress control for a long
+      // time; def.frictionless_tolerance (when set) lets friction freeze it sooner.
+      ProtocolDef jamming = def;
+      if (def.frictionless_tolerance > 0.0) jamming.compression.equilibrium.tolerance = def.frictionless_tolerance;
       dynamics::set_friction_unloaded(s, 0.0);
-      if (!compress_stage(s, def, low, false, "frictionless:", observer, out)) return out;
+      if (!compress_stage(s, jamming, low, false, "frictionless:", observer, out)) return out;
       dynamics::set_friction_unloaded(s, def.friction);
-      if (low < def.pressure) out = change_pressure(s, low, def, observer, "frictional:");
+      if (low < def.pressure || def.frictionless_tolerance > 0.0) out = change_pressure(s, low, def, observer, "frictional:");
       break;
+    }
     case SampleState::C: {
       // The frictionless packing is about to be dilated and agitated: any dense one will do, so it
       // need not be relaxed as finely as the final state.
       ProtocolDef dense = def;
-      dense.compression.equilibrium.tolerance = std::max(def.compression.equilibrium.tolerance, kDenseStateTolerance);
+      dense.compression.equilibrium.tolerance =
+          def.frictionless_tolerance > 0.0 ? def.frictionless_tolerance
+                                           : std::max(def.compression.equilibrium.tolerance, kDenseStateTolerance);
       dynamics::set_friction_unloaded(s, 0.0);
       if (!compress_stage(s, dense, low, false, "frictionless:", observer, out)) return out;
       dilate(s, def.dilation);

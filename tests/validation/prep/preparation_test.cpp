@@ -1,7 +1,8 @@
 // Preparation (SPEC 5, issue 3) checked against physical facts: a frictionless packing at large
 // stiffness is isostatic; the saved state really is in equilibrium when reloaded; a seed gives the
 // same sample bit for bit; a spent budget is reported, not accepted; a pressure change ends in
-// equilibrium at the new target.
+// equilibrium at the new target; a loose frictionless stage of state A still ends in a well
+// coordinated equilibrium at the test's tolerance.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -31,6 +32,18 @@ Prepared prepare_disks(std::vector<std::string> overrides) {
   Prepared p{io::build_system<2>(config), {}, {}};
   p.def = experiment::protocol_from<2>(config, p.system);
   p.outcome = prep::run_protocol<2>(p.system, p.def);
+  return p;
+}
+
+struct PreparedBeads {
+  dynamics::System<3> system;
+  prep::ProtocolOutcome outcome;
+};
+
+PreparedBeads prepare_beads(const std::string& example, std::vector<std::string> overrides) {
+  const auto config = io::Config::from_file(std::string(STAIRCASE_SOURCE_DIR) + "/examples/" + example, overrides);
+  PreparedBeads p{io::build_system<3>(config), {}};
+  p.outcome = prep::run_protocol<3>(p.system, experiment::protocol_from<3>(config, p.system));
   return p;
 }
 
@@ -122,6 +135,23 @@ TEST(Preparation, PressureChangeEndsInEquilibriumAtTheNewTarget) {
   EXPECT_TRUE(dynamics::check_equilibrium(p.system, criterion_at(down.pressure, 1e-5)).satisfied);
   EXPECT_GT(p.system.cell.volume(), volume_before);
   EXPECT_EQ(p.system.contact.friction_coefficient, 0.25);
+}
+
+// State A with its frictionless stage stopped at 1e-2 (sample.frictionless_tolerance): friction
+// then freezes a packing that is not quite relaxed, and the frictional compression to P must still
+// end in equilibrium at the test's 1e-4, every axis within 1e-4 P, and keep the high coordination
+// of A (z* near 6; a packing compressed with friction from the gas, state D, has about 4.6).
+TEST(Preparation, LooseFrictionlessStageOfStateAStillEndsInEquilibrium) {
+  PreparedBeads p = prepare_beads("prepare-3d-A.toml", {"sample.n=150", "sample.seed=3", "sample.frictionless_tolerance=1e-2"});
+  ASSERT_TRUE(p.outcome.converged) << p.outcome.reason;
+  auto reloaded = io::parse_sample<3>(io::format_sample(p.system), "saved.sample");
+  dynamics::prepare(reloaded);
+  const auto report = dynamics::check_equilibrium(reloaded, criterion_at(1e5, 1e-4));
+  EXPECT_TRUE(report.satisfied) << "max force " << report.max_force << ", stress error " << report.stress_error;
+  const auto sigma = dynamics::axis_stress(reloaded);
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(sigma[a], 1e5, 1e-4 * 1e5);
+  EXPECT_GT(analysis::coordination(reloaded).z_star, 5.6);
+  EXPECT_EQ(reloaded.contact.friction_coefficient, 0.3);
 }
 
 }  // namespace
