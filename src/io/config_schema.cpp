@@ -30,8 +30,8 @@ const std::vector<KeyInfo>& config_schema() {
       {"sample.low_pressure", T::real, "stress", 0.0, 1.0e4,
        "compress, states A and C: pressure of the frictionless stage (0: sample.pressure)", {}, false, true},
       {"sample.frictionless_tolerance", T::real, "-", 0.0, 0.0,
-       "compress, states A and C: equilibrium tolerance of the frictionless stage (0: test.tolerance for A, "
-       "max(test.tolerance, 1e-3) for C); the saved state always meets test.tolerance", {}, false, true},
+       "compress, states A and C: equilibrium tolerance of the frictionless stage, never below test.tolerance "
+       "(0: 3e-2 for A, 0.5 for C, see docs/theory.md 9.4); the saved state always meets test.tolerance", {}, false, true},
       {"sample.dilation", T::real, "-", 0.01, 0.01,
        "compress, state C: relative decrease of the solid fraction by the homothetic dilation", {}, true},
       {"sample.agitation_speed", T::real, "sqrt(P/rho)", 1.0, 1.0,

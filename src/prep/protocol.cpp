@@ -33,8 +33,15 @@ std::string_view to_string(SampleState state) {
 
 namespace {
 
-// Equilibrium tolerance of the dense frictionless packing that state C starts from.
-constexpr double kDenseStateTolerance = 1e-3;
+// Default equilibrium tolerances of the frictionless stages (sample.frictionless_tolerance = 0).
+// Near jamming a frictionless packing of monodisperse beads under stress control keeps
+// rearranging: 4000 beads at 10 kPa were still at 5e-2 to 1e-1 P a^2 after 250 k steps and never
+// reached 1e-2, while 3e-2 is reached after about 100 k steps. Friction then freezes the packing,
+// and the frictional compression brings it to the test's tolerance with z* near 6 and phi near
+// 0.634 (4000 beads at 100 kPa; 1e-4 gave 6.11 and 0.636 on 1000 beads, in twice the steps).
+constexpr double kJammedStateTolerance = 3e-2;
+// State C only needs a dense packing to dilate and agitate: the jammed state of the servo will do.
+constexpr double kDenseStateTolerance = 0.5;
 
 // One compression stage; false (with the outcome filled) when it did not reach equilibrium.
 template <int D>
@@ -146,23 +153,24 @@ ProtocolOutcome run_protocol(dynamics::System<D>& s, const ProtocolDef& def, con
       if (!compress_stage(s, def, def.pressure, false, "", observer, out)) return out;
       break;
     case SampleState::A: {
-      // The frictionless packing near jamming keeps rearranging under stress control for a long
-      // time; def.frictionless_tolerance (when set) lets friction freeze it sooner.
+      // The frictionless packing is relaxed only to the tolerance of the jammed state (see
+      // kJammedStateTolerance); the frictional stage, even at low == P, brings it to the test's.
       ProtocolDef jamming = def;
-      if (def.frictionless_tolerance > 0.0) jamming.compression.equilibrium.tolerance = def.frictionless_tolerance;
+      jamming.compression.equilibrium.tolerance = std::max(
+          def.compression.equilibrium.tolerance, def.frictionless_tolerance > 0.0 ? def.frictionless_tolerance : kJammedStateTolerance);
       dynamics::set_friction_unloaded(s, 0.0);
       if (!compress_stage(s, jamming, low, false, "frictionless:", observer, out)) return out;
       dynamics::set_friction_unloaded(s, def.friction);
-      if (low < def.pressure || def.frictionless_tolerance > 0.0) out = change_pressure(s, low, def, observer, "frictional:");
+      if (low < def.pressure || jamming.compression.equilibrium.tolerance > def.compression.equilibrium.tolerance)
+        out = change_pressure(s, low, def, observer, "frictional:");
       break;
     }
     case SampleState::C: {
       // The frictionless packing is about to be dilated and agitated: any dense one will do, so it
       // need not be relaxed as finely as the final state.
       ProtocolDef dense = def;
-      dense.compression.equilibrium.tolerance =
-          def.frictionless_tolerance > 0.0 ? def.frictionless_tolerance
-                                           : std::max(def.compression.equilibrium.tolerance, kDenseStateTolerance);
+      dense.compression.equilibrium.tolerance = std::max(
+          def.compression.equilibrium.tolerance, def.frictionless_tolerance > 0.0 ? def.frictionless_tolerance : kDenseStateTolerance);
       dynamics::set_friction_unloaded(s, 0.0);
       if (!compress_stage(s, dense, low, false, "frictionless:", observer, out)) return out;
       dilate(s, def.dilation);

@@ -30,8 +30,8 @@ struct ProtocolDef {
   double pressure = 0.0;       // target P
   double low_pressure = 0.0;   // A, C: the frictionless stage (<= pressure)
   double friction = 0.0;       // the friction of the frictional stages and of the saved sample
-  // A, C: equilibrium tolerance of the frictionless stage (0: the test's tolerance for A, at least
-  // 1e-3 for C); the final state always meets the test's tolerance.
+  // A, C: equilibrium tolerance of the frictionless stage (0: 3e-2 for A, 0.5 for C; never below
+  // the test's); the final state always meets the test's tolerance.
   double frictionless_tolerance = 0.0;
   dynamics::CompressionDef compression;  // relaxation, tolerance, budget per stage (pressure set per stage)
   // The servo rate of each compression stage: compression.strain_rate when not 0, else
