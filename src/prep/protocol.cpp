@@ -35,8 +35,8 @@ namespace {
 
 // Default equilibrium tolerances of the frictionless stages (sample.frictionless_tolerance = 0).
 // Near jamming a frictionless packing of monodisperse beads under stress control keeps
-// rearranging: 4000 beads at 10 kPa were still at 5e-2 to 1e-1 P a^2 after 250 k steps and never
-// reached 1e-2, while 3e-2 is reached after about 100 k steps. Friction then freezes the packing,
+// rearranging: 4000 beads at 10 kPa still had forces of 5e-3 to 1e-1 P a^2 after 220 to 290 k
+// steps and did not reach 1e-2 in 218 k, while 3e-2 was reached after about 100 k steps. Friction then freezes the packing,
 // and the frictional compression brings it to the test's tolerance with z* near 6 and phi near
 // 0.634 (4000 beads at 100 kPa; 1e-4 gave 6.11 and 0.636 on 1000 beads, in twice the steps).
 constexpr double kJammedStateTolerance = 3e-2;
