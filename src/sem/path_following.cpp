@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <deque>
 #include <limits>
 
@@ -11,6 +12,7 @@
 #include "staircase/analysis/coordination.hpp"
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/sem/equilibrium_correction.hpp"
+#include "staircase/sem/fixed_pattern_assembly.hpp"
 #include "staircase/sem/tangent_solver.hpp"
 
 namespace staircase::sem {
@@ -233,7 +235,13 @@ class PathFollower {
   // DOFs changed or the low-rank part grew too large or old, otherwise the low-rank change of every
   // contact whose status differs from the one the solver holds.
   bool factor() {
-    const bool refactor = !pattern_ready_ || solver_.rank() > kMaxLowRank || events_ - factored_at_event_ > kMaxFactorAge;
+    const bool refactor = !pattern_ready_ || refactor_pending_ || solver_.rank() > kMaxLowRank || events_ - factored_at_event_ > kMaxFactorAge;
+    if (trace_) {
+      if (!pattern_ready_) ++trace_counts_[0];
+      else if (refactor_pending_) ++trace_counts_[1];
+      else if (solver_.rank() > kMaxLowRank) ++trace_counts_[2];
+      else if (events_ - factored_at_event_ > kMaxFactorAge) ++trace_counts_[3];
+    }
     if (!refactor) {
       for (std::size_t c = 0; c < net_.size(); ++c) {
         const bool same = solver_status_[c] == net_.status[c] &&
@@ -245,17 +253,40 @@ class PathFollower {
         solver_status_[c] = net_.status[c];
         solver_sign_[c] = net_.slide_sign[c];
         ++low_rank_updates_;
-        if (!solver_.update(after.dof.data(), after.count, change)) return full_factorization();  // confirm
+        if (!solver_.update(after.dof.data(), after.count, change)) {
+          if (trace_) ++trace_counts_[4];
+          return full_factorization();  // confirm
+        }
       }
       return true;
     }
     return full_factorization();
   }
 
+  // Grains that left the network keep their DOFs (the numbering of the initial network holds along
+  // the path): their contacts are open, so their rows and columns of K hold explicit zeros, and a
+  // diagonal spring pins them. They decouple exactly (their displacement is zero, they exert
+  // nothing: the physics of a grain removed from the system), and K keeps its sparsity pattern, so
+  // the symbolic analysis of the first factorization serves the whole path (a new one after each
+  // departure cost about as much as six refactorizations, measured at 4900 disks).
+  void pin_departed_grains() {
+    for (std::size_t g = 0; g < s_.particles.size(); ++g) {
+      if (net_.in_network[g]) continue;
+      // On the diagonal, in the pattern: the grain had contacts in the initial network.
+      if (const int tr = net_.dofs.translation[g]; tr >= 0)
+        for (int a = 0; a < 2; ++a) assembly_.add_to_diagonal(tr + a, mean_normal_stiffness_);
+      if (const int rot = net_.dofs.rotation[g]; rot >= 0)
+        assembly_.add_to_diagonal(rot, mean_normal_stiffness_ * mean_radius_ * mean_radius_);
+    }
+  }
+
   bool full_factorization() {
-    const auto k = assemble_stiffness(s_, net_, def_.parts, applied_stress());
+    if (!assembly_.ready()) assembly_.build(s_, net_, def_.parts, applied_stress());
+    const auto& k = assembly_.assemble(s_, net_, def_.parts, applied_stress());
+    pin_departed_grains();
     const bool ok = solver_.factorize(k, pattern_ready_);
     pattern_ready_ = true;
+    refactor_pending_ = false;
     solver_status_ = net_.status;
     solver_sign_ = net_.slide_sign;
     factored_at_event_ = events_;
@@ -508,8 +539,7 @@ class PathFollower {
       }
     }
     if (any) {
-      number_dofs(s_, net_, options_);
-      pattern_ready_ = false;
+      refactor_pending_ = true;
       prune_rattlers();
     }
     return any;
@@ -795,6 +825,7 @@ class PathFollower {
     const Eigen::VectorXd positions_before = def_.equilibrium_correction ? dof_positions() : Eigen::VectorXd();
     auto& p = s_.particles;
     for (std::size_t g = 0; g < p.size(); ++g) {
+      if (!net_.in_network[g]) continue;  // pinned (pin_departed_grains): du is zero there, to rounding
       if (const int tr = net_.dofs.translation[g]; tr >= 0) {
         p.x[0][g] += du[tr];
         p.x[1][g] += du[tr + 1];
@@ -1083,10 +1114,7 @@ class PathFollower {
             open_contact(c, geometry(c));
       }
     }
-    if (any) {
-      number_dofs(s_, net_, options_);
-      pattern_ready_ = false;
-    }
+    if (any) refactor_pending_ = true;
   }
 
   // At a reversal of the load every sliding contact sticks (SPEC 7.3).
@@ -1098,6 +1126,7 @@ class PathFollower {
   double path_stiffness(const Eigen::VectorXd& u, double work) const {
     double norm2 = 0.0;
     for (std::size_t g = 0; g < s_.particles.size(); ++g) {
+      if (!net_.in_network[g]) continue;
       if (const int tr = net_.dofs.translation[g]; tr >= 0) norm2 += u[tr] * u[tr] + u[tr + 1] * u[tr + 1];
       if (const int rot = net_.dofs.rotation[g]; rot >= 0) norm2 += u[rot] * u[rot] * mean_radius_ * mean_radius_;
     }
@@ -1174,6 +1203,9 @@ class PathFollower {
   }
 
   SemOutcome& finish(SemOutcome& out, const std::string& reason) {
+    if (trace_)
+      fmt::print(stderr, "factor reasons: pattern {} departure {} rank {} age {} singular-update {}\n", trace_counts_[0],
+                 trace_counts_[1], trace_counts_[2], trace_counts_[3], trace_counts_[4]);
     out.reason = reason;
     if (!out.reached_max_q) out.q1 = q_;
     out.events = events_;
@@ -1205,8 +1237,12 @@ class PathFollower {
   NetworkOptions options_;
   ContactNetwork<2> net_;
   TangentSolver solver_;
+  FixedPatternAssembly assembly_;  // K on the DOFs of the initial network
   EnergyLedger ledger_;
   bool pattern_ready_ = false;
+  bool refactor_pending_ = false;  // grains left the network: K0 must pin them
+  bool trace_ = std::getenv("STAIRCASE_SEM_TRACE") != nullptr;
+  long long trace_counts_[5] = {0, 0, 0, 0, 0};
   std::vector<ContactStatus> solver_status_;  // the statuses (and slide signs) of the solver's operator
   std::vector<double> solver_sign_;
   long long factored_at_event_ = 0, low_rank_updates_ = 0;
