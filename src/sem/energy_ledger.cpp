@@ -9,15 +9,17 @@ bool closed(const ContactNetwork<2>& net, std::size_t c) { return net.status[c] 
 
 }  // namespace
 
-double EnergyLedger::snapshot(const dynamics::System<2>& s, const ContactNetwork<2>& net, std::vector<ContactState>& states) {
+double EnergyLedger::snapshot(const dynamics::System<2>& s, const ContactNetwork<2>& net, std::vector<ContactState>& states,
+                              const OverlapSource& overlaps) {
   states.resize(net.size());
+  const double* overlap = overlaps ? overlaps() : nullptr;
   // One pass, one dispatch of the law: the ledger runs at every move of the path.
   return std::visit(
       [&](const auto& law) {
         double energy = 0.0;
         for (std::size_t c = 0; c < net.size(); ++c) {
           if (!closed(net, c)) continue;
-          const double h = contact_geometry(s, net, c).overlap - net.plastic_overlap[c];
+          const double h = (overlap ? overlap[c] : contact_geometry(s, net, c).overlap) - net.plastic_overlap[c];
           const auto response = law.normal(h > 0.0 ? h : 0.0, net.effective_radius[c]);
           const double f_t = net.tangential_force[c], k_t = response.tangential_stiffness;
           // As normal_force() and contact_stiffness(): F_el(h - h_p), K_T of that overlap.
@@ -50,7 +52,7 @@ void EnergyLedger::before_move(const dynamics::System<2>& s, const ContactNetwor
     step_started_ = true;
     step_du_t_.assign(net.size(), 0.0);
   }
-  book_status_changes(snapshot(s, net, before_));
+  book_status_changes(snapshot(s, net, before_, overlaps_));
   stress_before_ = wall_stress;
   for (int k = 0; k < 2; ++k) {
     area_before_[k] = s.cell.face_area(k);
@@ -95,7 +97,7 @@ void EnergyLedger::book_move(const dynamics::System<2>& s, const ContactNetwork<
     work_ -= displacement * (load_a + 4.0 * load_mid + load_b) / 6.0;
   }
   // Sliding contacts: the plastic part of the relative displacement, against the mean force.
-  tracked_energy_ = snapshot(s, net, after_);
+  tracked_energy_ = snapshot(s, net, after_, overlaps_);
   for (std::size_t c = 0; c < net.size(); ++c) {
     if (net.status[c] != ContactStatus::sliding) continue;
     const ContactState &a = before_[c], &b = after_[c];
@@ -110,7 +112,7 @@ void EnergyLedger::book_move(const dynamics::System<2>& s, const ContactNetwork<
 }
 
 EnergyBalance EnergyLedger::balance(const dynamics::System<2>& s, const ContactNetwork<2>& net) {
-  book_status_changes(snapshot(s, net, after_));
+  book_status_changes(snapshot(s, net, after_, overlaps_));
   EnergyBalance b;
   b.boundary_work = work_;
   b.elastic_energy = tracked_energy_;

@@ -112,6 +112,12 @@ class PathFollower {
     mean_overlap_ = mean_normal_force_ / mean_normal_stiffness_;
     const double axial = s.cell.h(1, 1) > 0.0 ? s.wall_force_upper[1] / s.cell.face_area(1) : 0.0;
     q_ = axial - def.pressure;
+    // The ledger reads the overlaps of the geometry cache (it reads them twice a move).
+    ledger_.use_overlaps([this]() -> const double* {
+      if (net_.size() == 0) return nullptr;
+      geometry(0);
+      return overlap_cache_.data();
+    });
   }
 
   SemOutcome run(const SemObserver& on_record) {
@@ -295,13 +301,12 @@ class PathFollower {
 
   // du_N and du_T of every contact for the DOF increment u, in the current geometry.
   void contact_increments(const Eigen::VectorXd& u, std::vector<double>& dn, std::vector<double>& dt) const {
-    dn.assign(net_.size(), 0.0);
-    dt.assign(net_.size(), 0.0);
+    dn.resize(net_.size());
+    dt.resize(net_.size());
     for (std::size_t c = 0; c < net_.size(); ++c) {
-      const auto g = geometry(c);
-      const auto terms = contact_terms(net_, c, g);
+      const auto& g = geometry(c);
       Vec<2> du = Vec<2>::Zero();
-      for (int a = 0; a < terms.count; ++a) du += terms.coefficient[a] * u[terms.dof[a]];
+      for_each_contact_term(net_, c, g, [&](int dof, const Vec<2>& coefficient) { du += coefficient * u[dof]; });
       dn[c] = du.dot(g.normal);
       dt[c] = du[1] * g.normal[0] - du[0] * g.normal[1];
     }
@@ -314,7 +319,11 @@ class PathFollower {
   const ContactGeometry<2>& geometry(std::size_t c) const {
     if (!geometry_valid_) {
       geometry_cache_.resize(net_.size());
-      for (std::size_t d = 0; d < net_.size(); ++d) geometry_cache_[d] = contact_geometry(s_, net_, d);
+      overlap_cache_.resize(net_.size());
+      for (std::size_t d = 0; d < net_.size(); ++d) {
+        geometry_cache_[d] = contact_geometry(s_, net_, d);
+        overlap_cache_[d] = geometry_cache_[d].overlap;
+      }
       geometry_valid_ = true;
     }
     return geometry_cache_[c];
@@ -895,6 +904,22 @@ class PathFollower {
     }
   }
 
+  // out_of_balance() of the current state, read from the geometry cache (the same arithmetic).
+  Eigen::VectorXd out_of_balance_now() const {
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(net_.dofs.size);
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      if (net_.status[c] == ContactStatus::open) continue;
+      const auto& g = geometry(c);
+      const Vec<2> t(-g.normal[1], g.normal[0]);
+      const Vec<2> force = normal_force(s_, net_, c, g) * g.normal + net_.tangential_force[c] * t;
+      for_each_contact_term(net_, c, g, [&](int dof, const Vec<2>& coefficient) { r[dof] += coefficient.dot(force); });
+    }
+    const Vec<2> stress = applied_stress();
+    for (int k = 0; k < 2; ++k)
+      if (net_.dofs.wall[k] >= 0) r[net_.dofs.wall[k]] -= stress[k] * s_.cell.face_area(k);
+    return r;
+  }
+
   double largest_out_of_balance(const Eigen::VectorXd& r) const {
     const double unit_force = def_.pressure * diameter_;
     double worst = 0.0;
@@ -916,7 +941,7 @@ class PathFollower {
     if (def_.equilibrium_correction) return restore();
     const double allowed = (at_record ? 1e-3 : 1e-1) * def_.tolerance;
     for (int iteration = 0; iteration < 4; ++iteration) {
-      const Eigen::VectorXd r = out_of_balance(s_, net_, applied_stress());
+      const Eigen::VectorXd r = out_of_balance_now();
       residual_ = largest_out_of_balance(r);
       if (residual_ < allowed) return;
       const Eigen::VectorXd delta = solver_.solve(r);
@@ -924,7 +949,7 @@ class PathFollower {
       move(delta);
       ++corrections_;
     }
-    residual_ = largest_out_of_balance(out_of_balance(s_, net_, applied_stress()));
+    residual_ = largest_out_of_balance(out_of_balance_now());
   }
 
   // The rounding of the elastic energy E of the network: each contact's, F_N h / 2, is computed
@@ -967,7 +992,7 @@ class PathFollower {
   // To equilibrium, to the rounding floor, with the factorization at hand (equilibrium_correction.hpp).
   void restore() {
     const CorrectionHooks hooks{[&] {
-                                  Eigen::VectorXd r = out_of_balance(s_, net_, applied_stress());
+                                  Eigen::VectorXd r = out_of_balance_now();
                                   add_opening_tension(r);
                                   return r;
                                 },
@@ -1260,6 +1285,7 @@ class PathFollower {
   long long status_enumerations_ = 0, ambiguous_statuses_ = 0, expelled_grains_ = 0;
   std::vector<double> dn_, dt_;
   mutable std::vector<ContactGeometry<2>> geometry_cache_;
+  mutable std::vector<double> overlap_cache_;  // their overlaps, for the energy ledger
   mutable bool geometry_valid_ = false;
   std::vector<int> cascade_events_;          // events per contact in the current cascade
   std::vector<std::size_t> cascade_contacts_;  // the contacts that have some

@@ -1,7 +1,9 @@
 #include "staircase/sem/sparse_rhs_solve.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <stdexcept>
 
 namespace staircase::sem {
 namespace {
@@ -67,13 +69,20 @@ double SparseRhsSolve::largest_multiplier() const {
 }
 
 void SparseRhsSolve::solve(Eigen::VectorXd& x, const int* rows, int count) {
+  std::array<double, kMaxRows> values;
+  for (int a = 0; a < count; ++a) values[static_cast<std::size_t>(a)] = x[rows[a]];
+  solve(rows, values.data(), count, x.data());
+}
+
+void SparseRhsSolve::solve(const int* rows, const double* values, int count, double* x) {
+  if (count > kMaxRows) throw std::invalid_argument("SparseRhsSolve: too many nonzeros in the right-hand side");
   double* w = work_.data();
-  // w = (R^-1 x)(P), as klu_solve: its nonzeros start the reach.
+  // w = (R^-1 b)(P), as klu_solve: its nonzeros start the reach.
   reach_.clear();
   for (int a = 0; a < count; ++a) {
     const int i = rows[a];
     const int k = row_pos_[static_cast<std::size_t>(i)];
-    w[k] = scaled_ ? x[i] / row_scale_[static_cast<std::size_t>(k)] : x[i];
+    w[k] = scaled_ ? values[a] / row_scale_[static_cast<std::size_t>(k)] : values[a];
     if (!in_reach_[static_cast<std::size_t>(k)]) {
       in_reach_[static_cast<std::size_t>(k)] = 1;
       stack_.push_back(k);

@@ -1,6 +1,7 @@
 #include "staircase/sem/tangent_solver.hpp"
 
 #include <algorithm>
+#include <array>
 
 namespace staircase::sem {
 namespace {
@@ -102,21 +103,24 @@ bool TangentSolver::update(const int* dofs, int count, const Eigen::MatrixXd& bl
   const Eigen::Index before = static_cast<Eigen::Index>(v_columns_.size());
   for (Eigen::Index i = 0; i < sigma.size() && sigma[i] > kRankTolerance * sigma[0]; ++i) {
     SparseColumn v;
-    Eigen::VectorXd u = Eigen::VectorXd::Zero(size_);  // the column of U, P W_i s_i
+    std::array<double, SparseRhsSolve::kMaxRows> u;  // the column of U, P W_i s_i, on dofs
     for (int a = 0; a < count; ++a) {
       v.dof.push_back(dofs[a]);
       v.value.push_back(svd.matrixV()(a, i));
-      u[dofs[a]] += svd.matrixU()(a, i) * sigma[i];
+      u[static_cast<std::size_t>(a)] = svd.matrixU()(a, i) * sigma[i];
     }
     v_columns_.push_back(std::move(v));
     const Eigen::Index column = static_cast<Eigen::Index>(v_columns_.size()) - 1;
     if (column >= z_.cols()) z_.conservativeResize(size_, std::max<Eigen::Index>(16, 2 * z_.cols()));  // room ahead: no copy per rank
+    double* z = z_.col(column).data();
     if (sparse_.ready()) {
-      sparse_.solve(u, dofs, count);
+      sparse_.solve(dofs, u.data(), count, z);  // straight into Z: no temporary of size n
     } else {
-      base_solve(u);
+      Eigen::Map<Eigen::VectorXd> zc(z, size_);
+      zc.setZero();
+      for (int a = 0; a < count; ++a) zc[dofs[a]] += u[static_cast<std::size_t>(a)];
+      klu_solve(symbolic_, numeric_, static_cast<int>(size_), 1, z, &common_);
     }
-    z_.col(column) = u;
     ++solves_;
   }
   const Eigen::Index r = static_cast<Eigen::Index>(v_columns_.size());

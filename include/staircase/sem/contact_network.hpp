@@ -88,6 +88,28 @@ template <int D>
 ContactTerms<D> contact_terms(const ContactNetwork<D>& network, std::size_t c,
                               const ContactGeometry<D>& g);
 
+// 2D: f(dof, c_k) for each term of contact_terms, in its order and with its coefficients (the same
+// arithmetic), without building ContactTerms: the path reads the terms of every contact at each
+// solve and correction.
+template <class F>
+inline void for_each_contact_term(const ContactNetwork<2>& net, std::size_t c, const ContactGeometry<2>& g, F&& f) {
+  const auto& dofs = net.dofs;
+  auto grain = [&](std::uint32_t k, double sign, double lever) {
+    if (const int tr = dofs.translation[k]; tr >= 0) {
+      f(tr, Vec<2>(sign * Vec<2>::UnitX()));
+      f(tr + 1, Vec<2>(sign * Vec<2>::UnitY()));
+    }
+    if (const int rot = dofs.rotation[k]; rot >= 0) f(rot, Vec<2>(-lever * -g.normal[1], -lever * g.normal[0]));
+  };
+  grain(net.grain_i[c], -1.0, g.lever_i);
+  if (net.is_wall(c)) {
+    const int axis = net.wall[c] / 2;
+    if (net.wall[c] % 2 == 1 && dofs.wall[axis] >= 0) f(dofs.wall[axis], Vec<2>::Unit(axis).eval());
+    return;
+  }
+  grain(net.grain_j[c], 1.0, g.lever_j);
+}
+
 struct NetworkOptions {
   bool strain_dofs = false;          // periodic axes: add the strain DOFs (moduli)
   bool pin_translation = false;      // periodic: pin one grain's translation

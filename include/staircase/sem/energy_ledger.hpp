@@ -28,6 +28,7 @@
 // (begin_step, end_step) and only the third-order work along its chord is left: the path's residual
 // falls like the square of the step, to round-off with the steps cut to a budget. Measured in
 // docs/theory.md 13.5, 13.5.1 and tests/validation/sem/sem_energy_test.cpp.
+#include <functional>
 #include <vector>
 
 #include "staircase/sem/stiffness_matrix.hpp"
@@ -80,15 +81,20 @@ class EnergyLedger {
   struct ContactState {
     double normal_force, tangential_force, plastic_overlap, tangential_stiffness;
   };
-  // The states of the closed contacts of the network, and their elastic energy.
+  // The states of the closed contacts of the network, and their elastic energy. overlaps, when
+  // given, returns the overlaps h of the current configuration, one per contact (a cache of the
+  // caller's that contact_geometry filled: the ledger then computes no geometry of its own).
+  using OverlapSource = std::function<const double*()>;
   static double snapshot(const dynamics::System<2>& system, const ContactNetwork<2>& network,
-                         std::vector<ContactState>& states);
+                         std::vector<ContactState>& states, const OverlapSource& overlaps = {});
+  void use_overlaps(OverlapSource overlaps) { overlaps_ = std::move(overlaps); }
 
  private:
   void book_status_changes(double energy_now);
   void book_move(const dynamics::System<2>& system, const ContactNetwork<2>& network, const std::vector<double>& du_t,
                  const Vec<2>& wall_stress);
 
+  OverlapSource overlaps_;
   double start_energy_ = 0.0;
   double tracked_energy_ = 0.0;  // the elastic energy the ledger accounts for (after the last move)
   double work_ = 0.0, plastic_work_ = 0.0, released_ = 0.0;

@@ -26,8 +26,12 @@ class SparseRhsSolve {
   // The largest |L(i, k)| below the diagonal (the pivot test of a refactorization).
   double largest_multiplier() const;
 
-  // x <- K0^-1 x, x zero but at rows.
+  // x <- K0^-1 x, x zero but at rows (distinct, at most kMaxRows).
   void solve(Eigen::VectorXd& x, const int* rows, int count);
+  // x[0, n) = K0^-1 b, b zero but b[rows[a]] = values[a]: straight into x (a column of a matrix).
+  void solve(const int* rows, const double* values, int count, double* x);
+
+  static constexpr int kMaxRows = 64;
 
  private:
   bool ready_ = false;
