@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <deque>
 #include <limits>
 
@@ -237,17 +236,15 @@ class PathFollower {
     return solver_.solve_unit(net_.dofs.wall[1], -direction * s_.cell.face_area(1));
   }
 
-  // Brings the solver to the tangent of the current statuses: a fresh factorization of K when the
-  // DOFs changed or the low-rank part grew too large or old, otherwise the low-rank change of every
-  // contact whose status differs from the one the solver holds.
+  // Brings the solver to the tangent of the current statuses: a fresh factorization of K when grains
+  // left the network (K0 must pin them: pin_departed_grains) or the low-rank part grew too large or
+  // old, otherwise the low-rank change of every contact whose status differs from the one the solver
+  // holds. (Pinning a departed grain by a low-rank update instead, 3 ranks for the pin and 2 to 3 per
+  // contact taken out, was tried: it moved the end of the path at 4900 disks, where K is nearly
+  // singular and the statuses cycle, from q1 = 0.489 P to 0.605 P, past an energy balance that
+  // broke down at 0.55 P.)
   bool factor() {
     const bool refactor = !pattern_ready_ || refactor_pending_ || solver_.rank() > kMaxLowRank || events_ - factored_at_event_ > kMaxFactorAge;
-    if (trace_) {
-      if (!pattern_ready_) ++trace_counts_[0];
-      else if (refactor_pending_) ++trace_counts_[1];
-      else if (solver_.rank() > kMaxLowRank) ++trace_counts_[2];
-      else if (events_ - factored_at_event_ > kMaxFactorAge) ++trace_counts_[3];
-    }
     if (!refactor) {
       for (std::size_t c = 0; c < net_.size(); ++c) {
         const bool same = solver_status_[c] == net_.status[c] &&
@@ -259,10 +256,7 @@ class PathFollower {
         solver_status_[c] = net_.status[c];
         solver_sign_[c] = net_.slide_sign[c];
         ++low_rank_updates_;
-        if (!solver_.update(after.dof.data(), after.count, change)) {
-          if (trace_) ++trace_counts_[4];
-          return full_factorization();  // confirm
-        }
+        if (!solver_.update(after.dof.data(), after.count, change)) return full_factorization();  // confirm
       }
       return true;
     }
@@ -1228,9 +1222,6 @@ class PathFollower {
   }
 
   SemOutcome& finish(SemOutcome& out, const std::string& reason) {
-    if (trace_)
-      fmt::print(stderr, "factor reasons: pattern {} departure {} rank {} age {} singular-update {}\n", trace_counts_[0],
-                 trace_counts_[1], trace_counts_[2], trace_counts_[3], trace_counts_[4]);
     out.reason = reason;
     if (!out.reached_max_q) out.q1 = q_;
     out.events = events_;
@@ -1266,8 +1257,6 @@ class PathFollower {
   EnergyLedger ledger_;
   bool pattern_ready_ = false;
   bool refactor_pending_ = false;  // grains left the network: K0 must pin them
-  bool trace_ = std::getenv("STAIRCASE_SEM_TRACE") != nullptr;
-  long long trace_counts_[5] = {0, 0, 0, 0, 0};
   std::vector<ContactStatus> solver_status_;  // the statuses (and slide signs) of the solver's operator
   std::vector<double> solver_sign_;
   long long factored_at_event_ = 0, low_rank_updates_ = 0;
