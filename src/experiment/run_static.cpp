@@ -186,6 +186,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       extra["open_contacts"] = outcome.open;
       extra["factorizations"] = outcome.factorizations;
       extra["refactorizations"] = outcome.refactorizations;
+      extra["reused_factorizations"] = outcome.reused_factorizations;
       extra["status_flips"] = outcome.status_flips;
       extra["status_enumerations"] = outcome.status_enumerations;
       extra["ambiguous_statuses"] = outcome.ambiguous_statuses;

@@ -1228,6 +1228,7 @@ class PathFollower {
     std::tie(out.sliding, out.open) = counts();
     out.factorizations = solver_.factorizations();
     out.refactorizations = solver_.refactorizations();
+    out.reused_factorizations = solver_.reused_factorizations();
     out.low_rank_updates = low_rank_updates_;
     out.solves = solver_.solves();
     out.corrections = corrections_;

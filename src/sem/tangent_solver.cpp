@@ -31,6 +31,7 @@ TangentSolver::TangentSolver() { klu_defaults(&common_); }
 
 TangentSolver::~TangentSolver() {
   free_numeric();
+  if (previous_.numeric) klu_free_numeric(&previous_.numeric, &common_);
   if (symbolic_) klu_free_symbolic(&symbolic_, &common_);
 }
 
@@ -57,6 +58,16 @@ bool TangentSolver::pivots_still_chosen() {
   return sparse_.extract(numeric_, symbolic_, &common_) && sparse_.largest_multiplier() <= (1.0 - 1e-9) / common_.tol;
 }
 
+void TangentSolver::swap_previous() {
+  std::swap(numeric_, previous_.numeric);
+  std::swap(diagonal_pivots_, previous_.diagonal_pivots);
+  std::swap(ok_, previous_.ok);
+  std::swap(sparse_, previous_.sparse);
+  std::swap(values_, previous_.values);
+  std::swap(unit_dof_, previous_.unit_dof);
+  std::swap(unit_solution_, previous_.unit_solution);
+}
+
 bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0_in, bool same_pattern) {
   const auto start = std::chrono::steady_clock::now();
   Eigen::SparseMatrix<double> compressed;
@@ -66,9 +77,27 @@ bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0_in, bool sam
     compressed.makeCompressed();
     k0 = &compressed;
   }
+  const bool keep_analysis = same_pattern && symbolic_ && k0->rows() == size_;
+  const double* values = k0->valuePtr();
+  const std::size_t entries = static_cast<std::size_t>(k0->nonZeros());
+  v_columns_.clear();
+  capacitance_.resize(0, 0);
+  if (keep_analysis && previous_.numeric && previous_.ok && previous_.values.size() == entries &&
+      std::equal(values, values + entries, previous_.values.begin())) {
+    swap_previous();  // K0 is the previous one: its factors, and its K0^-1 e_unit
+    ++factorizations_;
+    ++reuses_;
+    factor_seconds_ += seconds_since(start);
+    return true;
+  }
+  // The current factors are kept, unless the previous numeric object pivoted off the diagonal and
+  // the current one did not: the current one then takes the refactorization.
+  if (keep_analysis && (!previous_.numeric || previous_.diagonal_pivots || !(numeric_ && diagonal_pivots_))) swap_previous();
   bool ok = false;
   sparse_.clear();
-  if (!same_pattern || !symbolic_ || k0->rows() != size_) {
+  if (!keep_analysis) {
+    if (previous_.numeric) klu_free_numeric(&previous_.numeric, &common_);
+    previous_.ok = false;
     free_numeric();
     if (symbolic_) klu_free_symbolic(&symbolic_, &common_);
     size_ = k0->rows();
@@ -86,10 +115,10 @@ bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0_in, bool sam
   }
   ++factorizations_;
   if (!sparse_.ready() && ok) sparse_.extract(numeric_, symbolic_, &common_);
+  ok_ = ok;
+  values_.assign(values, values + entries);
   unit_dof_ = -1;
-  v_columns_.clear();
   if (z_.rows() != size_) z_.resize(size_, 0);  // the columns in use are the first rank() ones
-  capacitance_.resize(0, 0);
   factor_seconds_ += seconds_since(start);
   return ok;
 }

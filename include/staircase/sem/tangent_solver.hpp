@@ -51,6 +51,7 @@ class TangentSolver {
   int rank() const { return static_cast<int>(v_columns_.size()); }
   long long factorizations() const { return factorizations_; }
   long long refactorizations() const { return refactorizations_; }  // of which reused the pivots
+  long long reused_factorizations() const { return reuses_; }        // of which were the previous one's
   long long solves() const { return solves_; }  // sparse triangular solve pairs, updates included
   double factor_seconds() const { return factor_seconds_; }
   double solve_seconds() const { return solve_seconds_; }
@@ -70,6 +71,25 @@ class TangentSolver {
   // y <- the solution with the low-rank updates, from y = K0^-1 b (the Woodbury correction).
   void apply_updates(Eigen::VectorXd& y) const;
 
+  // The factorization before the current one, kept: where a status iteration goes back to the
+  // statuses of the previous K0 in the same configuration (near q1 two status sets alternate, each
+  // update from the other found singular), K0 is the previous one to the bit and its factors are
+  // taken back instead of recomputed. Its numeric object is otherwise the one refactorized next
+  // (with every pivot on the diagonal, all numeric objects of a symbolic analysis have the same
+  // pivot sequence and pattern).
+  struct Factors {
+    klu_numeric* numeric = nullptr;
+    bool diagonal_pivots = false, ok = false;
+    SparseRhsSolve sparse;
+    std::vector<double> values;  // of K0
+    int unit_dof = -1;
+    Eigen::VectorXd unit_solution;
+  };
+  void swap_previous();
+  Factors previous_;
+  bool ok_ = false;             // the current factorization succeeded
+  std::vector<double> values_;  // the current K0's values
+
   klu_common common_;
   klu_symbolic* symbolic_ = nullptr;
   klu_numeric* numeric_ = nullptr;
@@ -82,7 +102,7 @@ class TangentSolver {
   Eigen::VectorXd unit_solution_;
   Eigen::MatrixXd capacitance_;  // I + V^T Z
   Eigen::PartialPivLU<Eigen::MatrixXd> capacitance_lu_;
-  long long factorizations_ = 0, refactorizations_ = 0, solves_ = 0;
+  long long factorizations_ = 0, refactorizations_ = 0, reuses_ = 0, solves_ = 0;
   double factor_seconds_ = 0.0, solve_seconds_ = 0.0;
 };
 

@@ -100,26 +100,62 @@ TEST(TangentSolver, RefactorizesWithTheSamePivotsOnlyWhenKluWouldChooseThem) {
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, 1.0, 3.0);
   sem::TangentSolver solver;
   ASSERT_TRUE(solver.factorize(k, false));
+  // The second factorization of a pattern is a fresh one: the first is kept (the previous factors).
+  ASSERT_TRUE(solver.factorize(k, true));
   EXPECT_EQ(solver.refactorizations(), 0);
+  EXPECT_EQ(solver.reused_factorizations(), 0);
   // New values, same pattern, still diagonally dominant: the diagonal pivots hold.
   for (int i = 0; i < k.nonZeros(); ++i) k.valuePtr()[i] *= 1.0 + 0.05 * ((i * 7919) % 11) / 11.0;
   ASSERT_TRUE(solver.factorize(k, true));
   EXPECT_EQ(solver.refactorizations(), 1);
   EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k, b)), 1e-12);
   // A diagonal entry far below its column (1e-6 of the couplings): klu_factor pivots off the
-  // diagonal there, so the pivots of the last factorization are not reused.
+  // diagonal there, so the refactorization is refused and klu_factor runs.
   k.coeffRef(210, 210) = 1e-6;
   ASSERT_TRUE(solver.factorize(k, true));
   EXPECT_EQ(solver.refactorizations(), 1);
   EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k, b)), 1e-10);
-  // Back to a dominant diagonal: the last klu_factor pivoted off the diagonal, so a fresh one again.
+  // Back to a dominant diagonal: the previous factors have diagonal pivots, which are reused.
   k.coeffRef(210, 210) = 4.4;
-  ASSERT_TRUE(solver.factorize(k, true));
-  EXPECT_EQ(solver.refactorizations(), 1);
-  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k, b)), 1e-12);
   ASSERT_TRUE(solver.factorize(k, true));
   EXPECT_EQ(solver.refactorizations(), 2);
   EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k, b)), 1e-12);
+  // Slightly changed again: the previous factors pivoted off the diagonal, the current ones take it.
+  for (int i = 0; i < k.nonZeros(); ++i) k.valuePtr()[i] *= 1.0 + 1e-3 * (i % 3);
+  ASSERT_TRUE(solver.factorize(k, true));
+  EXPECT_EQ(solver.refactorizations(), 3);
+  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k, b)), 1e-12);
+  EXPECT_EQ(solver.reused_factorizations(), 0);
+}
+
+// Two matrices in turn on one pattern (the status iteration near q1 alternates between two status
+// sets): from the third factorization on, each K0 is the one before the current, and its factors
+// are taken back, with the solutions of a fresh factorization; a changed value is noticed.
+TEST(TangentSolver, TakesBackThePreviousFactorsWhenK0ReturnsToTheBit) {
+  auto a = lattice_matrix(20, 1.1, 0.2);
+  auto b_matrix = a;
+  for (int i = 0; i < b_matrix.nonZeros(); ++i) b_matrix.valuePtr()[i] *= 1.0 + 0.03 * ((i * 31) % 7) / 7.0;
+  const int n = static_cast<int>(a.rows());
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, 1.0, 3.0);
+  sem::TangentSolver solver;
+  ASSERT_TRUE(solver.factorize(a, false));
+  ASSERT_TRUE(solver.factorize(b_matrix, true));
+  EXPECT_EQ(solver.reused_factorizations(), 0);
+  for (int round = 0; round < 4; ++round) {
+    const auto& k = round % 2 == 0 ? a : b_matrix;
+    ASSERT_TRUE(solver.factorize(k, true));
+    EXPECT_EQ(solver.reused_factorizations(), round + 1);
+    EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k, b)), 1e-12);
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
+    e[37] = 2.0;
+    EXPECT_LE(relative_difference(solver.solve_unit(37, 2.0), direct_solve(k, e)), 1e-12);
+  }
+  EXPECT_EQ(solver.factorizations(), 6);
+  auto changed = a;  // a is the previous one now: one value off by a rounding
+  changed.valuePtr()[5] = std::nextafter(changed.valuePtr()[5], 10.0);
+  ASSERT_TRUE(solver.factorize(changed, true));
+  EXPECT_EQ(solver.reused_factorizations(), 4);
+  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(changed, b)), 1e-12);
 }
 
 }  // namespace
