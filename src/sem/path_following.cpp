@@ -11,6 +11,7 @@
 #include "staircase/analysis/coordination.hpp"
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/sem/equilibrium_correction.hpp"
+#include "staircase/sem/fixed_pattern_assembly.hpp"
 #include "staircase/sem/tangent_solver.hpp"
 
 namespace staircase::sem {
@@ -110,6 +111,12 @@ class PathFollower {
     mean_overlap_ = mean_normal_force_ / mean_normal_stiffness_;
     const double axial = s.cell.h(1, 1) > 0.0 ? s.wall_force_upper[1] / s.cell.face_area(1) : 0.0;
     q_ = axial - def.pressure;
+    // The ledger reads the overlaps of the geometry cache (it reads them twice a move).
+    ledger_.use_overlaps([this]() -> const double* {
+      if (net_.size() == 0) return nullptr;
+      geometry(0);
+      return overlap_cache_.data();
+    });
   }
 
   SemOutcome run(const SemObserver& on_record) {
@@ -229,11 +236,15 @@ class PathFollower {
     return solver_.solve_unit(net_.dofs.wall[1], -direction * s_.cell.face_area(1));
   }
 
-  // Brings the solver to the tangent of the current statuses: a fresh factorization of K when the
-  // DOFs changed or the low-rank part grew too large or old, otherwise the low-rank change of every
-  // contact whose status differs from the one the solver holds.
+  // Brings the solver to the tangent of the current statuses: a fresh factorization of K when grains
+  // left the network (K0 must pin them: pin_departed_grains) or the low-rank part grew too large or
+  // old, otherwise the low-rank change of every contact whose status differs from the one the solver
+  // holds. (Pinning a departed grain by a low-rank update instead, 3 ranks for the pin and 2 to 3 per
+  // contact taken out, was tried: it moved the end of the path at 4900 disks, where K is nearly
+  // singular and the statuses cycle, from q1 = 0.489 P to 0.605 P, past an energy balance that
+  // broke down at 0.55 P.)
   bool factor() {
-    const bool refactor = !pattern_ready_ || solver_.rank() > kMaxLowRank || events_ - factored_at_event_ > kMaxFactorAge;
+    const bool refactor = !pattern_ready_ || refactor_pending_ || solver_.rank() > kMaxLowRank || events_ - factored_at_event_ > kMaxFactorAge;
     if (!refactor) {
       for (std::size_t c = 0; c < net_.size(); ++c) {
         const bool same = solver_status_[c] == net_.status[c] &&
@@ -252,10 +263,30 @@ class PathFollower {
     return full_factorization();
   }
 
+  // Grains that left the network keep their DOFs (the numbering of the initial network holds along
+  // the path): their contacts are open, so their rows and columns of K hold explicit zeros, and a
+  // diagonal spring pins them. They decouple exactly (their displacement is zero, they exert
+  // nothing: the physics of a grain removed from the system), and K keeps its sparsity pattern, so
+  // the symbolic analysis of the first factorization serves the whole path (a new one after each
+  // departure cost about as much as six refactorizations, measured at 4900 disks).
+  void pin_departed_grains() {
+    for (std::size_t g = 0; g < s_.particles.size(); ++g) {
+      if (net_.in_network[g]) continue;
+      // On the diagonal, in the pattern: the grain had contacts in the initial network.
+      if (const int tr = net_.dofs.translation[g]; tr >= 0)
+        for (int a = 0; a < 2; ++a) assembly_.add_to_diagonal(tr + a, mean_normal_stiffness_);
+      if (const int rot = net_.dofs.rotation[g]; rot >= 0)
+        assembly_.add_to_diagonal(rot, mean_normal_stiffness_ * mean_radius_ * mean_radius_);
+    }
+  }
+
   bool full_factorization() {
-    const auto k = assemble_stiffness(s_, net_, def_.parts, applied_stress());
+    if (!assembly_.ready()) assembly_.build(s_, net_, def_.parts, applied_stress());
+    const auto& k = assembly_.assemble(s_, net_, def_.parts, applied_stress());
+    pin_departed_grains();
     const bool ok = solver_.factorize(k, pattern_ready_);
     pattern_ready_ = true;
+    refactor_pending_ = false;
     solver_status_ = net_.status;
     solver_sign_ = net_.slide_sign;
     factored_at_event_ = events_;
@@ -264,13 +295,12 @@ class PathFollower {
 
   // du_N and du_T of every contact for the DOF increment u, in the current geometry.
   void contact_increments(const Eigen::VectorXd& u, std::vector<double>& dn, std::vector<double>& dt) const {
-    dn.assign(net_.size(), 0.0);
-    dt.assign(net_.size(), 0.0);
+    dn.resize(net_.size());
+    dt.resize(net_.size());
     for (std::size_t c = 0; c < net_.size(); ++c) {
-      const auto g = geometry(c);
-      const auto terms = contact_terms(net_, c, g);
+      const auto& g = geometry(c);
       Vec<2> du = Vec<2>::Zero();
-      for (int a = 0; a < terms.count; ++a) du += terms.coefficient[a] * u[terms.dof[a]];
+      for_each_contact_term(net_, c, g, [&](int dof, const Vec<2>& coefficient) { du += coefficient * u[dof]; });
       dn[c] = du.dot(g.normal);
       dt[c] = du[1] * g.normal[0] - du[0] * g.normal[1];
     }
@@ -283,7 +313,11 @@ class PathFollower {
   const ContactGeometry<2>& geometry(std::size_t c) const {
     if (!geometry_valid_) {
       geometry_cache_.resize(net_.size());
-      for (std::size_t d = 0; d < net_.size(); ++d) geometry_cache_[d] = contact_geometry(s_, net_, d);
+      overlap_cache_.resize(net_.size());
+      for (std::size_t d = 0; d < net_.size(); ++d) {
+        geometry_cache_[d] = contact_geometry(s_, net_, d);
+        overlap_cache_[d] = geometry_cache_[d].overlap;
+      }
       geometry_valid_ = true;
     }
     return geometry_cache_[c];
@@ -508,8 +542,7 @@ class PathFollower {
       }
     }
     if (any) {
-      number_dofs(s_, net_, options_);
-      pattern_ready_ = false;
+      refactor_pending_ = true;
       prune_rattlers();
     }
     return any;
@@ -795,6 +828,7 @@ class PathFollower {
     const Eigen::VectorXd positions_before = def_.equilibrium_correction ? dof_positions() : Eigen::VectorXd();
     auto& p = s_.particles;
     for (std::size_t g = 0; g < p.size(); ++g) {
+      if (!net_.in_network[g]) continue;  // pinned (pin_departed_grains): du is zero there, to rounding
       if (const int tr = net_.dofs.translation[g]; tr >= 0) {
         p.x[0][g] += du[tr];
         p.x[1][g] += du[tr + 1];
@@ -864,6 +898,22 @@ class PathFollower {
     }
   }
 
+  // out_of_balance() of the current state, read from the geometry cache (the same arithmetic).
+  Eigen::VectorXd out_of_balance_now() const {
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(net_.dofs.size);
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      if (net_.status[c] == ContactStatus::open) continue;
+      const auto& g = geometry(c);
+      const Vec<2> t(-g.normal[1], g.normal[0]);
+      const Vec<2> force = normal_force(s_, net_, c, g) * g.normal + net_.tangential_force[c] * t;
+      for_each_contact_term(net_, c, g, [&](int dof, const Vec<2>& coefficient) { r[dof] += coefficient.dot(force); });
+    }
+    const Vec<2> stress = applied_stress();
+    for (int k = 0; k < 2; ++k)
+      if (net_.dofs.wall[k] >= 0) r[net_.dofs.wall[k]] -= stress[k] * s_.cell.face_area(k);
+    return r;
+  }
+
   double largest_out_of_balance(const Eigen::VectorXd& r) const {
     const double unit_force = def_.pressure * diameter_;
     double worst = 0.0;
@@ -885,7 +935,7 @@ class PathFollower {
     if (def_.equilibrium_correction) return restore();
     const double allowed = (at_record ? 1e-3 : 1e-1) * def_.tolerance;
     for (int iteration = 0; iteration < 4; ++iteration) {
-      const Eigen::VectorXd r = out_of_balance(s_, net_, applied_stress());
+      const Eigen::VectorXd r = out_of_balance_now();
       residual_ = largest_out_of_balance(r);
       if (residual_ < allowed) return;
       const Eigen::VectorXd delta = solver_.solve(r);
@@ -893,7 +943,7 @@ class PathFollower {
       move(delta);
       ++corrections_;
     }
-    residual_ = largest_out_of_balance(out_of_balance(s_, net_, applied_stress()));
+    residual_ = largest_out_of_balance(out_of_balance_now());
   }
 
   // The rounding of the elastic energy E of the network: each contact's, F_N h / 2, is computed
@@ -936,7 +986,7 @@ class PathFollower {
   // To equilibrium, to the rounding floor, with the factorization at hand (equilibrium_correction.hpp).
   void restore() {
     const CorrectionHooks hooks{[&] {
-                                  Eigen::VectorXd r = out_of_balance(s_, net_, applied_stress());
+                                  Eigen::VectorXd r = out_of_balance_now();
                                   add_opening_tension(r);
                                   return r;
                                 },
@@ -1083,10 +1133,7 @@ class PathFollower {
             open_contact(c, geometry(c));
       }
     }
-    if (any) {
-      number_dofs(s_, net_, options_);
-      pattern_ready_ = false;
-    }
+    if (any) refactor_pending_ = true;
   }
 
   // At a reversal of the load every sliding contact sticks (SPEC 7.3).
@@ -1098,6 +1145,7 @@ class PathFollower {
   double path_stiffness(const Eigen::VectorXd& u, double work) const {
     double norm2 = 0.0;
     for (std::size_t g = 0; g < s_.particles.size(); ++g) {
+      if (!net_.in_network[g]) continue;
       if (const int tr = net_.dofs.translation[g]; tr >= 0) norm2 += u[tr] * u[tr] + u[tr + 1] * u[tr + 1];
       if (const int rot = net_.dofs.rotation[g]; rot >= 0) norm2 += u[rot] * u[rot] * mean_radius_ * mean_radius_;
     }
@@ -1180,6 +1228,7 @@ class PathFollower {
     std::tie(out.sliding, out.open) = counts();
     out.factorizations = solver_.factorizations();
     out.refactorizations = solver_.refactorizations();
+    out.reused_factorizations = solver_.reused_factorizations();
     out.low_rank_updates = low_rank_updates_;
     out.solves = solver_.solves();
     out.corrections = corrections_;
@@ -1205,8 +1254,10 @@ class PathFollower {
   NetworkOptions options_;
   ContactNetwork<2> net_;
   TangentSolver solver_;
+  FixedPatternAssembly assembly_;  // K on the DOFs of the initial network
   EnergyLedger ledger_;
   bool pattern_ready_ = false;
+  bool refactor_pending_ = false;  // grains left the network: K0 must pin them
   std::vector<ContactStatus> solver_status_;  // the statuses (and slide signs) of the solver's operator
   std::vector<double> solver_sign_;
   long long factored_at_event_ = 0, low_rank_updates_ = 0;
@@ -1224,6 +1275,7 @@ class PathFollower {
   long long status_enumerations_ = 0, ambiguous_statuses_ = 0, expelled_grains_ = 0;
   std::vector<double> dn_, dt_;
   mutable std::vector<ContactGeometry<2>> geometry_cache_;
+  mutable std::vector<double> overlap_cache_;  // their overlaps, for the energy ledger
   mutable bool geometry_valid_ = false;
   std::vector<int> cascade_events_;          // events per contact in the current cascade
   std::vector<std::size_t> cascade_contacts_;  // the contacts that have some
