@@ -9,3 +9,7 @@ target_link_libraries(staircase
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPLUSPLUS
   PUBLIC staircase_suitesparse
   PRIVATE staircase_options PkgConfig::CLP)
+# The SEM's triangular solves reproduce klu_solve to the bit: no fused multiply-adds there, whatever
+# the target (STAIRCASE_NATIVE).
+set_source_files_properties(sem/sparse_rhs_solve.cpp sem/supernodal_triangle.cpp
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

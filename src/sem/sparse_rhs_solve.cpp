@@ -8,28 +8,6 @@
 namespace staircase::sem {
 namespace {
 
-// The off-diagonal entries of a column-compressed triangle (klu_extract keeps the diagonal in it).
-void drop_diagonal(int n, const std::vector<int>& p, const std::vector<int>& i, const std::vector<double>& x,
-                   std::vector<int>& out_p, std::vector<int>& out_i, std::vector<double>& out_x, std::vector<double>* diag) {
-  out_p.assign(static_cast<std::size_t>(n) + 1, 0);
-  out_i.clear();
-  out_x.clear();
-  out_i.reserve(i.size());
-  out_x.reserve(x.size());
-  if (diag) diag->assign(static_cast<std::size_t>(n), 0.0);
-  for (int k = 0; k < n; ++k) {
-    for (int q = p[k]; q < p[k + 1]; ++q) {
-      if (i[q] == k) {
-        if (diag) (*diag)[k] = x[q];
-        continue;
-      }
-      out_i.push_back(i[q]);
-      out_x.push_back(x[q]);
-    }
-    out_p[k + 1] = static_cast<int>(out_i.size());
-  }
-}
-
 }  // namespace
 
 bool SparseRhsSolve::extract(klu_numeric* numeric, klu_symbolic* symbolic, klu_common* common) {
@@ -42,17 +20,18 @@ bool SparseRhsSolve::extract(klu_numeric* numeric, klu_symbolic* symbolic, klu_c
   row_scale_.assign(n, 1.0);
   const bool scaled = numeric->Rs != nullptr;
   ep_.resize(n + 1);
-  ei_.resize(static_cast<std::size_t>(std::max(numeric->lnz, numeric->unz)));
+  ei_.resize(static_cast<std::size_t>(numeric->unz));
   ex_.resize(ei_.size());
-  // L, then U (two calls: one buffer).
-  if (!klu_extract(numeric, symbolic, ep_.data(), ei_.data(), ex_.data(), nullptr, nullptr, nullptr, nullptr, nullptr,
-                   nullptr, row_perm_.data(), col_perm_.data(), scaled ? row_scale_.data() : nullptr, nullptr, common))
+  // L (kept by column, with its unit diagonal, for the reach), then U (one buffer).
+  l_p_.resize(n + 1);
+  l_i_.resize(static_cast<std::size_t>(numeric->lnz));
+  l_x_.resize(l_i_.size());
+  if (!klu_extract(numeric, symbolic, l_p_.data(), l_i_.data(), l_x_.data(), ep_.data(), ei_.data(), ex_.data(), nullptr,
+                   nullptr, nullptr, row_perm_.data(), col_perm_.data(), scaled ? row_scale_.data() : nullptr, nullptr,
+                   common))
     return false;
-  drop_diagonal(n_, ep_, ei_, ex_, l_p_, l_i_, l_x_, nullptr);
-  if (!klu_extract(numeric, symbolic, nullptr, nullptr, nullptr, ep_.data(), ei_.data(), ex_.data(), nullptr, nullptr,
-                   nullptr, nullptr, nullptr, nullptr, nullptr, common))
-    return false;
-  drop_diagonal(n_, ep_, ei_, ex_, u_p_, u_i_, u_x_, &u_diag_);
+  lower_.build(SupernodalTriangle::Kind::unit_lower, n_, l_p_, l_i_, l_x_);
+  upper_.build(SupernodalTriangle::Kind::upper, n_, ep_, ei_, ex_);
   row_pos_.resize(n);
   for (int k = 0; k < n_; ++k) row_pos_[static_cast<std::size_t>(row_perm_[k])] = k;
   work_.assign(n, 0.0);
@@ -64,7 +43,9 @@ bool SparseRhsSolve::extract(klu_numeric* numeric, klu_symbolic* symbolic, klu_c
 
 double SparseRhsSolve::largest_multiplier() const {
   double largest = 0.0;
-  for (double x : l_x_) largest = std::max(largest, std::abs(x));
+  for (int k = 0; k < n_; ++k)
+    for (int q = l_p_[static_cast<std::size_t>(k)]; q < l_p_[static_cast<std::size_t>(k) + 1]; ++q)
+      if (l_i_[static_cast<std::size_t>(q)] != k) largest = std::max(largest, std::abs(l_x_[static_cast<std::size_t>(q)]));
   return largest;
 }
 
@@ -93,7 +74,7 @@ void SparseRhsSolve::solve(const int* rows, const double* values, int count, dou
     const int k = stack_.back();
     stack_.pop_back();
     reach_.push_back(k);
-    for (int q = l_p_[k]; q < l_p_[k + 1]; ++q) {
+    for (int q = l_p_[k]; q < l_p_[k + 1]; ++q) {  // the diagonal (unit) is in the reach already
       const int i = l_i_[q];
       if (in_reach_[static_cast<std::size_t>(i)]) continue;
       in_reach_[static_cast<std::size_t>(i)] = 1;
@@ -102,17 +83,25 @@ void SparseRhsSolve::solve(const int* rows, const double* values, int count, dou
   }
   // Forward: the columns of the reach in klu_solve's order (the others would subtract zeros).
   std::sort(reach_.begin(), reach_.end());
-  for (int k : reach_) {
-    in_reach_[static_cast<std::size_t>(k)] = 0;
-    const double xk = w[k];
-    for (int q = l_p_[k]; q < l_p_[k + 1]; ++q) w[l_i_[q]] -= l_x_[q] * xk;
-  }
+  for (int k : reach_) in_reach_[static_cast<std::size_t>(k)] = 0;
+  lower_.forward_on(w, reach_);
   // Backward over every column of U, then x(Q) = w.
-  for (int k = n_ - 1; k >= 0; --k) {
-    const double xk = w[k] / u_diag_[static_cast<std::size_t>(k)];
-    w[k] = xk;
-    for (int q = u_p_[k]; q < u_p_[k + 1]; ++q) w[u_i_[q]] -= u_x_[q] * xk;
+  upper_.backward(w);
+  for (int k = 0; k < n_; ++k) {
+    x[col_perm_[static_cast<std::size_t>(k)]] = w[k];
+    w[k] = 0.0;
   }
+}
+
+void SparseRhsSolve::solve_dense(double* x) {
+  double* w = work_.data();
+  // w = (R^-1 b)(P), L^-1, U^-1, x(Q) = w: klu_solve's steps and arithmetic.
+  for (int k = 0; k < n_; ++k) {
+    const double b = x[row_perm_[static_cast<std::size_t>(k)]];
+    w[k] = scaled_ ? b / row_scale_[static_cast<std::size_t>(k)] : b;
+  }
+  lower_.forward(w);
+  upper_.backward(w);
   for (int k = 0; k < n_; ++k) {
     x[col_perm_[static_cast<std::size_t>(k)]] = w[k];
     w[k] = 0.0;

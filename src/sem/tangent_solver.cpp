@@ -18,10 +18,11 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 void TangentSolver::base_solve(Eigen::VectorXd& x) {
-  klu_solve(symbolic_, numeric_, static_cast<int>(size_), 1, x.data(), &common_);
+  if (sparse_.ready()) sparse_.solve_dense(x.data());  // klu_solve's result, on the supernodes
+  else klu_solve(symbolic_, numeric_, static_cast<int>(size_), 1, x.data(), &common_);
 }
 
-double TangentSolver::SparseColumn::dot(const Eigen::VectorXd& x) const {
+double TangentSolver::SparseColumn::dot(const double* x) const {
   double sum = 0.0;
   for (std::size_t k = 0; k < dof.size(); ++k) sum += value[k] * x[dof[k]];
   return sum;
@@ -155,7 +156,7 @@ bool TangentSolver::update(const int* dofs, int count, const Eigen::MatrixXd& bl
   const Eigen::Index r = static_cast<Eigen::Index>(v_columns_.size());
   capacitance_.conservativeResize(r, r);
   for (Eigen::Index i = 0; i < r; ++i)
-    for (Eigen::Index j = (i < before ? before : 0); j < r; ++j) capacitance_(i, j) = (i == j) + v_columns_[i].dot(z_.col(j));
+    for (Eigen::Index j = (i < before ? before : 0); j < r; ++j) capacitance_(i, j) = (i == j) + v_columns_[i].dot(z_.col(j).data());
   solve_seconds_ += seconds_since(start);
   return refresh_capacitance();
 }
@@ -186,7 +187,7 @@ void TangentSolver::apply_updates(Eigen::VectorXd& y) const {
   // Woodbury: (K0 + U V^T)^-1 b = y - Z C^-1 V^T y, with y = K0^-1 b, Z = K0^-1 U, C = I + V^T Z.
   if (v_columns_.empty()) return;
   Eigen::VectorXd t(static_cast<Eigen::Index>(v_columns_.size()));
-  for (std::size_t i = 0; i < v_columns_.size(); ++i) t[static_cast<Eigen::Index>(i)] = v_columns_[i].dot(y);
+  for (std::size_t i = 0; i < v_columns_.size(); ++i) t[static_cast<Eigen::Index>(i)] = v_columns_[i].dot(y.data());
   y.noalias() -= z_.leftCols(static_cast<Eigen::Index>(v_columns_.size())) * capacitance_lu_.solve(t);
 }
 

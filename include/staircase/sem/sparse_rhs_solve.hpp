@@ -7,11 +7,16 @@
 // nonzeros in the graph of L (Gilbert and Peierls): about 12 % of L for a contact of a 4900-disk
 // network (AMD ordering), so the solve costs the backward pass and little more. The columns of the
 // reach are taken in increasing order and each pass does the operations of klu_solve in its order,
-// so the result is klu_solve's to the bit (up to the sign of zeros).
+// so the result is klu_solve's to the bit (up to the sign of zeros). Both passes run on the factors
+// regrouped into supernodes (SupernodalTriangle: the backward pass by rows of U, three and more at a
+// time), which made the backward pass about 1.8 times faster at 4900 disks; the full solves of
+// TangentSolver take the same route (solve_dense).
 #include <vector>
 
 #include <Eigen/Dense>
 #include <klu.h>
+
+#include "staircase/sem/supernodal_triangle.hpp"
 
 namespace staircase::sem {
 
@@ -31,13 +36,20 @@ class SparseRhsSolve {
   // x[0, n) = K0^-1 b, b zero but b[rows[a]] = values[a]: straight into x (a column of a matrix).
   void solve(const int* rows, const double* values, int count, double* x);
 
+  // x <- K0^-1 x for a dense x: klu_solve's result (to the bit), on the supernodal factors.
+  void solve_dense(double* x);
+
   static constexpr int kMaxRows = 64;
+
+  const SupernodalTriangle& lower() const { return lower_; }
+  const SupernodalTriangle& upper() const { return upper_; }
 
  private:
   bool ready_ = false;
   int n_ = 0;
-  std::vector<int> l_p_, l_i_, u_p_, u_i_;  // the off-diagonal parts of L and U, by column
-  std::vector<double> l_x_, u_x_, u_diag_;
+  std::vector<int> l_p_, l_i_;  // L by column, its unit diagonal included (the graph of the reach)
+  std::vector<double> l_x_;
+  SupernodalTriangle lower_, upper_;  // the same factors by supernode, for the solves
   std::vector<int> row_perm_, row_pos_, col_perm_;  // P, P^-1, Q
   std::vector<double> row_scale_;                   // R, in the pivot order (klu_extract's Rs)
   std::vector<double> work_;                        // zero between calls

@@ -60,7 +60,7 @@ class TangentSolver {
   struct SparseColumn {  // a column of V: a few entries
     std::vector<int> dof;
     std::vector<double> value;
-    double dot(const Eigen::VectorXd& x) const;
+    double dot(const double* x) const;  // x: a full column (a pointer: a column of Z is not copied)
   };
 
   bool refresh_capacitance();

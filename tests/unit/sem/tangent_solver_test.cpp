@@ -67,6 +67,68 @@ TEST(SparseRhsSolve, EqualsTheDenseRightHandSideSolveOfKlu) {
   klu_free_symbolic(&symbolic, &common);
 }
 
+// The lattice with three DOFs per node, coupled to every DOF of the node and of its neighbours, as
+// the translations and rotation of a grain: its factors have supernodes of three columns and more.
+Eigen::SparseMatrix<double> block_lattice_matrix(int side, double skew) {
+  const auto nodes = lattice_matrix(side, 1.0, 0.0);
+  std::vector<Eigen::Triplet<double>> t;
+  for (int col = 0; col < nodes.outerSize(); ++col)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(nodes, col); it; ++it)
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+          const int i = 3 * static_cast<int>(it.row()) + a, j = 3 * col + b;
+          const double coupling = i == j ? 30.0 + 0.1 * (i % 5) : -0.8 + 0.05 * ((i + 2 * j) % 7) + (i < j ? skew : -skew);
+          t.emplace_back(i, j, coupling);
+        }
+  Eigen::SparseMatrix<double> k(3 * nodes.rows(), 3 * nodes.cols());
+  k.setFromTriplets(t.begin(), t.end());
+  k.makeCompressed();
+  return k;
+}
+
+// Bit for bit (equal doubles; a zero's sign aside).
+void expect_same_bits(const Eigen::VectorXd& x, const Eigen::VectorXd& reference) {
+  ASSERT_EQ(x.size(), reference.size());
+  int differing = 0;
+  for (Eigen::Index i = 0; i < x.size(); ++i) differing += x[i] != reference[i];
+  EXPECT_EQ(differing, 0);
+}
+
+TEST(SparseRhsSolve, SupernodalSolvesAreKlusToTheBit) {
+  auto k = block_lattice_matrix(18, 0.1);
+  const int n = static_cast<int>(k.rows());
+  klu_common common;
+  klu_defaults(&common);
+  klu_symbolic* symbolic = klu_analyze(n, k.outerIndexPtr(), k.innerIndexPtr(), &common);
+  klu_numeric* numeric = klu_factor(k.outerIndexPtr(), k.innerIndexPtr(), k.valuePtr(), symbolic, &common);
+  ASSERT_NE(numeric, nullptr);
+  sem::SparseRhsSolve sparse;
+  ASSERT_TRUE(sparse.extract(numeric, symbolic, &common));
+  // The runs the solves take: at least three columns on average.
+  EXPECT_LE(3 * sparse.lower().supernodes(), n);
+  EXPECT_LE(3 * sparse.upper().supernodes(), n);
+  for (int first : {0, 40, 500, n - 4}) {
+    const int rows[4] = {first, first + 1, first + 2, (first + n / 2) % n};
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+    for (int a = 0; a < 4; ++a) b[rows[a]] = 1.0 - 0.3 * a;
+    Eigen::VectorXd reference = b;
+    klu_solve(symbolic, numeric, n, 1, reference.data(), &common);
+    Eigen::VectorXd x = b;
+    sparse.solve(x, rows, 4);
+    expect_same_bits(x, reference);
+    EXPECT_LE((k * x - b).norm() / b.norm(), 1e-12);
+  }
+  Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -2.0, 1.0);
+  Eigen::VectorXd reference = b;
+  klu_solve(symbolic, numeric, n, 1, reference.data(), &common);
+  Eigen::VectorXd x = b;
+  sparse.solve_dense(x.data());
+  expect_same_bits(x, reference);
+  EXPECT_LE((k * x - b).norm() / b.norm(), 1e-12);
+  klu_free_numeric(&numeric, &common);
+  klu_free_symbolic(&symbolic, &common);
+}
+
 TEST(TangentSolver, LowRankUpdatesSolveTheUpdatedMatrix) {
   const auto k0 = lattice_matrix(20, 1.1, 0.2);
   const int n = static_cast<int>(k0.rows());

@@ -1,0 +1,200 @@
+#include "staircase/sem/supernodal_triangle.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+
+namespace staircase::sem {
+namespace {
+
+// Wider runs gain nothing more (one index per shared row is already amortized) and keep the
+// per-row chains short.
+constexpr int kMaxWidth = 64;
+
+using Index = std::size_t;
+
+}  // namespace
+
+void SupernodalTriangle::build(Kind kind, int n, const std::vector<int>& p_in, const std::vector<int>& i_in,
+                               const std::vector<double>& x_in) {
+  kind_ = kind;
+  const bool lower = kind == Kind::unit_lower;
+  if (!lower) diagonal_.assign(static_cast<Index>(n), 0.0);
+  // U is grouped by rows: U^T by column, a lower triangle like L (transposed here: column k of U^T
+  // is row k of U, its entries in increasing column order).
+  const std::vector<int>* p = &p_in;
+  const std::vector<int>* i = &i_in;
+  const std::vector<double>* x = &x_in;
+  if (!lower) {  // U^T without its diagonal, which is kept apart
+    transposed_p_.assign(static_cast<Index>(n) + 1, 0);
+    for (int k = 0; k < n; ++k)
+      for (int q = p_in[static_cast<Index>(k)]; q < p_in[static_cast<Index>(k) + 1]; ++q)
+        if (const int r = i_in[static_cast<Index>(q)]; r != k) ++transposed_p_[static_cast<Index>(r) + 1];
+    for (int k = 0; k < n; ++k) transposed_p_[static_cast<Index>(k) + 1] += transposed_p_[static_cast<Index>(k)];
+    transposed_i_.resize(static_cast<Index>(transposed_p_[static_cast<Index>(n)]));
+    transposed_x_.resize(transposed_i_.size());
+    std::vector<int>& next = scratch_;
+    next.assign(transposed_p_.begin(), transposed_p_.end() - 1);
+    for (int k = 0; k < n; ++k)
+      for (int q = p_in[static_cast<Index>(k)]; q < p_in[static_cast<Index>(k) + 1]; ++q) {
+        const int r = i_in[static_cast<Index>(q)];
+        if (r == k) {
+          diagonal_[static_cast<Index>(k)] = x_in[static_cast<Index>(q)];
+          continue;
+        }
+        const int slot = next[static_cast<Index>(r)]++;
+        transposed_i_[static_cast<Index>(slot)] = k;
+        transposed_x_[static_cast<Index>(slot)] = x_in[static_cast<Index>(q)];
+      }
+    p = &transposed_p_;
+    i = &transposed_i_;
+    x = &transposed_x_;
+  }
+  first_.clear();
+  of_.assign(static_cast<Index>(n), 0);
+  rows_p_.clear();
+  rows_.clear();
+  inside_p_.assign(static_cast<Index>(n) + 1, 0);
+  inside_.clear();
+  shared_p_.clear();
+  shared_.clear();
+  // L's columns hold their unit diagonal (klu_extract's L): skipped, so that every entry looked at
+  // lies strictly below the diagonal.
+  auto begin = [&](int k) { return (*p)[static_cast<Index>(k)]; };
+  auto end = [&](int k) { return (*p)[static_cast<Index>(k) + 1]; };
+  // mark[r] == a: row r is in column a.
+  std::vector<int>& mark = mark_;
+  std::vector<int>& position = position_;
+  mark.assign(static_cast<Index>(n), -1);
+  position.assign(static_cast<Index>(n), -1);
+  // Column b = a + 1 extends the run that ends with column a when rows(a) = {b} + rows(b).
+  auto extends = [&](int a, int b) {
+    if (end(a) - begin(a) != end(b) - begin(b) + 1) return false;
+    for (int q = begin(a); q < end(a); ++q) mark[static_cast<Index>((*i)[static_cast<Index>(q)])] = a;
+    if (mark[static_cast<Index>(b)] != a) return false;
+    for (int q = begin(b); q < end(b); ++q)
+      if (mark[static_cast<Index>((*i)[static_cast<Index>(q)])] != a) return false;
+    return true;
+  };
+  int k0 = 0;
+  while (k0 < n) {
+    int k1 = k0 + 1;
+    while (k1 < n && k1 - k0 < kMaxWidth && extends(k1 - 1, k1)) ++k1;
+    const int s = static_cast<int>(first_.size());
+    first_.push_back(k0);
+    const int width = k1 - k0;
+    // The shared rows (L) or columns (U): those of the run's last column, all beyond the run; for U
+    // in decreasing order, the order of the backward pass.
+    rows_p_.push_back(static_cast<int>(rows_.size()));
+    shared_p_.push_back(static_cast<int>(shared_.size()));
+    const Index shared_first = rows_.size();
+    for (int q = begin(k1 - 1); q < end(k1 - 1); ++q)
+      if (const int r = (*i)[static_cast<Index>(q)]; r >= k1) rows_.push_back(r);  // not L's diagonal
+    // L: any order (the rows are independent); U: U^T's columns are in increasing order.
+    if (!lower) std::reverse(rows_.begin() + static_cast<std::ptrdiff_t>(shared_first), rows_.end());
+    const Index shared_count = rows_.size() - shared_first;
+    for (Index a = 0; a < shared_count; ++a) position[static_cast<Index>(rows_[shared_first + a])] = static_cast<int>(a);
+    shared_.resize(shared_.size() + shared_count * static_cast<Index>(width), 0.0);
+    double* block = shared_.data() + shared_p_.back();
+    for (int k = k0; k < k1; ++k) of_[static_cast<Index>(k)] = s;
+    for (int k = k0; k < k1; ++k) {
+      // Inside the run column k holds rows k+1 .. k1-1 (all present). L: kept by column k, the
+      // update of those rows by x_k. U: entry U(k, r) is kept with column r, whose x_r updates row k.
+      for (int q = begin(k); q < end(k); ++q) {
+        const int r = (*i)[static_cast<Index>(q)];
+        if (r < k1) continue;
+        const Index a = static_cast<Index>(position[static_cast<Index>(r)]);
+        // L: one row of width values per shared row, in increasing k (the order of its updates).
+        // U: one row of width values per shared column (in the decreasing order of the pass), one
+        // per row k of the run: the updates of the run's rows by that column's x.
+        block[a * static_cast<Index>(width) + static_cast<Index>(k - k0)] = (*x)[static_cast<Index>(q)];
+      }
+    }
+    for (int k = k0; k < k1; ++k) {
+      // L: column k's inside entries L(r, k), r = k+1 .. k1-1; U: column k's, U(r, k), r = k0 .. k-1.
+      inside_p_[static_cast<Index>(k)] = static_cast<int>(inside_.size());
+      const int count = lower ? k1 - 1 - k : k - k0;
+      inside_.resize(inside_.size() + static_cast<Index>(count), 0.0);
+    }
+    for (int k = k0; k < k1; ++k)
+      for (int q = begin(k); q < end(k); ++q) {
+        const int r = (*i)[static_cast<Index>(q)];
+        if (r >= k1 || r == k) continue;  // shared, or L's unit diagonal
+        const double v = (*x)[static_cast<Index>(q)];
+        if (lower) inside_[static_cast<Index>(inside_p_[static_cast<Index>(k)] + (r - k - 1))] = v;  // L(r, k)
+        else inside_[static_cast<Index>(inside_p_[static_cast<Index>(r)] + (k - k0))] = v;         // U(k, r)
+      }
+    k0 = k1;
+  }
+  first_.push_back(n);
+  rows_p_.push_back(static_cast<int>(rows_.size()));
+  shared_p_.push_back(static_cast<int>(shared_.size()));
+  inside_p_[static_cast<Index>(n)] = static_cast<int>(inside_.size());
+}
+
+void SupernodalTriangle::forward_supernode(double* w, int s, int from) const {
+  const int k0 = first_[static_cast<Index>(s)], k1 = first_[static_cast<Index>(s) + 1];
+  const int width = k1 - k0;
+  for (int k = from; k < k1; ++k) {
+    const double xk = w[k];
+    const double* in = inside_.data() + inside_p_[static_cast<Index>(k)];
+    for (int r = k + 1; r < k1; ++r) w[r] -= in[r - k - 1] * xk;
+  }
+  const int* rows = rows_.data() + rows_p_[static_cast<Index>(s)];
+  const int count = rows_p_[static_cast<Index>(s) + 1] - rows_p_[static_cast<Index>(s)];
+  const double* block = shared_.data() + shared_p_[static_cast<Index>(s)] + (from - k0);
+  const double* x = w + from;
+  const int used = k1 - from;
+  for (int r = 0; r < count; ++r) {
+    const double* b = block + static_cast<std::ptrdiff_t>(r) * width;
+    double wi = w[rows[r]];
+    for (int c = 0; c < used; ++c) wi -= b[c] * x[c];
+    w[rows[r]] = wi;
+  }
+}
+
+void SupernodalTriangle::forward(double* w, int first) const {
+  if (first >= static_cast<int>(of_.size())) return;
+  const int start = of_[static_cast<Index>(first)];
+  forward_supernode(w, start, first);
+  for (int s = start + 1; s < supernodes(); ++s) forward_supernode(w, s, first_[static_cast<Index>(s)]);
+}
+
+void SupernodalTriangle::forward_on(double* w, const std::vector<int>& reach) const {
+  Index a = 0;
+  while (a < reach.size()) {
+    const int k = reach[a];
+    const int s = of_[static_cast<Index>(k)];
+    forward_supernode(w, s, k);  // the reach holds k+1 .. k1-1 too: column k's rows inside the run
+    const int end = first_[static_cast<Index>(s) + 1];
+    while (a < reach.size() && reach[a] < end) ++a;
+  }
+}
+
+void SupernodalTriangle::backward(double* w) const {
+  // By rows of U, in supernodes of rows [k0, k1): x_k = (w_k - sum_j U(k, j) x_j) / U(k, k), the
+  // sum over j > k in decreasing j (KLU's order): first the shared columns, for all rows of the run
+  // at once (one index and one x_j per column), then those inside the run.
+  std::array<double, kMaxWidth> acc;
+  for (int s = supernodes() - 1; s >= 0; --s) {
+    const int k0 = first_[static_cast<Index>(s)], k1 = first_[static_cast<Index>(s) + 1];
+    const int width = k1 - k0;
+    for (int r = 0; r < width; ++r) acc[static_cast<Index>(r)] = w[k0 + r];
+    const int* columns = rows_.data() + rows_p_[static_cast<Index>(s)];
+    const int count = rows_p_[static_cast<Index>(s) + 1] - rows_p_[static_cast<Index>(s)];
+    const double* block = shared_.data() + shared_p_[static_cast<Index>(s)];
+    for (int a = 0; a < count; ++a) {
+      const double xj = w[columns[a]];
+      const double* b = block + static_cast<std::ptrdiff_t>(a) * width;
+      for (int r = 0; r < width; ++r) acc[static_cast<Index>(r)] -= b[r] * xj;
+    }
+    for (int k = k1 - 1; k >= k0; --k) {
+      const double xk = acc[static_cast<Index>(k - k0)] / diagonal_[static_cast<Index>(k)];
+      w[k] = xk;
+      const double* in = inside_.data() + inside_p_[static_cast<Index>(k)];
+      for (int r = 0; r < k - k0; ++r) acc[static_cast<Index>(r)] -= in[r] * xk;
+    }
+  }
+}
+
+}  // namespace staircase::sem
