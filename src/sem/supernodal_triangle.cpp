@@ -17,9 +17,17 @@ using Index = std::size_t;
 
 void SupernodalTriangle::build(Kind kind, int n, const std::vector<int>& p_in, const std::vector<int>& i_in,
                                const std::vector<double>& x_in) {
+  // A refactorization with the pivots kept has the factors' pattern: the runs hold, only the values
+  // are put in their places again.
+  if (kind == kind_ && n == pattern_n_ && p_in == pattern_p_ && i_in == pattern_i_) {
+    refill(x_in);
+    return;
+  }
   kind_ = kind;
   const bool lower = kind == Kind::unit_lower;
   if (!lower) diagonal_.assign(static_cast<Index>(n), 0.0);
+  // Where each entry of the input goes (refill), through the entries of the working triangle.
+  place_.assign(i_in.size(), Place{Place::none, 0});
   // U is grouped by rows: U^T by column, a lower triangle like L (transposed here: column k of U^T
   // is row k of U, its entries in increasing column order).
   const std::vector<int>* p = &p_in;
@@ -40,9 +48,11 @@ void SupernodalTriangle::build(Kind kind, int n, const std::vector<int>& p_in, c
         const int r = i_in[static_cast<Index>(q)];
         if (r == k) {
           diagonal_[static_cast<Index>(k)] = x_in[static_cast<Index>(q)];
+          place_[static_cast<Index>(q)] = Place{Place::diagonal, k};
           continue;
         }
         const int slot = next[static_cast<Index>(r)]++;
+        place_[static_cast<Index>(q)] = Place{Place::none, slot};  // resolved below
         transposed_i_[static_cast<Index>(slot)] = k;
         transposed_x_[static_cast<Index>(slot)] = x_in[static_cast<Index>(q)];
       }
@@ -50,6 +60,8 @@ void SupernodalTriangle::build(Kind kind, int n, const std::vector<int>& p_in, c
     i = &transposed_i_;
     x = &transposed_x_;
   }
+  std::vector<Place>& working = working_place_;  // by entry of the working triangle (L, or U^T)
+  working.assign(i->size(), Place{Place::none, 0});
   first_.clear();
   of_.assign(static_cast<Index>(n), 0);
   rows_p_.clear();
@@ -107,7 +119,9 @@ void SupernodalTriangle::build(Kind kind, int n, const std::vector<int>& p_in, c
         // L: one row of width values per shared row, in increasing k (the order of its updates).
         // U: one row of width values per shared column (in the decreasing order of the pass), one
         // per row k of the run: the updates of the run's rows by that column's x.
-        block[a * static_cast<Index>(width) + static_cast<Index>(k - k0)] = (*x)[static_cast<Index>(q)];
+        const Index at = a * static_cast<Index>(width) + static_cast<Index>(k - k0);
+        block[at] = (*x)[static_cast<Index>(q)];
+        working[static_cast<Index>(q)] = Place{Place::shared, static_cast<int>(static_cast<Index>(shared_p_.back()) + at)};
       }
     }
     for (int k = k0; k < k1; ++k) {
@@ -120,9 +134,10 @@ void SupernodalTriangle::build(Kind kind, int n, const std::vector<int>& p_in, c
       for (int q = begin(k); q < end(k); ++q) {
         const int r = (*i)[static_cast<Index>(q)];
         if (r >= k1 || r == k) continue;  // shared, or L's unit diagonal
-        const double v = (*x)[static_cast<Index>(q)];
-        if (lower) inside_[static_cast<Index>(inside_p_[static_cast<Index>(k)] + (r - k - 1))] = v;  // L(r, k)
-        else inside_[static_cast<Index>(inside_p_[static_cast<Index>(r)] + (k - k0))] = v;         // U(k, r)
+        const int at = lower ? inside_p_[static_cast<Index>(k)] + (r - k - 1)   // L(r, k)
+                             : inside_p_[static_cast<Index>(r)] + (k - k0);      // U(k, r)
+        inside_[static_cast<Index>(at)] = (*x)[static_cast<Index>(q)];
+        working[static_cast<Index>(q)] = Place{Place::inside, at};
       }
     k0 = k1;
   }
@@ -130,6 +145,25 @@ void SupernodalTriangle::build(Kind kind, int n, const std::vector<int>& p_in, c
   rows_p_.push_back(static_cast<int>(rows_.size()));
   shared_p_.push_back(static_cast<int>(shared_.size()));
   inside_p_[static_cast<Index>(n)] = static_cast<int>(inside_.size());
+  for (Index q = 0; q < place_.size(); ++q) {
+    if (lower) place_[q] = working[q];
+    else if (place_[q].where == Place::none) place_[q] = working[static_cast<Index>(place_[q].index)];
+  }
+  pattern_n_ = n;
+  pattern_p_ = p_in;
+  pattern_i_ = i_in;
+}
+
+void SupernodalTriangle::refill(const std::vector<double>& x) {
+  for (Index q = 0; q < place_.size(); ++q) {
+    const Place at = place_[q];
+    switch (at.where) {
+      case Place::shared: shared_[static_cast<Index>(at.index)] = x[q]; break;
+      case Place::inside: inside_[static_cast<Index>(at.index)] = x[q]; break;
+      case Place::diagonal: diagonal_[static_cast<Index>(at.index)] = x[q]; break;
+      case Place::none: break;
+    }
+  }
 }
 
 void SupernodalTriangle::forward_supernode(double* w, int s, int from) const {

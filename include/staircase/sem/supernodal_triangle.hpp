@@ -47,11 +47,20 @@ class SupernodalTriangle {
   // width values per shared row, in the order the columns are applied (increasing k for L,
   // decreasing for U).
   void forward_supernode(double* w, int s, int from) const;
+  void refill(const std::vector<double>& x);  // new values on the pattern of the last build
   Kind kind_ = Kind::unit_lower;
   std::vector<int> first_, of_, rows_p_, rows_, inside_p_, shared_p_;
   std::vector<double> inside_, shared_, diagonal_;
   std::vector<int> transposed_p_, transposed_i_, scratch_, mark_, position_;  // for build (kept: no allocations)
   std::vector<double> transposed_x_;
+  // The place of each input entry in shared_, inside_ or diagonal_ (none: L's unit diagonal).
+  struct Place {
+    enum Where : int { none, shared, inside, diagonal } where;
+    int index;
+  };
+  std::vector<Place> place_, working_place_;
+  int pattern_n_ = -1;
+  std::vector<int> pattern_p_, pattern_i_;  // the input pattern of the last build
 };
 
 }  // namespace staircase::sem
