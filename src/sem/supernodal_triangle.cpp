@@ -13,6 +13,21 @@ constexpr int kMaxWidth = 64;
 
 using Index = std::size_t;
 
+// acc[r] -= sum over the shared columns a (in their order) of block(a, r) x[columns[a]], for a run
+// of W rows: the W sums stay in registers along the chain (the generic loop keeps them in memory,
+// one store-to-load round per column).
+template <int W>
+void subtract_shared(double* acc, const double* block, const int* columns, int count, const double* x) {
+  std::array<double, W> sum;
+  for (int r = 0; r < W; ++r) sum[static_cast<Index>(r)] = acc[r];
+  for (int a = 0; a < count; ++a) {
+    const double xj = x[columns[a]];
+    const double* b = block + static_cast<std::ptrdiff_t>(a) * W;
+    for (int r = 0; r < W; ++r) sum[static_cast<Index>(r)] -= b[r] * xj;
+  }
+  for (int r = 0; r < W; ++r) acc[r] = sum[static_cast<Index>(r)];
+}
+
 }  // namespace
 
 void SupernodalTriangle::build(Kind kind, int n, const std::vector<int>& p_in, const std::vector<int>& i_in,
@@ -217,10 +232,17 @@ void SupernodalTriangle::backward(double* w) const {
     const int* columns = rows_.data() + rows_p_[static_cast<Index>(s)];
     const int count = rows_p_[static_cast<Index>(s) + 1] - rows_p_[static_cast<Index>(s)];
     const double* block = shared_.data() + shared_p_[static_cast<Index>(s)];
-    for (int a = 0; a < count; ++a) {
-      const double xj = w[columns[a]];
-      const double* b = block + static_cast<std::ptrdiff_t>(a) * width;
-      for (int r = 0; r < width; ++r) acc[static_cast<Index>(r)] -= b[r] * xj;
+    switch (width) {  // the common widths with the sums in registers (the grains' 3 DOFs, pairs of grains)
+      case 1: subtract_shared<1>(acc.data(), block, columns, count, w); break;
+      case 2: subtract_shared<2>(acc.data(), block, columns, count, w); break;
+      case 3: subtract_shared<3>(acc.data(), block, columns, count, w); break;
+      case 6: subtract_shared<6>(acc.data(), block, columns, count, w); break;
+      default:
+        for (int a = 0; a < count; ++a) {
+          const double xj = w[columns[a]];
+          const double* b = block + static_cast<std::ptrdiff_t>(a) * width;
+          for (int r = 0; r < width; ++r) acc[static_cast<Index>(r)] -= b[r] * xj;
+        }
     }
     for (int k = k1 - 1; k >= k0; --k) {
       const double xk = acc[static_cast<Index>(k - k0)] / diagonal_[static_cast<Index>(k)];
