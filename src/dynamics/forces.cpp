@@ -277,11 +277,12 @@ template <int D>
   for (int a = 0; a < kRotationDofs<D>; ++a) p.torque[a][g] -= lever * sc.moment[a][c];
 }
 
-// Resolve, then add each touching pair's force to its grains. One thread scatters in pair order;
-// several threads resolve in parallel and then gather per grain in pair order (Incidence), which adds
-// the same numbers in the same order: the trajectory does not depend on the thread count. (A scatter
-// by several threads, each onto its own block of grains, was tried: on 2 threads it was about 8 %
-// slower per step than this gather.)
+// Resolve, then add each touching pair's force to its grains. Few pairs are scattered in pair order
+// by one thread; more are resolved in parallel and then gathered per grain in pair order
+// (Incidence), on any number of threads, one included, which adds the same numbers in the same
+// order: the trajectory does not depend on the thread count. (A scatter by several threads, each
+// onto its own block of grains, was tried: on 2 threads it was about 8 % slower per step than this
+// gather. On one thread the gather is about 5 % faster per step than the scatter, 4000 beads.)
 template <int D, class Law>
 void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairScratch<D>& scratch,
                  double gap_closure) {
@@ -323,7 +324,7 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
       add_to_grain<D>(p, pairs.j[c], scratch, c, true);
     }
   };
-  if (omp_get_max_threads() <= 1 || n_pairs < kParallelPairs) {
+  if (n_pairs < kParallelPairs) {
     for (auto& a : p.f) std::fill(a.begin(), a.end(), 0.0);
     for (auto& a : p.torque) std::fill(a.begin(), a.end(), 0.0);
     for (std::size_t b = 0; b < blocks; ++b) resolve_block(b);

@@ -1,10 +1,10 @@
 #pragma once
 // The force kernel: net forces and torques on grains from all candidate contacts (grain-grain and
 // grain-wall), tangential histories updated, wall loads and dissipation recorded. Pairs are
-// resolved in blocks into a scratch array (in parallel with several threads); then, with one
-// thread, each pair's force is scattered onto its two grains, and with several each grain gathers
-// its pairs' forces in pair order. Both paths add the same numbers in the same order, so a run is
-// bit-for-bit identical for every thread count (docs/theory.md, section 7).
+// resolved in blocks into a scratch array (in parallel with several threads); then each grain
+// gathers its pairs' forces in pair order (below 2048 pairs, one thread scatters each pair's force
+// onto its two grains instead). Both add the same numbers in the same order, so a run is bit-for-bit
+// identical for every thread count (docs/theory.md, section 7).
 #include "staircase/dynamics/system.hpp"
 
 namespace staircase::dynamics {
