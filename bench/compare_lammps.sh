@@ -32,6 +32,11 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cp "$DATA" "$work/data.pack3d_N4000"
 cp "$INPUT" "$work/in.bench3d"
+# Timed from a copy: on the host of session 7 the binary as the linker had just written it ran
+# 20 % slower on one thread than any byte-identical copy of it (0.081 against 0.066 us per
+# particle-step, alternated, three times; copying LAMMPS's library changed nothing for LAMMPS).
+cp "$STAIRCASE" "$work/staircase"
+STAIRCASE="$work/staircase"
 
 lammps_us() {
   (cd "$work" && OMP_NUM_THREADS=1 lmp -in in.bench3d -var mode static -var pstyle hertzhist -var steps "$STEPS" \
