@@ -46,8 +46,11 @@ TEST(ElasticModuli, SimpleCubicLatticeMatchesTheClosedForm) {
   for (int k = 0; k < 3; ++k) {
     EXPECT_NEAR(m.stiffness(k, k) * a / kn, 1.0, 1e-10);
     EXPECT_NEAR(m.stiffness(k + 3, k + 3) * 2.0 * a / kt, 1.0, 1e-10);
-    for (int l = 0; l < 6; ++l)
-      if (l != k && l != k + 3 && !(k == l - 3)) EXPECT_NEAR(m.stiffness(k, l) * a / kn, 0.0, 1e-10) << k << "," << l;
+    for (int l = 0; l < 6; ++l) {
+      if (l != k && l != k + 3 && !(k == l - 3)) {
+        EXPECT_NEAR(m.stiffness(k, l) * a / kn, 0.0, 1e-10) << k << "," << l;
+      }
+    }
   }
   EXPECT_NEAR(m.bulk_modulus * 3.0 * a / kn, 1.0, 1e-10);
   EXPECT_NEAR(m.young_modulus * a / kn, 1.0, 1e-10);  // no lateral coupling: E = C11
