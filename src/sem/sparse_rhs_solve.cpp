@@ -6,9 +6,6 @@
 #include <stdexcept>
 
 namespace staircase::sem {
-namespace {
-
-}  // namespace
 
 bool SparseRhsSolve::extract(klu_numeric* numeric, klu_symbolic* symbolic, klu_common* common) {
   ready_ = false;

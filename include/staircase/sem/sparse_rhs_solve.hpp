@@ -9,7 +9,7 @@
 // reach are taken in increasing order and each pass does the operations of klu_solve in its order,
 // so the result is klu_solve's to the bit (up to the sign of zeros). Both passes run on the factors
 // regrouped into supernodes (SupernodalTriangle: the backward pass by rows of U, three and more at a
-// time), which made the backward pass about 1.8 times faster at 4900 disks; the full solves of
+// time), which made the solves about 1.7 times faster at 4900 disks; the full solves of
 // TangentSolver take the same route (solve_dense).
 #include <vector>
 

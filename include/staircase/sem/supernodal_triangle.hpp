@@ -2,19 +2,20 @@
 // A triangular factor of a sparse LU (L unit lower or U upper, by column, as klu_extract gives them)
 // regrouped into supernodes, for the triangular solves of SparseRhsSolve.
 //
-// A supernode is a run of consecutive columns [k0, k1) that share their rows outside the run and
-// fill the triangle inside it: for L, column k holds rows k+1 .. k1-1 and the shared set S (rows
-// >= k1); for U, column k holds rows k0 .. k-1 and S (rows < k0). AMD numbers the DOFs of one grain
-// (two translations and a rotation, which touch the same contacts) next to one another, so most
-// supernodes of the SEM tangent span at least three columns. The shared rows are then stored once,
-// with the run's values as one dense row each: a solve loads one index per row of S instead of one
-// per entry, and updates each such entry of the solution once per supernode (a register chain)
-// instead of once per column.
+// For L a supernode is a run of consecutive columns [k0, k1) that share their rows beyond the run and
+// fill the triangle inside it: column k holds rows k+1 .. k1-1 and the shared set S (rows >= k1). U
+// is grouped the same way by rows (the column runs of U^T): row k of the run holds columns
+// k+1 .. k1-1 and the shared set S (columns >= k1), and the backward pass goes by rows,
+// x_k = (w_k - sum_(j > k) U(k, j) x_j) / U(k, k). AMD numbers the DOFs of one grain (two
+// translations and a rotation, which touch the same contacts) next to one another, so most
+// supernodes of the SEM tangent span three columns or more. The shared entries are stored once per
+// supernode, as one dense row of the run's values each: a solve loads one index per shared row (L)
+// or column (U) instead of one per entry, and keeps the run's sums in registers.
 //
 // The arithmetic is klu_solve's, entry for entry: each entry x_i of the solution receives the same
-// subtractions x_i -= U(i, k) x_k (L(i, k) x_k) in the same order of k as in KLU's column loop
-// (columns of a supernode taken in KLU's order, and no other operation on x_i in between), without
-// fused multiply-adds, so the result is klu_solve's to the bit.
+// subtractions x_i -= L(i, k) x_k (U(i, k) x_k) in the same order of k as in KLU's column loop (the
+// columns of a run taken in KLU's order, no other operation on x_i in between), without fused
+// multiply-adds (src/CMakeLists.txt), so the result is klu_solve's to the bit.
 #include <vector>
 
 namespace staircase::sem {
@@ -30,22 +31,18 @@ class SupernodalTriangle {
   // w <- L^-1 w over the columns from first on (w is zero in the columns before first).
   void forward(double* w, int first = 0) const;
   // w <- L^-1 w where w is nonzero only in the columns of reach (increasing, closed under the graph
-  // of L: reach_of gives it): only the supernodes met are visited.
+  // of L, as SparseRhsSolve computes it): only the supernodes met are visited.
   void forward_on(double* w, const std::vector<int>& reach) const;
   // w <- U^-1 w.
   void backward(double* w) const;
 
   int supernodes() const { return static_cast<int>(first_.size()) - 1; }
-  int supernode_of(int column) const { return of_[static_cast<std::size_t>(column)]; }
-  int first_column(int s) const { return first_[static_cast<std::size_t>(s)]; }
-  int end_column(int s) const { return first_[static_cast<std::size_t>(s) + 1]; }
 
  private:
-  // Columns first_[s] .. first_[s+1]-1 for supernode s; its shared rows rows_[rows_p_[s] ..
-  // rows_p_[s+1]); the dense values: inside the triangle (by column, the rows in increasing order for
-  // L, decreasing for U: the order of the updates does not matter between rows) and one row of
-  // width values per shared row, in the order the columns are applied (increasing k for L,
-  // decreasing for U).
+  // Supernode s: columns (L) or rows (U) first_[s] .. first_[s+1]-1, its shared rows (L) or columns
+  // (U, in decreasing order: the order of the pass) rows_[rows_p_[s] .. rows_p_[s+1]), and for each
+  // of them a dense row of the run's width values from shared_p_[s] on. inside_p_[k]: the entries
+  // inside the run that x_k updates (L(k+1 .. k1-1, k); U(k0 .. k-1, k)).
   void forward_supernode(double* w, int s, int from) const;
   void refill(const std::vector<double>& x);  // new values on the pattern of the last build
   Kind kind_ = Kind::unit_lower;
