@@ -42,29 +42,47 @@ double relative_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return (a - b).norm() / b.norm();
 }
 
+// A KLU factorization of k with klu_solve at hand, freed at the end of the test.
+struct KluFactors {
+  explicit KluFactors(Eigen::SparseMatrix<double>& k) : n(static_cast<int>(k.rows())) {
+    klu_defaults(&common);
+    symbolic = klu_analyze(n, k.outerIndexPtr(), k.innerIndexPtr(), &common);
+    numeric = klu_factor(k.outerIndexPtr(), k.innerIndexPtr(), k.valuePtr(), symbolic, &common);
+  }
+  ~KluFactors() {
+    if (numeric) klu_free_numeric(&numeric, &common);
+    if (symbolic) klu_free_symbolic(&symbolic, &common);
+  }
+  KluFactors(const KluFactors&) = delete;
+  KluFactors& operator=(const KluFactors&) = delete;
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) {
+    Eigen::VectorXd x = b;
+    klu_solve(symbolic, numeric, n, 1, x.data(), &common);
+    return x;
+  }
+  int n;
+  klu_common common;
+  klu_symbolic* symbolic = nullptr;
+  klu_numeric* numeric = nullptr;
+};
+
 TEST(SparseRhsSolve, EqualsTheDenseRightHandSideSolveOfKlu) {
   auto k = lattice_matrix(30, 1.2, 0.3);
   const int n = static_cast<int>(k.rows());
-  klu_common common;
-  klu_defaults(&common);
-  klu_symbolic* symbolic = klu_analyze(n, k.outerIndexPtr(), k.innerIndexPtr(), &common);
-  klu_numeric* numeric = klu_factor(k.outerIndexPtr(), k.innerIndexPtr(), k.valuePtr(), symbolic, &common);
-  ASSERT_NE(numeric, nullptr);
+  KluFactors klu(k);
+  ASSERT_NE(klu.numeric, nullptr);
   sem::SparseRhsSolve sparse;
-  ASSERT_TRUE(sparse.extract(numeric, symbolic, &common));
+  ASSERT_TRUE(sparse.extract(klu.numeric, klu.symbolic, &klu.common));
   for (int first : {0, 17, 311, 899 - 3}) {
     const int rows[3] = {first, first + 1, (first + 450) % n};
     Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
     for (int a = 0; a < 3; ++a) b[rows[a]] = 1.0 + a;
-    Eigen::VectorXd dense = b;
-    klu_solve(symbolic, numeric, n, 1, dense.data(), &common);
+    const Eigen::VectorXd dense = klu.solve(b);
     Eigen::VectorXd x = b;
     sparse.solve(x, rows, 3);
     EXPECT_LE(relative_difference(x, dense), 1e-15) << "rows from " << first;
     EXPECT_LE((k * x - b).norm() / b.norm(), 1e-12);
   }
-  klu_free_numeric(&numeric, &common);
-  klu_free_symbolic(&symbolic, &common);
 }
 
 // The lattice with three DOFs per node, coupled to every DOF of the node and of its neighbours, as
@@ -97,13 +115,10 @@ void expect_same_bits(const Eigen::VectorXd& x, const Eigen::VectorXd& reference
 TEST(SparseRhsSolve, SupernodalSolvesAreKlusToTheBit) {
   auto k = block_lattice_matrix(18, 0.1);
   const int n = static_cast<int>(k.rows());
-  klu_common common;
-  klu_defaults(&common);
-  klu_symbolic* symbolic = klu_analyze(n, k.outerIndexPtr(), k.innerIndexPtr(), &common);
-  klu_numeric* numeric = klu_factor(k.outerIndexPtr(), k.innerIndexPtr(), k.valuePtr(), symbolic, &common);
-  ASSERT_NE(numeric, nullptr);
+  KluFactors klu(k);
+  ASSERT_NE(klu.numeric, nullptr);
   sem::SparseRhsSolve sparse;
-  ASSERT_TRUE(sparse.extract(numeric, symbolic, &common));
+  ASSERT_TRUE(sparse.extract(klu.numeric, klu.symbolic, &klu.common));
   // The runs the solves take: at least three columns on average.
   EXPECT_LE(3 * sparse.lower().supernodes(), n);
   EXPECT_LE(3 * sparse.upper().supernodes(), n);
@@ -111,22 +126,18 @@ TEST(SparseRhsSolve, SupernodalSolvesAreKlusToTheBit) {
     const int rows[4] = {first, first + 1, first + 2, (first + n / 2) % n};
     Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
     for (int a = 0; a < 4; ++a) b[rows[a]] = 1.0 - 0.3 * a;
-    Eigen::VectorXd reference = b;
-    klu_solve(symbolic, numeric, n, 1, reference.data(), &common);
+    const Eigen::VectorXd reference = klu.solve(b);
     Eigen::VectorXd x = b;
     sparse.solve(x, rows, 4);
     expect_same_bits(x, reference);
     EXPECT_LE((k * x - b).norm() / b.norm(), 1e-12);
   }
   Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -2.0, 1.0);
-  Eigen::VectorXd reference = b;
-  klu_solve(symbolic, numeric, n, 1, reference.data(), &common);
+  const Eigen::VectorXd reference = klu.solve(b);
   Eigen::VectorXd x = b;
   sparse.solve_dense(x.data());
   expect_same_bits(x, reference);
   EXPECT_LE((k * x - b).norm() / b.norm(), 1e-12);
-  klu_free_numeric(&numeric, &common);
-  klu_free_symbolic(&symbolic, &common);
 }
 
 TEST(TangentSolver, LowRankUpdatesSolveTheUpdatedMatrix) {
