@@ -48,16 +48,18 @@ void SupernodalTriangle::build(Kind kind, int n, const std::vector<int>& p_in, c
   const std::vector<int>* p = &p_in;
   const std::vector<int>* i = &i_in;
   const std::vector<double>* x = &x_in;
+  // Build-only scratch (a full build follows a fresh factorization: rare), not kept.
+  std::vector<int> transposed_p, transposed_i;
+  std::vector<double> transposed_x;
   if (!lower) {  // U^T without its diagonal, which is kept apart
-    transposed_p_.assign(static_cast<Index>(n) + 1, 0);
+    transposed_p.assign(static_cast<Index>(n) + 1, 0);
     for (int k = 0; k < n; ++k)
       for (int q = p_in[static_cast<Index>(k)]; q < p_in[static_cast<Index>(k) + 1]; ++q)
-        if (const int r = i_in[static_cast<Index>(q)]; r != k) ++transposed_p_[static_cast<Index>(r) + 1];
-    for (int k = 0; k < n; ++k) transposed_p_[static_cast<Index>(k) + 1] += transposed_p_[static_cast<Index>(k)];
-    transposed_i_.resize(static_cast<Index>(transposed_p_[static_cast<Index>(n)]));
-    transposed_x_.resize(transposed_i_.size());
-    std::vector<int>& next = scratch_;
-    next.assign(transposed_p_.begin(), transposed_p_.end() - 1);
+        if (const int r = i_in[static_cast<Index>(q)]; r != k) ++transposed_p[static_cast<Index>(r) + 1];
+    for (int k = 0; k < n; ++k) transposed_p[static_cast<Index>(k) + 1] += transposed_p[static_cast<Index>(k)];
+    transposed_i.resize(static_cast<Index>(transposed_p[static_cast<Index>(n)]));
+    transposed_x.resize(transposed_i.size());
+    std::vector<int> next(transposed_p.begin(), transposed_p.end() - 1);
     for (int k = 0; k < n; ++k)
       for (int q = p_in[static_cast<Index>(k)]; q < p_in[static_cast<Index>(k) + 1]; ++q) {
         const int r = i_in[static_cast<Index>(q)];
@@ -68,15 +70,14 @@ void SupernodalTriangle::build(Kind kind, int n, const std::vector<int>& p_in, c
         }
         const int slot = next[static_cast<Index>(r)]++;
         place_[static_cast<Index>(q)] = Place{Place::none, slot};  // resolved below
-        transposed_i_[static_cast<Index>(slot)] = k;
-        transposed_x_[static_cast<Index>(slot)] = x_in[static_cast<Index>(q)];
+        transposed_i[static_cast<Index>(slot)] = k;
+        transposed_x[static_cast<Index>(slot)] = x_in[static_cast<Index>(q)];
       }
-    p = &transposed_p_;
-    i = &transposed_i_;
-    x = &transposed_x_;
+    p = &transposed_p;
+    i = &transposed_i;
+    x = &transposed_x;
   }
-  std::vector<Place>& working = working_place_;  // by entry of the working triangle (L, or U^T)
-  working.assign(i->size(), Place{Place::none, 0});
+  std::vector<Place> working(i->size(), Place{Place::none, 0});  // by entry of the working triangle (L, or U^T)
   first_.clear();
   of_.assign(static_cast<Index>(n), 0);
   rows_p_.clear();
@@ -90,10 +91,7 @@ void SupernodalTriangle::build(Kind kind, int n, const std::vector<int>& p_in, c
   auto begin = [&](int k) { return (*p)[static_cast<Index>(k)]; };
   auto end = [&](int k) { return (*p)[static_cast<Index>(k) + 1]; };
   // mark[r] == a: row r is in column a.
-  std::vector<int>& mark = mark_;
-  std::vector<int>& position = position_;
-  mark.assign(static_cast<Index>(n), -1);
-  position.assign(static_cast<Index>(n), -1);
+  std::vector<int> mark(static_cast<Index>(n), -1), position(static_cast<Index>(n), -1);
   // Column b = a + 1 extends the run that ends with column a when rows(a) = {b} + rows(b).
   auto extends = [&](int a, int b) {
     if (end(a) - begin(a) != end(b) - begin(b) + 1) return false;
@@ -202,11 +200,8 @@ void SupernodalTriangle::forward_supernode(double* w, int s, int from) const {
   }
 }
 
-void SupernodalTriangle::forward(double* w, int first) const {
-  if (first >= static_cast<int>(of_.size())) return;
-  const int start = of_[static_cast<Index>(first)];
-  forward_supernode(w, start, first);
-  for (int s = start + 1; s < supernodes(); ++s) forward_supernode(w, s, first_[static_cast<Index>(s)]);
+void SupernodalTriangle::forward(double* w) const {
+  for (int s = 0; s < supernodes(); ++s) forward_supernode(w, s, first_[static_cast<Index>(s)]);
 }
 
 void SupernodalTriangle::forward_on(double* w, const std::vector<int>& reach) const {

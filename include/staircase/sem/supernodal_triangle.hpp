@@ -28,8 +28,8 @@ class SupernodalTriangle {
   // p[k+1]-1, its diagonal among them), n columns.
   void build(Kind kind, int n, const std::vector<int>& p, const std::vector<int>& i, const std::vector<double>& x);
 
-  // w <- L^-1 w over the columns from first on (w is zero in the columns before first).
-  void forward(double* w, int first = 0) const;
+  // w <- L^-1 w.
+  void forward(double* w) const;
   // w <- L^-1 w where w is nonzero only in the columns of reach (increasing, closed under the graph
   // of L, as SparseRhsSolve computes it): only the supernodes met are visited.
   void forward_on(double* w, const std::vector<int>& reach) const;
@@ -48,14 +48,12 @@ class SupernodalTriangle {
   Kind kind_ = Kind::unit_lower;
   std::vector<int> first_, of_, rows_p_, rows_, inside_p_, shared_p_;
   std::vector<double> inside_, shared_, diagonal_;
-  std::vector<int> transposed_p_, transposed_i_, scratch_, mark_, position_;  // for build (kept: no allocations)
-  std::vector<double> transposed_x_;
   // The place of each input entry in shared_, inside_ or diagonal_ (none: L's unit diagonal).
   struct Place {
     enum Where : int { none, shared, inside, diagonal } where;
     int index;
   };
-  std::vector<Place> place_, working_place_;
+  std::vector<Place> place_;
   int pattern_n_ = -1;
   std::vector<int> pattern_p_, pattern_i_;  // the input pattern of the last build
 };
