@@ -63,7 +63,7 @@ struct PairArrays {
   std::array<const double*, R> w;
   std::array<double*, D> ft, force;
   std::array<double*, R> moment;
-  std::array<const std::int8_t*, D> image;
+  std::array<const std::int32_t*, D> image;
   const double* radius;
   const std::uint32_t* i;
   const std::uint32_t* j;
@@ -72,7 +72,7 @@ struct PairArrays {
   const double* effective_mass;
   double* normal_force;
   double* stiffness;
-  std::uint8_t* sliding;
+  std::uint32_t* sliding;
   double* half_overlap;
 };
 
@@ -128,7 +128,7 @@ std::array<double, 2> resolve_pairs(const Law law, const PairArrays<D> arr, cons
   const double* effective_mass = arr.effective_mass;
   double* normal_force = arr.normal_force;
   double* stiffness = arr.stiffness;
-  std::uint8_t* __restrict sliding = arr.sliding;  // a char store could alias the pointer columns
+  std::uint32_t* sliding = arr.sliding;
   double* half_overlap_out = arr.half_overlap;
   double damping_sum = 0.0, friction_sum = 0.0;
   const double mu = common.friction_coefficient, zeta = common.damping_ratio;
@@ -215,7 +215,7 @@ std::size_t probe_pairs(const PairArrays<D> arr, const SmallMat<D> h, std::size_
   const double* contact_distance = arr.contact_distance;
   double* normal_force = arr.normal_force;
   double* stiffness = arr.stiffness;
-  std::uint8_t* __restrict sliding = arr.sliding;
+  std::uint32_t* sliding = arr.sliding;
   double* half_overlap_out = arr.half_overlap;
   std::size_t count = 0;
 #pragma omp simd reduction(+ : count)

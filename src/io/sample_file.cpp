@@ -115,7 +115,7 @@ class Parser {
     for (int a = 0; a < D; ++a) h.tangential_force[a][k] = f.real(fmt::format("ft{}", kAxisName[a]));
     h.normal_force[k] = f.real("fn");
     h.tangential_stiffness[k] = f.real("kt");
-    h.sliding[k] = static_cast<std::uint8_t>(f.integer("sliding", 0, 1));
+    h.sliding[k] = static_cast<std::uint32_t>(f.integer("sliding", 0, 1));
   }
   void section_header(std::string_view name, const std::string& columns) {
     const std::string expected = fmt::format("'{} {}'", name, columns);
@@ -498,7 +498,7 @@ dynamics::System<D> parse_sample(std::string_view text, const std::string& sourc
     pairs.i[k] = static_cast<std::uint32_t>(f.integer("i", 0, top));
     pairs.j[k] = static_cast<std::uint32_t>(f.integer("j", pairs.i[k] + 1, top));
     for (int a = 0; a < D; ++a)
-      pairs.image[a][k] = static_cast<std::int8_t>(f.integer(fmt::format("image{}", kAxisName[a]), -128, 127));
+      pairs.image[a][k] = static_cast<std::int32_t>(f.integer(fmt::format("image{}", kAxisName[a]), -128, 127));
     in.history_entry<D>(f, pairs.history, k);
     f.expect_end(pair_row);
     if (k > 0 && pairs.key(k) <= pairs.key(k - 1))

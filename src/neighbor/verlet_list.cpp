@@ -242,7 +242,7 @@ void VerletList<D>::rebuild(geometry::Particles<D>& particles, const geometry::C
     for (const auto& [j, image] : found) {
       fresh.i.push_back(static_cast<std::uint32_t>(i));
       fresh.j.push_back(j);
-      for (int a = 0; a < D; ++a) fresh.image[a].push_back(static_cast<std::int8_t>(image[a]));
+      for (int a = 0; a < D; ++a) fresh.image[a].push_back(static_cast<std::int32_t>(image[a]));
       const double ri = particles.radius[i], rj = particles.radius[j];
       const double mi = particles.mass[i], mj = particles.mass[j];
       fresh.contact_distance.push_back(ri + rj);

@@ -24,7 +24,10 @@ struct ContactHistory {
   std::array<std::vector<double>, D> tangential_force;  // F_T on j (on the wall) [force]
   std::vector<double> normal_force;                     // F_N of the last step, 0 if not touching
   std::vector<double> tangential_stiffness;             // K_T of the last step (Mindlin rescaling)
-  std::vector<std::uint8_t> sliding;                    // on the Coulomb cone at the last step
+  // On the Coulomb cone at the last step. 32-bit like the pair indices: a byte column in the force
+  // loop made GCC vectorize it 64 pairs at a time (the factor of the narrowest type), which spilled
+  // most of its registers and ran 2x slower (session 8).
+  std::vector<std::uint32_t> sliding;
 
   std::size_t size() const { return normal_force.size(); }
   void resize(std::size_t n) {
@@ -70,7 +73,7 @@ template <int D>
 struct PairList {
   std::vector<std::uint32_t> i;
   std::vector<std::uint32_t> j;
-  std::array<std::vector<std::int8_t>, D> image;  // periodic image of j, in cell vectors
+  std::array<std::vector<std::int32_t>, D> image;  // periodic image of j, in cell vectors (32-bit: see sliding)
   // Pair constants cached at each list build, so that the force loop reads one stream per pair
   // instead of the two grains' radii and masses: R_i + R_j, R_i R_j / (R_i + R_j), m_i m_j / (m_i + m_j).
   // Changing radii or masses requires a rebuild (dynamics::prepare).
