@@ -366,13 +366,17 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
           KVec<D> f = KVec<D>::zero();
           KRot<D> t = KRot<D>::zero();
           const double radius = p.radius[g];
-          for (std::uint32_t e = inc.offsets[g]; e < inc.offsets[g + 1]; ++e) {
-            const std::uint32_t c = inc.entries[e] >> 1;
-            const bool is_j = (inc.entries[e] & 1u) != 0;
-            for (int a = 0; a < D; ++a) f[a] += is_j ? scratch.force[a][c] : -scratch.force[a][c];
-            const double lever = radius - scratch.half_overlap[c];
-            for (int a = 0; a < kRotationDofs<D>; ++a) t[a] -= lever * scratch.moment[a][c];
-          }
+          auto add_pairs = [&](std::uint32_t from, std::uint32_t to, double sign) {
+            for (std::uint32_t e = from; e < to; ++e) {
+              const std::uint32_t c = inc.entries[e];
+              // x + (-y) is x - y to the bit: the same sums as the scatter's.
+              for (int a = 0; a < D; ++a) f[a] += sign * scratch.force[a][c];
+              const double lever = radius - scratch.half_overlap[c];
+              for (int a = 0; a < kRotationDofs<D>; ++a) t[a] -= lever * scratch.moment[a][c];
+            }
+          };
+          add_pairs(inc.offsets[g], inc.first_as_i[g], 1.0);
+          add_pairs(inc.first_as_i[g], inc.offsets[g + 1], -1.0);
           for (int a = 0; a < D; ++a) p.f[a][g] = f[a];
           for (int a = 0; a < kRotationDofs<D>; ++a) p.torque[a][g] = t[a];
         }

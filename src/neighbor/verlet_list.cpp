@@ -276,17 +276,22 @@ void VerletList<D>::rebuild(geometry::Particles<D>& particles, const geometry::C
   // Incidence of the active group only: the few idle pairs that come to touch are added after the
   // gather, in pair order, which keeps each grain's sum in pair order.
   incidence_.offsets.assign(n + 1, 0);
+  std::vector<std::uint32_t> as_j(n, 0);
   for (std::size_t p = 0; p < pairs.active; ++p) {
     ++incidence_.offsets[pairs.i[p] + 1];
     ++incidence_.offsets[pairs.j[p] + 1];
+    ++as_j[pairs.j[p]];
   }
   for (std::size_t k = 0; k < n; ++k) incidence_.offsets[k + 1] += incidence_.offsets[k];
+  incidence_.first_as_i.resize(n);
+  for (std::size_t k = 0; k < n; ++k) incidence_.first_as_i[k] = incidence_.offsets[k] + as_j[k];
   incidence_.entries.assign(2 * pairs.active, 0);
   {
-    std::vector<std::uint32_t> fill(incidence_.offsets.begin(), incidence_.offsets.end() - 1);
+    std::vector<std::uint32_t> fill_j(incidence_.offsets.begin(), incidence_.offsets.end() - 1);
+    std::vector<std::uint32_t> fill_i = incidence_.first_as_i;
     for (std::size_t p = 0; p < pairs.active; ++p) {
-      incidence_.entries[fill[pairs.i[p]]++] = static_cast<std::uint32_t>(2 * p);
-      incidence_.entries[fill[pairs.j[p]]++] = static_cast<std::uint32_t>(2 * p + 1);
+      incidence_.entries[fill_i[pairs.i[p]]++] = static_cast<std::uint32_t>(p);
+      incidence_.entries[fill_j[pairs.j[p]]++] = static_cast<std::uint32_t>(p);
     }
   }
 

@@ -14,12 +14,16 @@
 
 namespace staircase::neighbor {
 
-// For each grain, the indices of the active pairs (touching at the build) it takes part in,
-// ascending: lets a parallel pass gather per-pair forces onto grains in a fixed order, so results do
-// not depend on the thread count. Idle pairs that come to touch are added afterwards in pair order.
+// For each grain, the indices of the active pairs (touching at the build) it takes part in: lets a
+// parallel pass gather per-pair forces onto grains in a fixed order, so results do not depend on the
+// thread count. Idle pairs that come to touch are added afterwards in pair order. A grain's pairs as
+// j come first, then its pairs as i, each run ascending; since the active group is sorted by (i, j)
+// that is pair order, and the gather needs no branch on the side (a branch that mispredicted about
+// once per grain).
 struct Incidence {
-  std::vector<std::uint32_t> offsets;  // size N + 1
-  std::vector<std::uint32_t> entries;  // pair index * 2 + (1 if the grain is j)
+  std::vector<std::uint32_t> offsets;     // size N + 1
+  std::vector<std::uint32_t> first_as_i;  // size N: entries [offsets[g], first_as_i[g]) have g as j
+  std::vector<std::uint32_t> entries;     // pair index
 };
 
 template <int D>
