@@ -199,16 +199,14 @@ std::array<double, 2> resolve_pairs_dispatch(const Law& law, const KernelContext
   return resolve_pairs<D, Law, false, false>(law, arr, h, grad, common, k.dt, begin, end);
 }
 
-// The probe pass over pairs that were not touching at the last list build: only the distance, and
-// a cleared history and zero scratch where they still do not touch. Returns how many touch now;
-// their indices are written to touching.
+// The probe pass over pairs that were not touching at the last list build: only the distance, and a
+// cleared history where they still do not touch. Their scratch is left alone (only touching pairs'
+// is read). Returns how many touch now; touching_flag[c - begin] says which.
 template <int D, bool Periodic>
 std::size_t probe_pairs(const PairArrays<D> arr, const SmallMat<D> h, std::size_t begin, std::size_t end,
-                        std::uint8_t* __restrict touching_flag) {
-  constexpr int R = kRotationDofs<D>;
+                        std::uint32_t* __restrict touching_flag) {
   const auto x = arr.x;
-  const auto ft_store = arr.ft, force = arr.force;
-  const auto moment_out = arr.moment;
+  const auto ft_store = arr.ft;
   const auto image = arr.image;
   const std::uint32_t* pi = arr.i;
   const std::uint32_t* pj = arr.j;
@@ -216,7 +214,6 @@ std::size_t probe_pairs(const PairArrays<D> arr, const SmallMat<D> h, std::size_
   double* normal_force = arr.normal_force;
   double* stiffness = arr.stiffness;
   std::uint32_t* sliding = arr.sliding;
-  double* half_overlap_out = arr.half_overlap;
   std::size_t count = 0;
 #pragma omp simd reduction(+ : count)
   for (std::size_t c = begin; c < end; ++c) {
@@ -232,18 +229,15 @@ std::size_t probe_pairs(const PairArrays<D> arr, const SmallMat<D> h, std::size_
     const bool touch = l.squaredNorm() < reach * reach;
     touching_flag[c - begin] = touch ? 1 : 0;
     count += touch ? 1 : 0;
-    for (int a = 0; a < D; ++a) {
-      ft_store[a][c] = touch ? ft_store[a][c] : 0.0;
-      force[a][c] = 0.0;
-    }
-    for (int a = 0; a < R; ++a) moment_out[a][c] = 0.0;
+    for (int a = 0; a < D; ++a) ft_store[a][c] = touch ? ft_store[a][c] : 0.0;
     normal_force[c] = touch ? normal_force[c] : 0.0;
     stiffness[c] = touch ? stiffness[c] : 0.0;
     sliding[c] = touch ? sliding[c] : 0;
-    half_overlap_out[c] = 0.0;
   }
   return count;
 }
+
+constexpr std::size_t kBlock = 256;  // pairs per block: the unit of work handed to a thread
 
 // Pairs [begin, end) of the idle group: probed, then the few that touch resolved one by one.
 template <int D, class Law>
@@ -252,7 +246,7 @@ std::array<double, 2> resolve_idle_block(const Law& law, const KernelContext<D>&
                                          std::size_t end) {
   const PairArrays<D> arr = pair_arrays(k.p, pairs, out);
   const auto h = SmallMat<D>::from(k.h);
-  std::array<std::uint8_t, 4096> flags;
+  std::array<std::uint32_t, kBlock> flags;  // 32-bit: a byte column would vectorize 64 pairs at a time
   std::array<double, 2> sums{0.0, 0.0};
   for (std::size_t first = begin; first < end; first += flags.size()) {
     const std::size_t last = std::min(end, first + flags.size());
@@ -296,7 +290,6 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
   // (touching at the last build) are resolved in full, blocks of the idle group probed first.
   // Idle pairs beyond probe_end cannot touch (their gap at the build exceeds any closure since): they
   // are skipped, their history was cleared at the build.
-  constexpr std::size_t kBlock = 256;            // also the unit of work handed to a thread
   constexpr std::size_t kParallelPairs = 2048;  // below, a parallel region costs more than it saves
   const std::size_t active = std::min(pairs.active, n_pairs);
   const std::size_t probe_end = std::max(active, pairs.probe_end(gap_closure));
@@ -319,7 +312,7 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
   const double* normal_force = pairs.history.normal_force.data();
   auto add_touching_idle_pairs = [&] {
     for (std::size_t c = active; c < probe_end; ++c) {
-      if (normal_force[c] == 0.0) continue;
+      if (normal_force[c] == 0.0) continue;  // not touching: the probe left its scratch as it was
       add_to_grain<D>(p, pairs.i[c], scratch, c, false);
       add_to_grain<D>(p, pairs.j[c], scratch, c, true);
     }
