@@ -163,7 +163,13 @@ std::array<double, 2> resolve_pairs(const Law law, const PairArrays<D> arr, cons
     kin.overlap = touch ? reach - distance : 0.0;
     const double half_overlap = 0.5 * kin.overlap;
     const double arm_i = radius[i] - half_overlap, arm_j = radius[j] - half_overlap;
-    kin.relative_velocity = vj - vi - cross<D>(arm_i * wi + arm_j * wj, kin.normal);
+    if constexpr (D == 2) {
+      const double spin = arm_i * wi[0] + arm_j * wj[0];
+      kin.relative_velocity[0] = (vj[0] - vi[0]) + spin * kin.normal[1];
+      kin.relative_velocity[1] = (vj[1] - vi[1]) - spin * kin.normal[0];
+    } else {
+      kin.relative_velocity = vj - vi - cross<D>(arm_i * wi + arm_j * wj, kin.normal);
+    }
     if constexpr (Affine) kin.relative_velocity += grad * l;
     if constexpr (D == 3) kin.twist_angle = 0.5 * dt * (wi + wj).dot(kin.normal);
     else kin.twist_angle = 0.0;
