@@ -1,5 +1,6 @@
 #include "staircase/sem/contact_network.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_map>
 
@@ -187,6 +188,20 @@ void write_back(dynamics::System<2>& s, const ContactNetwork<2>& net) {
   }
 }
 
+template <int D>
+GrainMove largest_grain_move(const DofLayout<D>& dofs, const std::vector<double>& radius, const Eigen::VectorXd& u) {
+  GrainMove largest;
+  for (std::size_t g = 0; g < dofs.translation.size(); ++g) {
+    double move = 0.0;
+    if (const int t = dofs.translation[g]; t >= 0)
+      for (int a = 0; a < D; ++a) move = std::max(move, std::abs(u[t + a]));
+    if (const int r = dofs.rotation[g]; r >= 0)
+      for (int a = 0; a < kRotationDofs<D>; ++a) move = std::max(move, radius[g] * std::abs(u[r + a]));
+    if (move > largest.size) largest = {move, g};
+  }
+  return largest;
+}
+
 template ContactGeometry<2> contact_geometry(const dynamics::System<2>&, const ContactNetwork<2>&, std::size_t);
 template ContactGeometry<3> contact_geometry(const dynamics::System<3>&, const ContactNetwork<3>&, std::size_t);
 template ContactTerms<2> contact_terms(const ContactNetwork<2>&, std::size_t,
@@ -197,5 +212,7 @@ template void number_dofs(const dynamics::System<2>&, ContactNetwork<2>&, const 
 template void number_dofs(const dynamics::System<3>&, ContactNetwork<3>&, const NetworkOptions&);
 template ContactNetwork<2> build_network(const dynamics::System<2>&, const NetworkOptions&);
 template ContactNetwork<3> build_network(const dynamics::System<3>&, const NetworkOptions&);
+template GrainMove largest_grain_move(const DofLayout<2>&, const std::vector<double>&, const Eigen::VectorXd&);
+template GrainMove largest_grain_move(const DofLayout<3>&, const std::vector<double>&, const Eigen::VectorXd&);
 
 }  // namespace staircase::sem

@@ -156,6 +156,17 @@ class PathFollower {
             return finish(out, fmt::format("diverging increments: the axial compliance is {:.3g} times the initial one",
                                            work / initial_work_));
         }
+        if (fresh) {
+          // A local mechanism: K still resists the load (the compliance is fine) but no longer one
+          // grain's motion, which the solve then makes huge (a rotation that none of its contacts
+          // resists any more, found at 4900 disks); the corrections after such a step diverge and
+          // the path goes on through states out of equilibrium.
+          const double wall_move = std::abs(u[net_.dofs.wall[1]]);
+          const GrainMove grain = largest_grain_move(net_.dofs, s_.particles.radius, u);
+          if (wall_move > 0.0 && grain.size > def_.divergence_factor * wall_move)
+            return finish(out, fmt::format("diverging increments: grain {} moves {:.3g} times as much as the axial "
+                                           "wall (a local mechanism)", grain.grain, grain.size / wall_move));
+        }
         // The step: to the first event, the next record level or the end of the leg.
         double step = direction * (leg.target - q_);
         if (def_.max_step > 0.0) step = std::min(step, def_.max_step);

@@ -127,6 +127,18 @@ ContactNetwork<D> build_network(const dynamics::System<D>& system, const Network
 template <int D>
 void number_dofs(const dynamics::System<D>& system, ContactNetwork<D>& network, const NetworkOptions& options);
 
+// The grain that a DOF vector u moves the most, and by how much: the largest component of its
+// translation, or of its rotation times its radius (the displacement of its rim). Along a loading
+// path no grain moves much more than the walls that load it (at most 2.1 times the axial wall, all
+// along the 4900-disk path to q1); a grain whose rotation K no longer resists (a local mechanism)
+// moves by orders of magnitude more (7.7e15 times, measured).
+struct GrainMove {
+  double size = 0.0;
+  std::size_t grain = 0;
+};
+template <int D>
+GrainMove largest_grain_move(const DofLayout<D>& dofs, const std::vector<double>& radius, const Eigen::VectorXd& u);
+
 // Writes forces and statuses back into the system's contact history (tangential force as a vector,
 // normal force, sliding flag); open contacts get zero force.
 void write_back(dynamics::System<2>& system, const ContactNetwork<2>& network);
