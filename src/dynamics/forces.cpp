@@ -163,6 +163,8 @@ std::array<double, 2> resolve_pairs(const Law law, const PairArrays<D> arr, cons
     kin.overlap = touch ? reach - distance : 0.0;
     const double half_overlap = 0.5 * kin.overlap;
     const double arm_i = radius[i] - half_overlap, arm_j = radius[j] - half_overlap;
+    // In 2D the spin part is written out: the temporary of cross<2> bound to operator-'s reference
+    // became an OpenMP simd array, and GCC 12 then vectorized none of the 2D instantiations.
     if constexpr (D == 2) {
       const double spin = arm_i * wi[0] + arm_j * wj[0];
       kin.relative_velocity[0] = (vj[0] - vi[0]) + spin * kin.normal[1];
