@@ -113,7 +113,9 @@ const std::vector<KeyInfo>& config_schema() {
       {"test.stiffness_load", T::boolean, "-", true, true,
        "sem: load-stiffness terms of the stress-controlled walls (order P)"},
       {"test.sem_divergence", T::real, "-", 1.0e4, 1.0e4,
-       "sem: q1 is declared when the axial compliance exceeds this many times its initial value", {}, true},
+       "sem: q1 is declared when the axial compliance exceeds this many times its initial value, or when a "
+       "grain moves this many times as much as the axial wall along the response (a local mechanism)",
+       {}, true},
       {"test.pyramid_faces", T::integer, "-", 8LL, 8LL,
        "yield, 3D: faces of the pyramid inscribed in the Coulomb cone (q_u is then a lower bound; the "
        "circumscribed pyramid gives qu_over_p_upper)", {}, true},
