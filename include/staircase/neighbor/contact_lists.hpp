@@ -26,7 +26,7 @@ struct ContactHistory {
   std::vector<double> tangential_stiffness;             // K_T of the last step (Mindlin rescaling)
   // On the Coulomb cone at the last step. 32-bit like the pair indices: a byte column in the force
   // loop made GCC vectorize it 64 pairs at a time (the factor of the narrowest type), which spilled
-  // most of its registers and ran 2x slower (session 8).
+  // most of its registers: the one-thread step took 0.066 instead of 0.051 us per particle-step.
   std::vector<std::uint32_t> sliding;
 
   std::size_t size() const { return normal_force.size(); }

@@ -129,8 +129,8 @@ void number_dofs(const dynamics::System<D>& system, ContactNetwork<D>& network, 
 
 // The grain that a DOF vector u moves the most, and by how much: the largest component of its
 // translation, or of its rotation times its radius (the displacement of its rim). Along a loading
-// path no grain moves much more than the walls that load it (at most 2.1 times the axial wall, all
-// along the 4900-disk path to q1); a grain whose rotation K no longer resists (a local mechanism)
+// path no grain moves much more than the walls that load it (at most 2.13 times the axial wall, all
+// along the 4900-disk path to q/P = 0.55); a grain whose rotation K no longer resists (a local mechanism)
 // moves by orders of magnitude more (7.7e15 times, measured).
 struct GrainMove {
   double size = 0.0;
