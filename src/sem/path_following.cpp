@@ -32,6 +32,9 @@ constexpr double kFlickerForce = 1e-4;
 constexpr double kApexGap = 1e-9;
 // Relative rounding allowed in the consistency conditions of the statuses.
 constexpr double kStatusRounding = 1e-10;
+// Relative rounding allowed in |F_T| = mu F_N (on_cone): a contact set sliding has |F_T| = mu F_N
+// to the last bits, while the moves update F_T and F_N separately.
+constexpr double kConeRounding = 1e-9;
 // K is refactorized when its low-rank part exceeds this rank, or when the factorized K0 is this many
 // events old (K0 holds the geometry and forces of its state: the geometric terms drift slowly).
 constexpr int kMaxLowRank = 64;
@@ -348,6 +351,12 @@ class PathFollower {
     return !(normal_force(s_, net_, c, g) > analysis::kDefaultForceTolerance * mean_normal_force_);
   }
 
+  // F_T on the Coulomb cone, to the rounding of the statuses (a sliding contact, or a sticking one
+  // that reached the cone and stuck at a reversal).
+  bool on_cone(std::size_t c, const ContactGeometry<2>& g) const {
+    return std::abs(net_.tangential_force[c]) >= net_.friction[c] * normal_force(s_, net_, c, g) * (1.0 - kConeRounding);
+  }
+
   // How far the status of contact c is from consistent with the response (dn_, dt_) per unit dq:
   // 0 when it is consistent (to rounding), else the violation in units of the rounding allowed, with
   // the status (and slide sign) the response asks for in want, want_sign (SPEC 7.2).
@@ -589,7 +598,11 @@ class PathFollower {
         if (frictional) o.push_back({ContactStatus::sliding, -1.0});
       } else if (net_.status[c] != ContactStatus::open && frictional) {
         o.push_back({ContactStatus::sticking, 1.0});
-        o.push_back({ContactStatus::sliding, net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0});
+        // Sliding only on the cone: a contact inside it cannot slide, and set sliding there it
+        // would jump onto the cone at the next move (F_T = s mu F_N), a force jump that no
+        // response predicted (3.9e-2 P a at one step of the 4900-disk path, which the corrections
+        // then took tens of iterations to remove).
+        if (on_cone(c, g)) o.push_back({ContactStatus::sliding, net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0});
       } else {
         o.push_back({net_.status[c], net_.slide_sign[c]});
       }
