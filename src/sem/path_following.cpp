@@ -32,8 +32,9 @@ constexpr double kFlickerForce = 1e-4;
 constexpr double kApexGap = 1e-9;
 // Relative rounding allowed in the consistency conditions of the statuses.
 constexpr double kStatusRounding = 1e-10;
-// Relative rounding allowed in |F_T| = mu F_N (on_cone): a contact set sliding has |F_T| = mu F_N
-// to the last bits, while the moves update F_T and F_N separately.
+// Relative rounding allowed in |F_T| = mu F_N (on_cone, and a sticking force beyond the cone in
+// sanitize_statuses): a contact set sliding has |F_T| = mu F_N to the last bits, while the moves
+// update F_T and F_N separately.
 constexpr double kConeRounding = 1e-9;
 // K is refactorized when its low-rank part exceeds this rank, or when the factorized K0 is this many
 // events old (K0 holds the geometry and forces of its state: the geometric terms drift slowly).
@@ -1120,7 +1121,7 @@ class PathFollower {
       }
       const double f_n = normal_force(s_, net_, c, g);
       const double mu = net_.friction[c];
-      if (net_.status[c] == ContactStatus::sticking && std::abs(net_.tangential_force[c]) > mu * f_n * (1.0 + 1e-9)) {
+      if (net_.status[c] == ContactStatus::sticking && std::abs(net_.tangential_force[c]) > mu * f_n * (1.0 + kConeRounding)) {
         net_.status[c] = ContactStatus::sliding;
         net_.slide_sign[c] = net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0;
         net_.tangential_force[c] = net_.slide_sign[c] * mu * f_n;
