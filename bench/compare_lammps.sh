@@ -8,6 +8,7 @@
 #
 #   bench/compare_lammps.sh                 # 5 rounds of 2000 steps, staircase on 1 and 2 threads
 #   ROUNDS=3 STEPS=1000 bench/compare_lammps.sh
+#   LAMMPS_MPI=0 bench/compare_lammps.sh    # without the LAMMPS 2-rank column (needs mpirun)
 #
 # Needs Debian's lammps package (installed here if missing, as root) and builds staircase in
 # build-bench with -march=native (STAIRCASE_NATIVE=ON), as a user of a workstation would.
@@ -44,6 +45,20 @@ lammps_us() {
   awk '/^Loop time of/ {print 1e6 * $4 / ($12 * $9)}' "$work/log.lammps"
 }
 
+# LAMMPS on 2 MPI ranks (its domain decomposition, ghost atoms exchanged by message): the reference for
+# what two cores of this host give a DEM step. How well two threads scale depends on where the host
+# puts its vCPUs (a cache-line round trip between them of 0.10 to 0.5 us was seen on one VM), so the
+# two-thread speedup of staircase is read against this one, measured in the same round. Off with
+# LAMMPS_MPI=0, or where mpirun is missing (prints nan).
+lammps_mpi2_us() {
+  if [ "${LAMMPS_MPI:-1}" = 0 ] || ! command -v mpirun >/dev/null; then echo nan; return; fi
+  local root=()
+  [ "$(id -u)" -eq 0 ] && root=(--allow-run-as-root)
+  (cd "$work" && OMP_NUM_THREADS=1 mpirun "${root[@]}" -np 2 lmp -in in.bench3d -var mode static -var pstyle hertzhist \
+      -var steps "$STEPS" -log log.lammps >/dev/null 2>&1) || { echo nan; return; }
+  awk '/^Loop time of/ {print 1e6 * $4 / ($12 * $9)}' "$work/log.lammps"
+}
+
 # Same law (E = 70 GPa, nu = 0.3), friction 0.3, time step 3.4e-7 s, skin 0.2 mm as in.bench3d; normal
 # damping zeta = 0.103 gives the restitution 0.7 of the LAMMPS input for Hertz contacts (SPEC 10).
 staircase_us() {
@@ -54,18 +69,23 @@ staircase_us() {
 
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 
-printf '%-6s %14s %16s %16s %10s %12s\n' round lammps_us staircase_1t_us staircase_2t_us ratio_1t speedup_2t
+printf '%-6s %14s %16s %16s %10s %12s %14s\n' round lammps_us staircase_1t_us staircase_2t_us ratio_1t speedup_2t lammps_speedup_2
 : >"$work/rows"
 for r in $(seq "$ROUNDS"); do
   l=$(lammps_us)
+  l2=$(lammps_mpi2_us)
   s1=$(staircase_us 1)
   s2=$(staircase_us 2)
   ratio=$(awk -v a="$s1" -v b="$l" 'BEGIN {print a / b}')
   speed=$(awk -v a="$s1" -v b="$s2" 'BEGIN {print a / b}')
-  printf '%-6s %14.5f %16.5f %16.5f %10.3f %12.3f\n' "$r" "$l" "$s1" "$s2" "$ratio" "$speed"
-  echo "$ratio $speed" >>"$work/rows"
+  lspeed=$(awk -v a="$l" -v b="$l2" 'BEGIN {print (b == "nan") ? "nan" : a / b}')
+  printf '%-6s %14.5f %16.5f %16.5f %10.3f %12.3f %14s\n' "$r" "$l" "$s1" "$s2" "$ratio" "$speed" "$lspeed"
+  echo "$ratio $speed $lspeed" >>"$work/rows"
 done
 echo "median ratio staircase(1 thread)/LAMMPS(hertzhist, 1 core): $(cut -d' ' -f1 "$work/rows" | median)"
 echo "median speedup staircase 2 threads over 1 thread: $(cut -d' ' -f2 "$work/rows" | median)"
+if ! grep -q nan "$work/rows"; then
+  echo "median speedup LAMMPS 2 MPI ranks over 1 (the host's reference): $(cut -d' ' -f3 "$work/rows" | median)"
+fi
 "$STAIRCASE" bench dem --sample "$work/data.pack3d_N4000" --steps 10 --threads 1 --dt 3.4e-7 \
   | grep -E 'bytes per particle|KiB per particle|contacts per particle'

@@ -13,7 +13,10 @@ bin="$build/apps/staircase/staircase"
 out=${OUT:-out/sem-bench}
 mkdir -p "$out"
 json() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(d.get(sys.argv[2]))" "$@"; }
-printf "%6s %8s %8s %10s %12s %10s %10s %8s\n" N q1/P events sem_s ms/event dem_q/P dem_s dem/sem
+# Also where the SEM's time goes (summary.json): the sparse factorizations of K0 (factor_s), the
+# triangular solves with their low-rank (Woodbury) corrections (solve_s), and the rest, the passes
+# over the contacts at each status iteration, move and correction (other_s).
+printf "%6s %8s %8s %10s %12s %10s %10s %8s %9s %9s %9s\n" N q1/P events sem_s ms/event dem_q/P dem_s dem/sem factor_s solve_s other_s
 for n in "${sizes[@]}"; do
   sample="$out/prepared-$n/final.sample"
   [ -f "$sample" ] || "$bin" run examples/prepare-2d.toml --out "$out/prepared-$n" --set sample.n="$n" \
@@ -28,7 +31,9 @@ for n in "${sizes[@]}"; do
       --set test.max_q_over_p="$q_dem" --set output.progress=off > /dev/null || true
   dem_s=$(json "$out/sic-$n/summary.json" wall_seconds)
   dem_q=$(json "$out/sic-$n/summary.json" last_equilibrium_q_over_p)
+  factor_s=$(json "$out/sem-$n/summary.json" sem_factor_seconds)
+  solve_s=$(json "$out/sem-$n/summary.json" sem_solve_seconds)
   /usr/bin/python3 -c "
-n,q1,ev,sem,dq,dem=$n,$q1,$events,$sem_s,$dem_q,$dem_s
-print(f'{n:6d} {q1:8.4f} {ev:8d} {sem:10.3f} {1e3*sem/max(ev,1):12.2f} {dq:10.3f} {dem:10.2f} {dem/sem:8.1f}')"
+n,q1,ev,sem,dq,dem,fs,ss=$n,$q1,$events,$sem_s,$dem_q,$dem_s,$factor_s,$solve_s
+print(f'{n:6d} {q1:8.4f} {ev:8d} {sem:10.3f} {1e3*sem/max(ev,1):12.2f} {dq:10.3f} {dem:10.2f} {dem/sem:8.1f} {fs:9.2f} {ss:9.2f} {sem-fs-ss:9.2f}')"
 done
