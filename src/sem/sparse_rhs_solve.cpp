@@ -31,6 +31,8 @@ bool SparseRhsSolve::extract(klu_numeric* numeric, klu_symbolic* symbolic, klu_c
   upper_.build(SupernodalTriangle::Kind::upper, n_, ep_, ei_, ex_);
   row_pos_.resize(n);
   for (int k = 0; k < n_; ++k) row_pos_[static_cast<std::size_t>(row_perm_[k])] = k;
+  col_pos_.resize(n);
+  for (int k = 0; k < n_; ++k) col_pos_[static_cast<std::size_t>(col_perm_[k])] = k;
   work_.assign(n, 0.0);
   in_reach_.assign(n, 0);
   scaled_ = scaled;
@@ -52,7 +54,7 @@ void SparseRhsSolve::solve(Eigen::VectorXd& x, const int* rows, int count) {
   solve(rows, values.data(), count, x.data());
 }
 
-void SparseRhsSolve::solve(const int* rows, const double* values, int count, double* x) {
+void SparseRhsSolve::forward_on_reach(const int* rows, const double* values, int count) {
   if (count > kMaxRows) throw std::invalid_argument("SparseRhsSolve: too many nonzeros in the right-hand side");
   double* w = work_.data();
   // w = (R^-1 b)(P), as klu_solve: its nonzeros start the reach.
@@ -82,7 +84,63 @@ void SparseRhsSolve::solve(const int* rows, const double* values, int count, dou
   std::sort(reach_.begin(), reach_.end());
   for (int k : reach_) in_reach_[static_cast<std::size_t>(k)] = 0;
   lower_.forward_on(w, reach_);
+}
+
+void SparseRhsSolve::forward_sparse(const int* rows, const double* values, int count, std::vector<int>& index,
+                                    std::vector<double>& value) {
+  forward_on_reach(rows, values, count);
+  double* w = work_.data();
+  index.clear();
+  value.clear();
+  for (int k : reach_) {
+    if (w[k] != 0.0) {
+      index.push_back(k);
+      value.push_back(w[k]);
+    }
+    w[k] = 0.0;
+  }
+}
+
+void SparseRhsSolve::upper_transpose_sparse(const int* rows, const double* values, int count, std::vector<int>& index,
+                                            std::vector<double>& value) {
+  if (count > kMaxRows) throw std::invalid_argument("SparseRhsSolve: too many nonzeros in the right-hand side");
+  double* g = work_.data();
+  seeds_.clear();
+  for (int a = 0; a < count; ++a) {
+    const int k = col_pos_[static_cast<std::size_t>(rows[a])];
+    g[k] += values[a];
+    seeds_.push_back(k);
+  }
+  upper_.transpose_reach(seeds_.data(), count, reach_);
+  upper_.transpose_forward_on(g, reach_);
+  index.clear();
+  value.clear();
+  for (int k : reach_) {
+    if (g[k] != 0.0) {
+      index.push_back(k);
+      value.push_back(g[k]);
+    }
+    g[k] = 0.0;
+  }
+}
+
+void SparseRhsSolve::forward_dense(const double* b, double* f) const {
+  for (int k = 0; k < n_; ++k) {
+    const double v = b[row_perm_[static_cast<std::size_t>(k)]];
+    f[k] = scaled_ ? v / row_scale_[static_cast<std::size_t>(k)] : v;
+  }
+  lower_.forward(f);
+}
+
+void SparseRhsSolve::backward_dense(double* f, double* x) const {
+  upper_.backward(f);
+  for (int k = 0; k < n_; ++k) x[col_perm_[static_cast<std::size_t>(k)]] = f[k];
+}
+
+void SparseRhsSolve::solve(const int* rows, const double* values, int count, double* x) {
+  forward_on_reach(rows, values, count);
   // Backward over every column of U, then x(Q) = w.
+  double* w = work_.data();
   upper_.backward(w);
   for (int k = 0; k < n_; ++k) {
     x[col_perm_[static_cast<std::size_t>(k)]] = w[k];

@@ -39,6 +39,7 @@ void SupernodalTriangle::build(Kind kind, int n, const std::vector<int>& p_in, c
     return;
   }
   kind_ = kind;
+  entry_.clear();  // transpose_reach's scratch follows the runs
   const bool lower = kind == Kind::unit_lower;
   if (!lower) diagonal_.assign(static_cast<Index>(n), 0.0);
   // Where each entry of the input goes (refill), through the entries of the working triangle.
@@ -245,6 +246,70 @@ void SupernodalTriangle::backward(double* w) const {
       const double* in = inside_.data() + inside_p_[static_cast<Index>(k)];
       for (int r = 0; r < k - k0; ++r) acc[static_cast<Index>(r)] -= in[r] * xk;
     }
+  }
+}
+
+void SupernodalTriangle::transpose_reach(const int* rows, int count, std::vector<int>& reach) const {
+  // Row k of U holds the columns k+1 .. k1-1 of its run and the run's shared columns S: entering a
+  // run at k reaches k .. k1-1 and, through S, each shared column c (entering c's run at c).
+  const int runs = supernodes();
+  if (static_cast<int>(entry_.size()) != runs) {
+    entry_.assign(static_cast<Index>(runs), -1);
+    for (int s = 0; s < runs; ++s) entry_[static_cast<Index>(s)] = first_[static_cast<Index>(s) + 1];
+  }
+  visited_.clear();
+  stack_.clear();
+  auto enter = [&](int k) {
+    const int s = of_[static_cast<Index>(k)];
+    const int end = first_[static_cast<Index>(s) + 1];
+    int& entry = entry_[static_cast<Index>(s)];
+    if (entry == end) {  // first visit: its shared columns lead on
+      visited_.push_back(s);
+      stack_.push_back(s);
+    }
+    entry = std::min(entry, k);
+  };
+  for (int a = 0; a < count; ++a) enter(rows[a]);
+  while (!stack_.empty()) {
+    const int s = stack_.back();
+    stack_.pop_back();
+    for (int q = rows_p_[static_cast<Index>(s)]; q < rows_p_[static_cast<Index>(s) + 1]; ++q) enter(rows_[static_cast<Index>(q)]);
+  }
+  std::sort(visited_.begin(), visited_.end());
+  reach.clear();
+  for (int s : visited_) {
+    const int end = first_[static_cast<Index>(s) + 1];
+    for (int k = entry_[static_cast<Index>(s)]; k < end; ++k) reach.push_back(k);
+    entry_[static_cast<Index>(s)] = end;
+  }
+}
+
+void SupernodalTriangle::transpose_forward_on(double* g, const std::vector<int>& reach) const {
+  // U^T g = b by rows of U in increasing order: g_k = (b_k - sum_(j < k) U(j, k) g_j) / U(k, k),
+  // then row k's entries U(k, c) update the later rows c. Within a run the rows before the entry
+  // point are zero (not in the reach).
+  Index a = 0;
+  while (a < reach.size()) {
+    const int from = reach[a];
+    const int s = of_[static_cast<Index>(from)];
+    const int k0 = first_[static_cast<Index>(s)], k1 = first_[static_cast<Index>(s) + 1];
+    const int width = k1 - k0;
+    for (int k = from; k < k1; ++k) {
+      const double* in = inside_.data() + inside_p_[static_cast<Index>(k)];  // U(k0 .. k-1, k)
+      double gk = g[k];
+      for (int r = from - k0; r < k - k0; ++r) gk -= in[r] * g[k0 + r];
+      g[k] = gk / diagonal_[static_cast<Index>(k)];
+    }
+    const int* columns = rows_.data() + rows_p_[static_cast<Index>(s)];
+    const int count = rows_p_[static_cast<Index>(s) + 1] - rows_p_[static_cast<Index>(s)];
+    const double* block = shared_.data() + shared_p_[static_cast<Index>(s)];
+    for (int c = 0; c < count; ++c) {
+      const double* b = block + static_cast<std::ptrdiff_t>(c) * width;
+      double gc = g[columns[c]];
+      for (int r = from - k0; r < width; ++r) gc -= b[r] * g[k0 + r];
+      g[columns[c]] = gc;
+    }
+    while (a < reach.size() && reach[a] < k1) ++a;
   }
 }
 

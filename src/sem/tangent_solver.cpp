@@ -11,6 +11,13 @@ constexpr double kRankTolerance = 1e-13;
 // Reciprocal condition number of the capacitance matrix below which the updated K is singular.
 constexpr double kSingularCapacitance = 1e-13;
 
+// sum_q value[q] dense[index[q]]: a sparse column (w or g of the implicit form) against a full one.
+double sparse_dot(const std::vector<int>& index, const std::vector<double>& value, const double* dense) {
+  double sum = 0.0;
+  for (std::size_t q = 0; q < index.size(); ++q) sum += value[q] * dense[index[q]];
+  return sum;
+}
+
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -67,6 +74,7 @@ void TangentSolver::swap_previous() {
   std::swap(values_, previous_.values);
   std::swap(unit_dof_, previous_.unit_dof);
   std::swap(unit_solution_, previous_.unit_solution);
+  std::swap(unit_forward_, previous_.unit_forward);
 }
 
 bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0_in, bool same_pattern) {
@@ -82,6 +90,7 @@ bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0_in, bool sam
   const double* values = k0->valuePtr();
   const std::size_t entries = static_cast<std::size_t>(k0->nonZeros());
   v_columns_.clear();
+  implicit_columns_.clear();
   capacitance_.resize(0, 0);
   if (keep_analysis && previous_.numeric && previous_.ok && previous_.values.size() == entries &&
       std::equal(values, values + entries, previous_.values.begin())) {
@@ -139,6 +148,15 @@ bool TangentSolver::update(const int* dofs, int count, const Eigen::MatrixXd& bl
       v.value.push_back(svd.matrixV()(a, i));
       u[static_cast<std::size_t>(a)] = svd.matrixU()(a, i) * sigma[i];
     }
+    if (implicit()) {
+      ImplicitColumn c;
+      sparse_.forward_sparse(dofs, u.data(), count, c.w_index, c.w_value);
+      sparse_.upper_transpose_sparse(v.dof.data(), v.value.data(), count, c.g_index, c.g_value);
+      v_columns_.push_back(std::move(v));
+      implicit_columns_.push_back(std::move(c));
+      ++solves_;
+      continue;
+    }
     v_columns_.push_back(std::move(v));
     const Eigen::Index column = static_cast<Eigen::Index>(v_columns_.size()) - 1;
     if (column >= z_.cols()) z_.conservativeResize(size_, std::max<Eigen::Index>(16, 2 * z_.cols()));  // room ahead: no copy per rank
@@ -155,6 +173,37 @@ bool TangentSolver::update(const int* dofs, int count, const Eigen::MatrixXd& bl
   }
   const Eigen::Index r = static_cast<Eigen::Index>(v_columns_.size());
   capacitance_.conservativeResize(r, r);
+  if (implicit()) {
+    // C(i, j) = [i == j] + g_i . w_j for the new rows and columns, each new w_j (then g_i) spread
+    // on a dense scratch once.
+    if (dense_.size() != static_cast<std::size_t>(size_)) dense_.assign(static_cast<std::size_t>(size_), 0.0);
+    auto spread = [&](const std::vector<int>& index, const std::vector<double>& value) {
+      for (std::size_t q = 0; q < index.size(); ++q) dense_[static_cast<std::size_t>(index[q])] = value[q];
+    };
+    auto clear = [&](const std::vector<int>& index) {
+      for (int k : index) dense_[static_cast<std::size_t>(k)] = 0.0;
+    };
+    for (Eigen::Index j = before; j < r; ++j) {  // new columns, every row
+      const auto& cj = implicit_columns_[static_cast<std::size_t>(j)];
+      spread(cj.w_index, cj.w_value);
+      for (Eigen::Index i = 0; i < r; ++i) {
+        const auto& ci = implicit_columns_[static_cast<std::size_t>(i)];
+        capacitance_(i, j) = (i == j) + sparse_dot(ci.g_index, ci.g_value, dense_.data());
+      }
+      clear(cj.w_index);
+    }
+    for (Eigen::Index i = before; i < r; ++i) {  // new rows, the old columns
+      const auto& ci = implicit_columns_[static_cast<std::size_t>(i)];
+      spread(ci.g_index, ci.g_value);
+      for (Eigen::Index j = 0; j < before; ++j) {
+        const auto& cj = implicit_columns_[static_cast<std::size_t>(j)];
+        capacitance_(i, j) = sparse_dot(cj.w_index, cj.w_value, dense_.data());
+      }
+      clear(ci.g_index);
+    }
+    solve_seconds_ += seconds_since(start);
+    return refresh_capacitance();
+  }
   for (Eigen::Index i = 0; i < r; ++i)
     for (Eigen::Index j = (i < before ? before : 0); j < r; ++j) capacitance_(i, j) = (i == j) + v_columns_[i].dot(z_.col(j).data());
   solve_seconds_ += seconds_since(start);
@@ -167,8 +216,48 @@ bool TangentSolver::refresh_capacitance() {
   return capacitance_lu_.rcond() > kSingularCapacitance;
 }
 
+void TangentSolver::implicit_correction(double* f) const {
+  if (implicit_columns_.empty()) return;
+  const Eigen::Index r = static_cast<Eigen::Index>(implicit_columns_.size());
+  Eigen::VectorXd t(r);
+  for (Eigen::Index i = 0; i < r; ++i) {
+    const auto& c = implicit_columns_[static_cast<std::size_t>(i)];
+    t[i] = sparse_dot(c.g_index, c.g_value, f);
+  }
+  const Eigen::VectorXd s = capacitance_lu_.solve(t);
+  for (Eigen::Index j = 0; j < r; ++j) {
+    const auto& c = implicit_columns_[static_cast<std::size_t>(j)];
+    for (std::size_t q = 0; q < c.w_index.size(); ++q) f[c.w_index[q]] -= s[j] * c.w_value[q];
+  }
+}
+
 Eigen::VectorXd TangentSolver::solve_unit(int dof, double scale) {
   const auto start = std::chrono::steady_clock::now();
+  if (implicit()) {
+    if (unit_dof_ != dof) {
+      Eigen::VectorXd e = Eigen::VectorXd::Zero(size_);
+      e[dof] = 1.0;
+      unit_forward_.resize(size_);
+      sparse_.forward_dense(e.data(), unit_forward_.data());
+      Eigen::VectorXd f = unit_forward_;
+      unit_solution_.resize(size_);
+      sparse_.backward_dense(f.data(), unit_solution_.data());
+      unit_dof_ = dof;
+      ++solves_;
+    }
+    Eigen::VectorXd x;
+    if (implicit_columns_.empty()) {
+      x = scale * unit_solution_;
+    } else {
+      forward_work_ = scale * unit_forward_;
+      implicit_correction(forward_work_.data());
+      x.resize(size_);
+      sparse_.backward_dense(forward_work_.data(), x.data());
+      ++solves_;
+    }
+    solve_seconds_ += seconds_since(start);
+    return x;
+  }
   if (unit_dof_ != dof) {
     Eigen::VectorXd e = Eigen::VectorXd::Zero(size_);
     e[dof] = 1.0;
@@ -193,6 +282,16 @@ void TangentSolver::apply_updates(Eigen::VectorXd& y) const {
 
 Eigen::VectorXd TangentSolver::solve(const Eigen::VectorXd& b) {
   const auto start = std::chrono::steady_clock::now();
+  if (implicit()) {
+    forward_work_.resize(size_);
+    sparse_.forward_dense(b.data(), forward_work_.data());
+    implicit_correction(forward_work_.data());
+    Eigen::VectorXd x(size_);
+    sparse_.backward_dense(forward_work_.data(), x.data());
+    ++solves_;
+    solve_seconds_ += seconds_since(start);
+    return x;
+  }
   Eigen::VectorXd y = b;
   base_solve(y);
   ++solves_;

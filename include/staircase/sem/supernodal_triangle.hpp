@@ -35,6 +35,12 @@ class SupernodalTriangle {
   void forward_on(double* w, const std::vector<int>& reach) const;
   // w <- U^-1 w.
   void backward(double* w) const;
+  // U only: g <- U^-T g where g is nonzero only in the rows of reach (increasing, closed under the
+  // graph of U^T, as transpose_reach gives it).
+  void transpose_forward_on(double* g, const std::vector<int>& reach) const;
+  // U only: the rows that U^-T b can make nonzero, b nonzero at rows[0 .. count) (increasing, in
+  // reach); entry_ and visited_ are scratch kept between calls.
+  void transpose_reach(const int* rows, int count, std::vector<int>& reach) const;
 
   int supernodes() const { return static_cast<int>(first_.size()) - 1; }
 
@@ -54,6 +60,7 @@ class SupernodalTriangle {
     int index;
   };
   std::vector<Place> place_;
+  mutable std::vector<int> entry_, visited_, stack_;  // transpose_reach's scratch (entry_: k1 when not met)
   int pattern_n_ = -1;
   std::vector<int> pattern_p_, pattern_i_;  // the input pattern of the last build
 };

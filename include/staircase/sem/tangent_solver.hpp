@@ -8,7 +8,12 @@
 // of rank 1 to 3). The Woodbury identity then gives
 //   K^-1 b = y - Z (I + V^T Z)^-1 V^T y,   y = K0^-1 b,   Z = K0^-1 U,
 // so an event costs a few sparse triangular solves (of right-hand sides with a few nonzeros:
-// SparseRhsSolve) and a small dense factorization instead of a sparse factorization. The caller decides when to refactorize (rank() too large, or K0 too old).
+// SparseRhsSolve) and a small dense factorization instead of a sparse factorization. On the
+// supernodal factors (every network with one BTF block, that is every connected one) Z is not
+// formed: the implicit form below keeps the two sparse halves of each column instead, which saves
+// a backward pass over U per rank at the price of one per solve (at 4900 disks the solves took 1.2
+// instead of 1.6 to 2.4 s to q/P = 0.48, session 9). The caller decides when to refactorize
+// (rank() too large, or K0 too old).
 #include <chrono>
 #include <vector>
 
@@ -52,7 +57,9 @@ class TangentSolver {
   long long factorizations() const { return factorizations_; }
   long long refactorizations() const { return refactorizations_; }  // of which reused the pivots
   long long reused_factorizations() const { return reuses_; }        // of which were the previous one's
-  long long solves() const { return solves_; }  // sparse triangular solve pairs, updates included
+  // Sparse triangular solves: a pair per solve and, in the implicit form, per response after an
+  // update (one backward pass), and per rank of an update (two sparse halves; explicit form: a pair).
+  long long solves() const { return solves_; }
   double factor_seconds() const { return factor_seconds_; }
   double solve_seconds() const { return solve_seconds_; }
 
@@ -62,6 +69,17 @@ class TangentSolver {
     std::vector<double> value;
     double dot(const double* x) const;  // x: a full column (a pointer: a column of Z is not copied)
   };
+  // The implicit form (on the supernodal factors, K0^-1 = Q U^-1 L^-1 P R^-1): Z = Q U^-1 W is never
+  // formed. A rank keeps w = L^-1 P R^-1 u and g = U^-T Q^T v, both sparse (the reach of a contact's
+  // few DOFs), so that V^T K0^-1 b = G^T f and K^-1 b = Q U^-1 (f - W C^-1 G^T f), f = L^-1 P R^-1 b,
+  // C = I + G^T W: an update costs two sparse passes instead of a backward pass over all of U, and
+  // a solve one backward pass whatever the rank.
+  struct ImplicitColumn {
+    std::vector<int> w_index, g_index;  // pivot order
+    std::vector<double> w_value, g_value;
+  };
+  bool implicit() const { return sparse_.ready(); }
+  void implicit_correction(double* f) const;  // f <- f - W C^-1 G^T f
 
   bool refresh_capacitance();
   void free_numeric();
@@ -83,7 +101,7 @@ class TangentSolver {
     SparseRhsSolve sparse;
     std::vector<double> values;  // of K0
     int unit_dof = -1;
-    Eigen::VectorXd unit_solution;
+    Eigen::VectorXd unit_solution, unit_forward;
   };
   void swap_previous();
   Factors previous_;
@@ -100,6 +118,10 @@ class TangentSolver {
   Eigen::MatrixXd z_;            // K0^-1 U, one column per rank (the first rank() columns; more allocated)
   int unit_dof_ = -1;            // K0^-1 e_unit_dof_ (solve_unit), -1 when none is kept
   Eigen::VectorXd unit_solution_;
+  Eigen::VectorXd unit_forward_;  // implicit form: L^-1 P R^-1 e_unit_dof_
+  std::vector<ImplicitColumn> implicit_columns_;
+  std::vector<double> dense_;     // zero between calls (the implicit capacitance's dot products)
+  Eigen::VectorXd forward_work_;
   Eigen::MatrixXd capacitance_;  // I + V^T Z
   Eigen::PartialPivLU<Eigen::MatrixXd> capacitance_lu_;
   long long factorizations_ = 0, refactorizations_ = 0, reuses_ = 0, solves_ = 0;

@@ -140,6 +140,43 @@ TEST(SparseRhsSolve, SupernodalSolvesAreKlusToTheBit) {
   EXPECT_LE((k * x - b).norm() / b.norm(), 1e-12);
 }
 
+// The halves the implicit Woodbury form keeps: forward_sparse is forward_dense on a sparse right-hand
+// side (its nonzeros, nothing else), forward then backward is the solve to the bit, and
+// upper_transpose_sparse gives the g with v^T K0^-1 b = g . (L^-1 P R^-1 b) for every b.
+TEST(SparseRhsSolve, SparseHalvesAgreeWithTheDenseSolve) {
+  auto k = block_lattice_matrix(18, 0.1);
+  const int n = static_cast<int>(k.rows());
+  KluFactors klu(k);
+  ASSERT_NE(klu.numeric, nullptr);
+  sem::SparseRhsSolve sparse;
+  ASSERT_TRUE(sparse.extract(klu.numeric, klu.symbolic, &klu.common));
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -2.0, 1.0);
+  Eigen::VectorXd f(n), x(n);
+  sparse.forward_dense(b.data(), f.data());
+  Eigen::VectorXd f_copy = f;
+  sparse.backward_dense(f_copy.data(), x.data());
+  expect_same_bits(x, klu.solve(b));
+  for (int first : {0, 40, 500, n - 4}) {
+    const int rows[4] = {first, first + 1, first + 2, (first + n / 2) % n};
+    const double values[4] = {1.0, -0.7, 0.4, 2.0};
+    Eigen::VectorXd dense = Eigen::VectorXd::Zero(n);
+    for (int a = 0; a < 4; ++a) dense[rows[a]] = values[a];
+    Eigen::VectorXd expected(n);
+    sparse.forward_dense(dense.data(), expected.data());
+    std::vector<int> index;
+    std::vector<double> value;
+    sparse.forward_sparse(rows, values, 4, index, value);
+    Eigen::VectorXd got = Eigen::VectorXd::Zero(n);
+    for (std::size_t q = 0; q < index.size(); ++q) got[index[q]] = value[q];
+    expect_same_bits(got, expected);
+    EXPECT_LT(static_cast<int>(index.size()), n);  // a reach, not every row
+    sparse.upper_transpose_sparse(rows, values, 4, index, value);
+    double g_dot_f = 0.0;
+    for (std::size_t q = 0; q < index.size(); ++q) g_dot_f += value[q] * f[index[q]];
+    EXPECT_NEAR(g_dot_f, dense.dot(x), 1e-12 * dense.norm() * x.norm());
+  }
+}
+
 TEST(TangentSolver, LowRankUpdatesSolveTheUpdatedMatrix) {
   const auto k0 = lattice_matrix(20, 1.1, 0.2);
   const int n = static_cast<int>(k0.rows());
