@@ -39,10 +39,13 @@ cp "$INPUT" "$work/in.bench3d"
 cp "$STAIRCASE" "$work/staircase"
 STAIRCASE="$work/staircase"
 
+# Microseconds per particle-step of the last LAMMPS run: "Loop time of T on P procs for S steps with N atoms".
+lammps_log_us() { awk '/^Loop time of/ {print 1e6 * $4 / ($12 * $9)}' "$work/log.lammps"; }
+
 lammps_us() {
   (cd "$work" && OMP_NUM_THREADS=1 lmp -in in.bench3d -var mode static -var pstyle hertzhist -var steps "$STEPS" \
       -log log.lammps >/dev/null)
-  awk '/^Loop time of/ {print 1e6 * $4 / ($12 * $9)}' "$work/log.lammps"
+  lammps_log_us
 }
 
 # LAMMPS on 2 MPI ranks (its domain decomposition, ghost atoms exchanged by message): the reference for
@@ -56,7 +59,7 @@ lammps_mpi2_us() {
   [ "$(id -u)" -eq 0 ] && root=(--allow-run-as-root)
   (cd "$work" && OMP_NUM_THREADS=1 mpirun "${root[@]}" -np 2 lmp -in in.bench3d -var mode static -var pstyle hertzhist \
       -var steps "$STEPS" -log log.lammps >/dev/null 2>&1) || { echo nan; return; }
-  awk '/^Loop time of/ {print 1e6 * $4 / ($12 * $9)}' "$work/log.lammps"
+  lammps_log_us
 }
 
 # Same law (E = 70 GPa, nu = 0.3), friction 0.3, time step 3.4e-7 s, skin 0.2 mm as in.bench3d; normal

@@ -1,7 +1,6 @@
 #include "staircase/sem/sparse_rhs_solve.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -48,20 +47,27 @@ double SparseRhsSolve::largest_multiplier() const {
   return largest;
 }
 
-void SparseRhsSolve::solve(Eigen::VectorXd& x, const int* rows, int count) {
-  std::array<double, kMaxRows> values;
-  for (int a = 0; a < count; ++a) values[static_cast<std::size_t>(a)] = x[rows[a]];
-  solve(rows, values.data(), count, x.data());
+void SparseRhsSolve::take_reach(std::vector<int>& index, std::vector<double>& value) {
+  double* w = work_.data();
+  index.clear();
+  value.clear();
+  for (int k : reach_) {
+    if (w[k] != 0.0) {
+      index.push_back(k);
+      value.push_back(w[k]);
+    }
+    w[k] = 0.0;
+  }
 }
 
-void SparseRhsSolve::forward_on_reach(const int* rows, const double* values, int count) {
+void SparseRhsSolve::forward_sparse(const int* rows, const double* values, int count, std::vector<int>& index,
+                                    std::vector<double>& value) {
   if (count > kMaxRows) throw std::invalid_argument("SparseRhsSolve: too many nonzeros in the right-hand side");
   double* w = work_.data();
   // w = (R^-1 b)(P), as klu_solve: its nonzeros start the reach.
   reach_.clear();
   for (int a = 0; a < count; ++a) {
-    const int i = rows[a];
-    const int k = row_pos_[static_cast<std::size_t>(i)];
+    const int k = row_pos_[static_cast<std::size_t>(rows[a])];
     w[k] = scaled_ ? values[a] / row_scale_[static_cast<std::size_t>(k)] : values[a];
     if (!in_reach_[static_cast<std::size_t>(k)]) {
       in_reach_[static_cast<std::size_t>(k)] = 1;
@@ -80,25 +86,11 @@ void SparseRhsSolve::forward_on_reach(const int* rows, const double* values, int
       stack_.push_back(i);
     }
   }
-  // Forward: the columns of the reach in klu_solve's order (the others would subtract zeros).
+  // The columns of the reach in the dense pass's order (the others would subtract zeros).
   std::sort(reach_.begin(), reach_.end());
   for (int k : reach_) in_reach_[static_cast<std::size_t>(k)] = 0;
   lower_.forward_on(w, reach_);
-}
-
-void SparseRhsSolve::forward_sparse(const int* rows, const double* values, int count, std::vector<int>& index,
-                                    std::vector<double>& value) {
-  forward_on_reach(rows, values, count);
-  double* w = work_.data();
-  index.clear();
-  value.clear();
-  for (int k : reach_) {
-    if (w[k] != 0.0) {
-      index.push_back(k);
-      value.push_back(w[k]);
-    }
-    w[k] = 0.0;
-  }
+  take_reach(index, value);
 }
 
 void SparseRhsSolve::upper_transpose_sparse(const int* rows, const double* values, int count, std::vector<int>& index,
@@ -113,15 +105,7 @@ void SparseRhsSolve::upper_transpose_sparse(const int* rows, const double* value
   }
   upper_.transpose_reach(seeds_.data(), count, reach_);
   upper_.transpose_forward_on(g, reach_);
-  index.clear();
-  value.clear();
-  for (int k : reach_) {
-    if (g[k] != 0.0) {
-      index.push_back(k);
-      value.push_back(g[k]);
-    }
-    g[k] = 0.0;
-  }
+  take_reach(index, value);
 }
 
 void SparseRhsSolve::forward_dense(const double* b, double* f) const {
@@ -135,32 +119,6 @@ void SparseRhsSolve::forward_dense(const double* b, double* f) const {
 void SparseRhsSolve::backward_dense(double* f, double* x) const {
   upper_.backward(f);
   for (int k = 0; k < n_; ++k) x[col_perm_[static_cast<std::size_t>(k)]] = f[k];
-}
-
-void SparseRhsSolve::solve(const int* rows, const double* values, int count, double* x) {
-  forward_on_reach(rows, values, count);
-  // Backward over every column of U, then x(Q) = w.
-  double* w = work_.data();
-  upper_.backward(w);
-  for (int k = 0; k < n_; ++k) {
-    x[col_perm_[static_cast<std::size_t>(k)]] = w[k];
-    w[k] = 0.0;
-  }
-}
-
-void SparseRhsSolve::solve_dense(double* x) {
-  double* w = work_.data();
-  // w = (R^-1 b)(P), L^-1, U^-1, x(Q) = w: klu_solve's steps and arithmetic.
-  for (int k = 0; k < n_; ++k) {
-    const double b = x[row_perm_[static_cast<std::size_t>(k)]];
-    w[k] = scaled_ ? b / row_scale_[static_cast<std::size_t>(k)] : b;
-  }
-  lower_.forward(w);
-  upper_.backward(w);
-  for (int k = 0; k < n_; ++k) {
-    x[col_perm_[static_cast<std::size_t>(k)]] = w[k];
-    w[k] = 0.0;
-  }
 }
 
 }  // namespace staircase::sem

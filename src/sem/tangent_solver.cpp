@@ -25,8 +25,8 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 void TangentSolver::base_solve(Eigen::VectorXd& x) {
-  if (sparse_.ready()) sparse_.solve_dense(x.data());  // klu_solve's result, on the supernodes
-  else klu_solve(symbolic_, numeric_, static_cast<int>(size_), 1, x.data(), &common_);
+  // The explicit form's solve: only without supernodal factors (see implicit()).
+  klu_solve(symbolic_, numeric_, static_cast<int>(size_), 1, x.data(), &common_);
 }
 
 double TangentSolver::SparseColumn::dot(const double* x) const {
@@ -161,14 +161,10 @@ bool TangentSolver::update(const int* dofs, int count, const Eigen::MatrixXd& bl
     const Eigen::Index column = static_cast<Eigen::Index>(v_columns_.size()) - 1;
     if (column >= z_.cols()) z_.conservativeResize(size_, std::max<Eigen::Index>(16, 2 * z_.cols()));  // room ahead: no copy per rank
     double* z = z_.col(column).data();
-    if (sparse_.ready()) {
-      sparse_.solve(dofs, u.data(), count, z);  // straight into Z: no temporary of size n
-    } else {
-      Eigen::Map<Eigen::VectorXd> zc(z, size_);
-      zc.setZero();
-      for (int a = 0; a < count; ++a) zc[dofs[a]] += u[static_cast<std::size_t>(a)];
-      klu_solve(symbolic_, numeric_, static_cast<int>(size_), 1, z, &common_);
-    }
+    Eigen::Map<Eigen::VectorXd> zc(z, size_);
+    zc.setZero();
+    for (int a = 0; a < count; ++a) zc[dofs[a]] += u[static_cast<std::size_t>(a)];
+    klu_solve(symbolic_, numeric_, static_cast<int>(size_), 1, z, &common_);
     ++solves_;
   }
   const Eigen::Index r = static_cast<Eigen::Index>(v_columns_.size());

@@ -7,12 +7,12 @@
 // factorize), and each event adds the low-rank change of one contact's block (a status change alters a block
 // of rank 1 to 3). The Woodbury identity then gives
 //   K^-1 b = y - Z (I + V^T Z)^-1 V^T y,   y = K0^-1 b,   Z = K0^-1 U,
-// so an event costs a few sparse triangular solves (of right-hand sides with a few nonzeros:
-// SparseRhsSolve) and a small dense factorization instead of a sparse factorization. On the
-// supernodal factors (every network with one BTF block, that is every connected one) Z is not
-// formed: the implicit form below keeps the two sparse halves of each column instead, which saves
-// a backward pass over U per rank at the price of one per solve (at 4900 disks the solves took 1.2
-// instead of 1.6 to 2.4 s to q/P = 0.48, session 9). The caller decides when to refactorize
+// so an event costs a few triangular solves and a small dense factorization instead of a sparse
+// factorization. On the supernodal factors (SparseRhsSolve: every network with one BTF block, that
+// is every connected one) Z is not formed: the implicit form below keeps the two sparse halves of
+// each column instead, which saves a backward pass over U per rank at the price of one per solve
+// (at 4900 disks the solves took 1.2 instead of 1.6 to 2.4 s to q/P = 0.48, session 9). Without
+// them (KLU found several blocks) Z is formed by klu_solve. The caller decides when to refactorize
 // (rank() too large, or K0 too old).
 #include <chrono>
 #include <vector>

@@ -1,5 +1,5 @@
 // TangentSolver and SparseRhsSolve against direct solutions: the solve of a right-hand side with a
-// few nonzeros is klu_solve's, the low-rank (Woodbury) updates give the solution of the updated
+// few nonzeros through SparseRhsSolve's halves is klu_solve's, the low-rank (Woodbury) updates give the solution of the updated
 // matrix, and a refactorization reuses the pivots only where klu_factor would choose them again.
 #include <gtest/gtest.h>
 
@@ -66,6 +66,18 @@ struct KluFactors {
   klu_numeric* numeric = nullptr;
 };
 
+// K0^-1 b for a sparse b through the halves the implicit Woodbury form uses: the sparse forward
+// half (its nonzeros spread), then the dense backward half.
+Eigen::VectorXd sparse_rhs_solve(sem::SparseRhsSolve& sparse, const int* rows, const double* values, int count, int n) {
+  std::vector<int> index;
+  std::vector<double> value;
+  sparse.forward_sparse(rows, values, count, index, value);
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(n), x(n);
+  for (std::size_t q = 0; q < index.size(); ++q) f[index[q]] = value[q];
+  sparse.backward_dense(f.data(), x.data());
+  return x;
+}
+
 TEST(SparseRhsSolve, EqualsTheDenseRightHandSideSolveOfKlu) {
   auto k = lattice_matrix(30, 1.2, 0.3);
   const int n = static_cast<int>(k.rows());
@@ -75,12 +87,11 @@ TEST(SparseRhsSolve, EqualsTheDenseRightHandSideSolveOfKlu) {
   ASSERT_TRUE(sparse.extract(klu.numeric, klu.symbolic, &klu.common));
   for (int first : {0, 17, 311, 899 - 3}) {
     const int rows[3] = {first, first + 1, (first + 450) % n};
+    const double values[3] = {1.0, 2.0, 3.0};
     Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
-    for (int a = 0; a < 3; ++a) b[rows[a]] = 1.0 + a;
-    const Eigen::VectorXd dense = klu.solve(b);
-    Eigen::VectorXd x = b;
-    sparse.solve(x, rows, 3);
-    EXPECT_LE(relative_difference(x, dense), 1e-15) << "rows from " << first;
+    for (int a = 0; a < 3; ++a) b[rows[a]] = values[a];
+    const Eigen::VectorXd x = sparse_rhs_solve(sparse, rows, values, 3, n);
+    EXPECT_LE(relative_difference(x, klu.solve(b)), 1e-15) << "rows from " << first;
     EXPECT_LE((k * x - b).norm() / b.norm(), 1e-12);
   }
 }
@@ -112,6 +123,9 @@ void expect_same_bits(const Eigen::VectorXd& x, const Eigen::VectorXd& reference
   EXPECT_EQ(differing, 0);
 }
 
+// On factors with supernodes of three columns and more: the dense halves together are klu_solve to
+// the bit, the sparse forward half is the dense one on a sparse right-hand side (its nonzeros,
+// nothing else), and upper_transpose_sparse gives the g with v^T K0^-1 b = g . (L^-1 P R^-1 b).
 TEST(SparseRhsSolve, SupernodalSolvesAreKlusToTheBit) {
   auto k = block_lattice_matrix(18, 0.1);
   const int n = static_cast<int>(k.rows());
@@ -122,45 +136,19 @@ TEST(SparseRhsSolve, SupernodalSolvesAreKlusToTheBit) {
   // The runs the solves take: at least three columns on average.
   EXPECT_LE(3 * sparse.lower().supernodes(), n);
   EXPECT_LE(3 * sparse.upper().supernodes(), n);
-  for (int first : {0, 40, 500, n - 4}) {
-    const int rows[4] = {first, first + 1, first + 2, (first + n / 2) % n};
-    Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
-    for (int a = 0; a < 4; ++a) b[rows[a]] = 1.0 - 0.3 * a;
-    const Eigen::VectorXd reference = klu.solve(b);
-    Eigen::VectorXd x = b;
-    sparse.solve(x, rows, 4);
-    expect_same_bits(x, reference);
-    EXPECT_LE((k * x - b).norm() / b.norm(), 1e-12);
-  }
-  Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -2.0, 1.0);
-  const Eigen::VectorXd reference = klu.solve(b);
-  Eigen::VectorXd x = b;
-  sparse.solve_dense(x.data());
-  expect_same_bits(x, reference);
-  EXPECT_LE((k * x - b).norm() / b.norm(), 1e-12);
-}
-
-// The halves the implicit Woodbury form keeps: forward_sparse is forward_dense on a sparse right-hand
-// side (its nonzeros, nothing else), forward then backward is the solve to the bit, and
-// upper_transpose_sparse gives the g with v^T K0^-1 b = g . (L^-1 P R^-1 b) for every b.
-TEST(SparseRhsSolve, SparseHalvesAgreeWithTheDenseSolve) {
-  auto k = block_lattice_matrix(18, 0.1);
-  const int n = static_cast<int>(k.rows());
-  KluFactors klu(k);
-  ASSERT_NE(klu.numeric, nullptr);
-  sem::SparseRhsSolve sparse;
-  ASSERT_TRUE(sparse.extract(klu.numeric, klu.symbolic, &klu.common));
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -2.0, 1.0);
   Eigen::VectorXd f(n), x(n);
   sparse.forward_dense(b.data(), f.data());
   Eigen::VectorXd f_copy = f;
   sparse.backward_dense(f_copy.data(), x.data());
   expect_same_bits(x, klu.solve(b));
+  EXPECT_LE((k * x - b).norm() / b.norm(), 1e-12);
   for (int first : {0, 40, 500, n - 4}) {
     const int rows[4] = {first, first + 1, first + 2, (first + n / 2) % n};
     const double values[4] = {1.0, -0.7, 0.4, 2.0};
     Eigen::VectorXd dense = Eigen::VectorXd::Zero(n);
     for (int a = 0; a < 4; ++a) dense[rows[a]] = values[a];
+    expect_same_bits(sparse_rhs_solve(sparse, rows, values, 4, n), klu.solve(dense));
     Eigen::VectorXd expected(n);
     sparse.forward_dense(dense.data(), expected.data());
     std::vector<int> index;
@@ -202,6 +190,38 @@ TEST(TangentSolver, LowRankUpdatesSolveTheUpdatedMatrix) {
   Eigen::VectorXd unit = Eigen::VectorXd::Zero(n);
   unit[n - 1] = 2.5;
   EXPECT_LE(relative_difference(solver.solve_unit(n - 1, 2.5), direct_solve(k, unit)), 1e-12);
+}
+
+// A matrix that KLU splits into two diagonal blocks coupled one way (two lattices, the first loaded
+// by the second only): no supernodal factors, so the updates take the explicit form (Z formed by
+// klu_solve), which must solve the updated matrix as well.
+TEST(TangentSolver, LowRankUpdatesSolveTheUpdatedMatrixWithoutSupernodalFactors) {
+  const auto block = lattice_matrix(10, 1.1, 0.2);
+  const int m = static_cast<int>(block.rows()), n = 2 * m;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int col = 0; col < m; ++col)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(block, col); it; ++it) {
+      t.emplace_back(static_cast<int>(it.row()), col, it.value());
+      t.emplace_back(m + static_cast<int>(it.row()), m + col, it.value());
+    }
+  for (int i = 0; i < m; i += 7) t.emplace_back(i, m + (i * 3) % m, -0.5);  // block 1 feels block 2 only
+  Eigen::SparseMatrix<double> k0(n, n);
+  k0.setFromTriplets(t.begin(), t.end());
+  k0.makeCompressed();
+  sem::TangentSolver solver;
+  ASSERT_TRUE(solver.factorize(k0, false));
+  const int dofs[3] = {5, 6, m + 40};  // a "contact" joining the blocks both ways
+  Eigen::MatrixXd change(3, 3);
+  change << 0.9, -0.2, -0.6, -0.2, 0.5, 0.1, -0.6, 0.1, 0.7;
+  ASSERT_TRUE(solver.update(dofs, 3, change));
+  Eigen::SparseMatrix<double> k = k0;
+  for (int a = 0; a < 3; ++a)
+    for (int c = 0; c < 3; ++c) k.coeffRef(dofs[a], dofs[c]) += change(a, c);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k, b)), 1e-12);
+  Eigen::VectorXd unit = Eigen::VectorXd::Zero(n);
+  unit[3] = -1.5;
+  EXPECT_LE(relative_difference(solver.solve_unit(3, -1.5), direct_solve(k, unit)), 1e-12);
 }
 
 TEST(TangentSolver, RefactorizesWithTheSamePivotsOnlyWhenKluWouldChooseThem) {
