@@ -24,6 +24,7 @@
 #include "staircase/experiment/protocol_config.hpp"
 #include "staircase/analysis/bulk_measures.hpp"
 #include "staircase/experiment/progress_line.hpp"
+#include "staircase/analysis/stair_detection.hpp"
 #include "staircase/experiment/state_summary.hpp"
 #include "staircase/experiment/state_columns.hpp"
 #include "staircase/experiment/unload_points.hpp"
@@ -256,6 +257,12 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
         reason = outcome.reason;
         summary_extra["increments"] = outcome.increments;
         summary_extra["last_equilibrium_q_over_p"] = outcome.last_equilibrium_q / pressure;
+        // Where regime I ends in the DEM: the arbiter of the SEM's q1 on the same sample.
+        const auto stair = analysis::first_stair_of_curve(curve.text(), c.real("test.stair_ratio"));
+        summary_extra["first_stair_q_over_p"] = stair.found ? nlohmann::json(stair.q) : nlohmann::json(nullptr);
+        summary_extra["before_first_stair_q_over_p"] = stair.found ? nlohmann::json(stair.q_before) : nlohmann::json(nullptr);
+        summary_extra["first_stair_step_ratio"] =
+            stair.found ? nlohmann::json(stair.strain_step / stair.typical_step) : nlohmann::json(nullptr);
       } else {
         loading::SrcDef def;
         def.pressure = pressure;

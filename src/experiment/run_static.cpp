@@ -190,6 +190,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       extra["status_flips"] = outcome.status_flips;
       extra["status_enumerations"] = outcome.status_enumerations;
       extra["ambiguous_statuses"] = outcome.ambiguous_statuses;
+      extra["status_lcp_solves"] = outcome.lcp_solves;
       extra["low_rank_updates"] = outcome.low_rank_updates;
       extra["sem_solves"] = outcome.solves;
       extra["sem_corrections"] = outcome.corrections;

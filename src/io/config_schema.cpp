@@ -116,6 +116,10 @@ const std::vector<KeyInfo>& config_schema() {
        "sem: q1 is declared when the axial compliance exceeds this many times its initial value, or when a "
        "grain moves this many times as much as the axial wall along the response (a local mechanism)",
        {}, true},
+      {"test.stair_ratio", T::real, "-", 5.0, 5.0,
+       "biaxial_sic: the first stair (summary first_stair_q_over_p) is the first increment whose axial strain "
+       "step exceeds this many times the median step of the 10 increments before it",
+       {}, true},
       {"test.pyramid_faces", T::integer, "-", 8LL, 8LL,
        "yield, 3D: faces of the pyramid inscribed in the Coulomb cone (q_u is then a lower bound; the "
        "circumscribed pyramid gives qu_over_p_upper)", {}, true},

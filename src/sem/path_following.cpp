@@ -12,6 +12,8 @@
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/sem/equilibrium_correction.hpp"
 #include "staircase/sem/fixed_pattern_assembly.hpp"
+#include "staircase/sem/lemke.hpp"
+#include "staircase/sem/rate_complementarity.hpp"
 #include "staircase/sem/tangent_solver.hpp"
 
 namespace staircase::sem {
@@ -679,6 +681,92 @@ class PathFollower {
     return e;
   }
 
+  // The statuses of the contacts on their cone decided at once, as the linear complementarity
+  // problem they form (rate_complementarity.hpp), by Lemke's method: a complete pivoting method
+  // where the flips of the iteration below cycle or stall. The contacts at the apex keep the
+  // statuses they have, then take the ones their check asks for, a few rounds at most. False, with
+  // the statuses as they were, when the LCP ends on a ray or the statuses it gives leave K singular.
+  bool complementarity_response(double direction, Eigen::VectorXd& u, std::string& note) {
+    const std::vector<ContactStatus> saved_status = net_.status;
+    const std::vector<double> saved_sign = net_.slide_sign, saved_force = net_.tangential_force;
+    auto restore_statuses = [&] {
+      net_.status = saved_status;
+      net_.slide_sign = saved_sign;
+      net_.tangential_force = saved_force;
+    };
+    for (int round = 0; round < 4; ++round) {
+      ++lcp_solves_;
+      std::vector<SlidingCandidate> candidates;
+      for (std::size_t c = 0; c < net_.size(); ++c) {
+        if (net_.status[c] == ContactStatus::open || !in_network(c) || net_.friction[c] == 0.0) continue;
+        const auto& g = geometry(c);
+        if (at_apex(c, g)) continue;
+        if (net_.status[c] != ContactStatus::sliding && !on_cone(c, g)) continue;
+        const double sign = net_.status[c] == ContactStatus::sliding ? net_.slide_sign[c]
+                                                                      : (net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0);
+        const auto k = contact_stiffness(s_, net_, c, g.overlap);
+        candidates.push_back({c, sign, net_.friction[c], k.normal, k.tangential});
+        net_.status[c] = ContactStatus::sticking;
+        net_.slide_sign[c] = sign;
+      }
+      if (!factor()) {
+        restore_statuses();
+        note = " (the tangent with every contact on its cone sticking is singular)";
+        return false;
+      }
+      const Eigen::VectorXd base = response(direction);
+      ++status_iterations_;
+      geometry(0);
+      const RateLcp lcp = assemble_rate_lcp(net_, geometry_cache_, candidates, associated(), base,
+                                            [&](const Eigen::VectorXd& r) { return solver_.solve(r); });
+      const LcpResult solution = solve_lcp_lemke(lcp.m, lcp.q);
+      if (solution.status != LcpStatus::solved) {
+        restore_statuses();
+        note = fmt::format(" (Lemke's method on the {} contacts on their cone: {} after {} pivots)", candidates.size(),
+                           to_string(solution.status), solution.pivots);
+        return false;
+      }
+      for (std::size_t k = 0; k < candidates.size(); ++k) {
+        if (!(solution.z[static_cast<Eigen::Index>(k)] > 0.0)) continue;
+        const std::size_t c = candidates[k].contact;
+        net_.status[c] = ContactStatus::sliding;
+        net_.tangential_force[c] = candidates[k].sign * net_.friction[c] * normal_force(s_, net_, c, geometry(c));
+      }
+      if (!factor()) {
+        restore_statuses();
+        note = " (the statuses of the complementarity solution leave the tangent singular)";
+        return false;
+      }
+      u = response(direction);
+      ++status_iterations_;
+      if (!u.allFinite()) {
+        restore_statuses();
+        note = " (the statuses of the complementarity solution leave the tangent singular)";
+        return false;
+      }
+      contact_increments(u, dn_, dt_);
+      std::vector<Flip> flips;
+      for (std::size_t c = 0; c < net_.size(); ++c) {
+        if (net_.status[c] == ContactStatus::open && !in_network(c)) continue;
+        Flip f{c, net_.status[c], net_.slide_sign[c], 0.0};
+        if (status_check(c, geometry(c), f.status, f.sign) > 0.0) flips.push_back(f);
+      }
+      if (flips.empty()) return true;
+      for (const Flip& f : flips) {
+        if (f.status == ContactStatus::open) {
+          open_contact(f.contact, geometry(f.contact));
+        } else {
+          net_.status[f.contact] = f.status;
+          net_.slide_sign[f.contact] = f.sign;
+        }
+      }
+      prune_rattlers();
+      note = fmt::format(" ({} contacts inconsistent after the complementarity solution)", flips.size());
+    }
+    restore_statuses();
+    return false;
+  }
+
   // Solves for the response to a unit dq with statuses made consistent with it (SPEC 7.2, 7.3).
   bool consistent_response(double direction, Eigen::VectorXd& u, std::string& failure) {
     std::vector<int> flipped(net_.size(), 0);
@@ -693,13 +781,17 @@ class PathFollower {
     }
     for (int iteration = 0; iteration < kMaxStatusIterations; ++iteration) {
       if (!factor()) {
-        failure = "singular consistent system (the factorization found no pivot)";
+        std::string note;
+        if (complementarity_response(direction, u, note)) return true;
+        failure = "singular consistent system (the factorization found no pivot)" + note;
         return false;
       }
       u = response(direction);
       ++status_iterations_;
       if (!u.allFinite()) {
-        failure = "singular consistent system (non-finite response)";
+        std::string note;
+        if (complementarity_response(direction, u, note)) return true;
+        failure = "singular consistent system (non-finite response)" + note;
         return false;
       }
       contact_increments(u, dn_, dt_);
@@ -786,7 +878,9 @@ class PathFollower {
       if (std::any_of(flips.begin(), flips.end(), [](const Flip& f) { return f.status == ContactStatus::open; }))
         prune_rattlers();
     }
-    failure = fmt::format("no consistent set of contact statuses after {} iterations{}", kMaxStatusIterations, cycle_note);
+    std::string note;
+    if (complementarity_response(direction, u, note)) return true;
+    failure = fmt::format("no consistent set of contact statuses after {} iterations{}{}", kMaxStatusIterations, cycle_note, note);
     return false;
   }
 
@@ -1197,27 +1291,42 @@ class PathFollower {
     return {sliding, open};
   }
 
-  // Grains that left the network carry no force: where a network grain has since pressed into one
-  // of them, it is pushed back to touching (with zero force), as the grain would be moved away
-  // freely in a quasistatic process. Only the contacts of the initial network are looked at.
+  // Grains outside the network carry no force: where the network's motion has pressed one into a
+  // grain or a wall (a rattler in a cage that shrinks, or a grain that left the network), it is
+  // pushed back to touching, as it would be moved away freely in a quasistatic process. The DEM's
+  // candidate pairs are the ones looked at (the path moves the grains by far less than their skin).
+  // An overlap left after the passes is a contact that the network lacks: the DEM's view of the
+  // state counts it as created (curve.csv contacts_created).
   void settle_detached_grains() {
     auto& p = s_.particles;
+    const auto& pairs = s_.pairs;
+    const auto& walls = s_.wall_contacts;
     for (int pass = 0; pass < 4; ++pass) {
       bool moved = false;
-      for (std::size_t c = 0; c < net_.size(); ++c) {
-        if (net_.status[c] != ContactStatus::open) continue;
-        const std::uint32_t i = net_.grain_i[c];
-        const bool wall = net_.is_wall(c);
-        const bool detached_i = !net_.in_network[i];
-        const bool detached_j = !wall && !net_.in_network[net_.grain_j[c]];
+      for (std::size_t k = 0; k < pairs.size(); ++k) {
+        const std::uint32_t i = pairs.i[k], j = pairs.j[k];
+        const bool detached_i = !net_.in_network[i], detached_j = !net_.in_network[j];
         if (!detached_i && !detached_j) continue;
-        const auto g = contact_geometry(s_, net_, c);
-        if (!(g.overlap > 0.0)) continue;
-        const double share_i = wall ? 1.0 : (detached_i && detached_j ? 0.5 : (detached_i ? 1.0 : 0.0));
+        const Vec<2> branch(p.x[0][j] - p.x[0][i], p.x[1][j] - p.x[1][i]);
+        const double distance = branch.norm();
+        const double overlap = p.radius[i] + p.radius[j] - distance;
+        if (!(overlap > 0.0) || !(distance > 0.0)) continue;
+        const Vec<2> normal = branch / distance;
+        const double share_i = detached_i && detached_j ? 0.5 : (detached_i ? 1.0 : 0.0);
         for (int a = 0; a < 2; ++a) {
-          p.x[a][i] -= share_i * g.overlap * g.normal[a];
-          if (!wall) p.x[a][net_.grain_j[c]] += (1.0 - share_i) * g.overlap * g.normal[a];
+          p.x[a][i] -= share_i * overlap * normal[a];
+          p.x[a][j] += (1.0 - share_i) * overlap * normal[a];
         }
+        moved = true;
+      }
+      for (std::size_t k = 0; k < walls.size(); ++k) {
+        const std::uint32_t g = walls.particle[k];
+        if (net_.in_network[g]) continue;
+        const int axis = walls.wall[k] / 2;
+        const bool upper = walls.wall[k] % 2 == 1;
+        const double overlap = upper ? p.x[axis][g] + p.radius[g] - s_.cell.h(axis, axis) : p.radius[g] - p.x[axis][g];
+        if (!(overlap > 0.0)) continue;
+        p.x[axis][g] += upper ? -overlap : overlap;
         moved = true;
       }
       if (!moved) return;
@@ -1225,8 +1334,13 @@ class PathFollower {
     }
   }
 
+  // The DEM's view of a state of the path (its equilibrium criterion, the saved sample) sees the
+  // axial wall at the load of the path.
+  void set_wall_targets() { s_.cell.driver[1].target_stress = def_.pressure + q_; }
+
   void record(const SemObserver& on_record, bool unloading) {
     last_recorded_q_ = q_;
+    set_wall_targets();
     settle_detached_grains();
     write_back(s_, net_);
     dynamics::evaluate_forces(s_);
@@ -1263,9 +1377,11 @@ class PathFollower {
     out.status_flips = status_flips_;
     out.status_enumerations = status_enumerations_;
     out.ambiguous_statuses = ambiguous_statuses_;
+    out.lcp_solves = lcp_solves_;
     out.stiffness_history.assign(stiffness_history_.begin(), stiffness_history_.end());
     out.q_history.assign(q_history_.begin(), q_history_.end());
     out.energy = ledger_.balance(s_, net_);
+    set_wall_targets();
     settle_detached_grains();
     write_back(s_, net_);
     dynamics::evaluate_forces(s_);
@@ -1297,7 +1413,7 @@ class PathFollower {
   ChordStepControl chord_control_{0.0, 0.0};
   long long corrections_ = 0;
   long long events_ = 0, status_flips_ = 0, status_iterations_ = 0, flicker_openings_ = 0;
-  long long status_enumerations_ = 0, ambiguous_statuses_ = 0, expelled_grains_ = 0;
+  long long status_enumerations_ = 0, ambiguous_statuses_ = 0, expelled_grains_ = 0, lcp_solves_ = 0;
   std::vector<double> dn_, dt_;
   mutable std::vector<ContactGeometry<2>> geometry_cache_;
   mutable std::vector<double> overlap_cache_;  // their overlaps, for the energy ledger

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# SEM's q1 against the first stair of SIC DEM on the same 2D samples (docs/theory.md 10.3.3): for
+# each N and seed, prepares a sample (examples/prepare-2d.toml, cached under OUT), follows the SEM
+# path to q1 (examples/sem-2d.toml), then runs the SIC DEM test (examples/biaxial-sic-2d.toml,
+# dq = 1e-3 P) from the same sample to q1 + MARGIN, and prints q1, the DEM's first stair (summary
+# first_stair_q_over_p, test.stair_ratio), their difference, the relative difference of eps_1 at
+# 0.8 q1, and the wall times of both.
+#   bench/q1_dem_check.sh [build-dir] N seed [seed ...]
+#   MARGIN=0.06 (how far past q1 the DEM goes), OUT=out/q1-dem, THREADS=1
+set -euo pipefail
+build=${1:-build}
+n=${2:-256}
+shift 2 || true
+seeds=("$@")
+[ ${#seeds[@]} -gt 0 ] || seeds=(1 2 3)
+bin="$build/apps/staircase/staircase"
+out=${OUT:-out/q1-dem}
+margin=${MARGIN:-0.06}
+threads=${THREADS:-1}
+mkdir -p "$out"
+json() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); v=d.get(sys.argv[2]); print('nan' if v is None else v)" "$@"; }
+printf "%6s %6s %8s %10s %8s %10s %9s %9s  %s\n" N seed q1/P stair/P diff eps1@0.8q1 sem_s dem_s q1_reason
+for seed in "${seeds[@]}"; do
+  tag="$n-$seed"
+  sample="$out/prepared-$tag/final.sample"
+  [ -f "$sample" ] || "$bin" run examples/prepare-2d.toml --out "$out/prepared-$tag" --set sample.n="$n" \
+      --set sample.seed="$seed" --set integration.threads="$threads" --set output.progress=off > /dev/null
+  "$bin" run examples/sem-2d.toml --out "$out/sem-$tag" --set sample.from="$sample" --set output.progress=off > /dev/null || true
+  q1=$(json "$out/sem-$tag/summary.json" q1_over_p)
+  q_dem=$(/usr/bin/python3 -c "print(round($q1 + $margin, 3))")
+  "$bin" run examples/biaxial-sic-2d.toml --out "$out/sic-$tag" --set sample.from="$sample" \
+      --set test.max_q_over_p="$q_dem" --set integration.threads="$threads" --set output.progress=off > /dev/null || true
+  /usr/bin/python3 - "$out/sem-$tag" "$out/sic-$tag" "$n" "$seed" <<'EOF'
+import csv, json, sys
+sem_dir, sic_dir, n, seed = sys.argv[1:5]
+sem, sic = json.load(open(sem_dir + "/summary.json")), json.load(open(sic_dir + "/summary.json"))
+def curve(d):
+    rows = [r for r in csv.DictReader(open(d + "/curve.csv")) if r["stage"] == "loading"]
+    return [float(r["q_over_p"]) for r in rows], [float(r["eps_1"]) for r in rows]
+def at(q, e, x):
+    for k in range(1, len(q)):
+        if q[k - 1] <= x <= q[k]:
+            return e[k - 1] + (e[k] - e[k - 1]) * (x - q[k - 1]) / (q[k] - q[k - 1])
+    return float("nan")
+q1 = sem["q1_over_p"]
+stair = sic.get("first_stair_q_over_p")
+x = 0.8 * q1
+e_sem, e_dem = at(*curve(sem_dir), x), at(*curve(sic_dir), x)
+print(f"{int(n):6d} {int(seed):6d} {q1:8.4f} {stair if stair is not None else float('nan'):10.4f} "
+      f"{(stair - q1) if stair is not None else float('nan'):8.4f} {(e_sem - e_dem) / e_dem:10.2e} "
+      f"{sem['sem_seconds']:9.2f} {sic['wall_seconds']:9.1f}  {sem['q1_reason'][:90]}")
+EOF
+done

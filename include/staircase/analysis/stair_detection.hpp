@@ -1,0 +1,32 @@
+#pragma once
+// The first stair of a stress-controlled loading curve (SIC DEM, docs/theory.md 9.8): the first
+// increment whose axial strain step exceeds `ratio` times the typical step of the increments just
+// before it (their median over `window` increments). In regime I the steps of equal load increments
+// change slowly (the type I response is smooth: successive steps differ by a few per cent); a
+// rearrangement of the network shows as a step many times larger. The median, not the previous
+// step alone, so that a small jump just before the stair does not hide it.
+//
+// The stair happens within the increment (q_before, q]: the SEM's q1 on the same sample, the last
+// load of a stable equilibrium of the network, is to be compared with q_before.
+#include <string_view>
+#include <vector>
+
+namespace staircase::analysis {
+
+struct FirstStair {
+  bool found = false;
+  double q = 0.0;            // the load of the increment that jumps
+  double q_before = 0.0;     // the load of the last state before it
+  double strain_step = 0.0;  // its axial strain step
+  double typical_step = 0.0; // the median step of the increments before it
+};
+
+// q and eps_1 of the loading branch, in order (at least window + 2 rows for a stair to be found).
+FirstStair first_stair(const std::vector<double>& q, const std::vector<double>& eps_1, double ratio = 5.0,
+                       int window = 10);
+
+// The same on the first loading branch of a curve.csv text (columns q_over_p, eps_1 and stage;
+// the rows of stage "loading" up to the first other stage). q in units of P, as the column.
+FirstStair first_stair_of_curve(std::string_view csv, double ratio = 5.0, int window = 10);
+
+}  // namespace staircase::analysis

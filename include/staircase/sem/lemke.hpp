@@ -1,0 +1,45 @@
+#pragma once
+// Lemke's complementary pivoting method for the linear complementarity problem LCP(q, M):
+//
+//     find z >= 0 with w = q + M z >= 0 and w . z = 0.
+//
+// The method follows a path of almost-complementary basic solutions of the augmented system
+// w = q + M z + d z0 (d > 0 the covering vector, z0 >= 0 an artificial variable), starting where z0
+// is just large enough to make every w non-negative and pivoting until z0 leaves the basis (a
+// solution) or the entering column has no positive entry (a secondary ray). Ties of the ratio test
+// are broken lexicographically, so the path cannot cycle on degenerate problems.
+//
+// What a ray says depends on M: for a copositive-plus M (any positive semi-definite M, or any M whose
+// symmetric part is) a ray proves that no solution exists; for a P-matrix (every principal minor
+// positive) there is exactly one solution and Lemke finds it. In general the method may end on a ray
+// although a solution exists; callers that need a decision for such M report the ray as what it is.
+//
+// Dense: the tableau has m rows and 2m + 2 columns; each pivot costs O(m^2).
+#include <string>
+
+#include <Eigen/Core>
+
+namespace staircase::sem {
+
+enum class LcpStatus { solved, ray, iteration_limit };
+
+struct LcpResult {
+  LcpStatus status = LcpStatus::iteration_limit;
+  Eigen::VectorXd z;      // the solution (status solved)
+  Eigen::VectorXd w;      // q + M z
+  int pivots = 0;
+  double residual = 0.0;  // largest of |min(w_i, z_i)| and |w - q - M z|, relative to the scale of q
+};
+
+struct LcpOptions {
+  int max_pivots = 0;             // 0: 50 m + 100
+  double pivot_tolerance = 1e-11; // entries below this (relative to the column's largest) are no pivot
+};
+
+// The covering vector is d = 1 after a scaling of the rows and columns of M to unit diagonal where
+// the diagonal is positive (the solution set is invariant under positive diagonal scalings).
+LcpResult solve_lcp_lemke(const Eigen::MatrixXd& m, const Eigen::VectorXd& q, const LcpOptions& options = {});
+
+const char* to_string(LcpStatus status);
+
+}  // namespace staircase::sem

@@ -1,0 +1,156 @@
+#include "staircase/sem/lemke.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace staircase::sem {
+namespace {
+
+// Variables of the tableau: w_0..w_{m-1}, z_0..z_{m-1}, then z0.
+class Tableau {
+ public:
+  Tableau(const Eigen::MatrixXd& m, const Eigen::VectorXd& q) : n_(static_cast<int>(q.size())) {
+    t_ = Eigen::MatrixXd::Zero(n_, 2 * n_ + 1);
+    t_.leftCols(n_).setIdentity();
+    t_.middleCols(n_, n_) = -m;
+    t_.col(2 * n_).setConstant(-1.0);
+    rhs_ = q;
+    basic_.resize(n_);
+    for (int i = 0; i < n_; ++i) basic_[i] = i;
+  }
+
+  int artificial() const { return 2 * n_; }
+  int complement(int variable) const { return variable < n_ ? variable + n_ : variable - n_; }
+
+  // The row whose basic variable leaves when `column` enters, by the lexicographic minimum ratio
+  // (-1: no positive entry, a ray).
+  int leaving_row(int column, double tolerance) const {
+    const Eigen::VectorXd a = t_.col(column);
+    const double scale = a.cwiseAbs().maxCoeff();
+    if (!(scale > 0.0)) return -1;
+    std::vector<int> rows;
+    double best = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      if (!(a[i] > tolerance * scale)) continue;
+      const double ratio = rhs_[i] / a[i];
+      if (rows.empty() || ratio < best - 1e-12 * (1.0 + std::abs(best))) {
+        rows.assign(1, i);
+        best = ratio;
+      } else if (ratio <= best + 1e-12 * (1.0 + std::abs(best))) {
+        rows.push_back(i);
+      }
+    }
+    if (rows.empty()) return -1;
+    for (int i : rows)
+      if (basic_[i] == artificial()) return i;  // z0 leaves: the path ends on a solution
+    // Ties: the lexicographically smallest row of B^-1 / a_i (the w columns hold B^-1).
+    for (int k = 0; k < n_ && rows.size() > 1; ++k) {
+      double smallest = 0.0;
+      std::vector<int> kept;
+      for (int i : rows) {
+        const double v = t_(i, k) / a[i];
+        if (kept.empty() || v < smallest - 1e-14) {
+          kept.assign(1, i);
+          smallest = v;
+        } else if (v <= smallest + 1e-14) {
+          kept.push_back(i);
+        }
+      }
+      rows.swap(kept);
+    }
+    return rows.front();
+  }
+
+  // Pivots `column` into the basis at `row`; returns the variable that left.
+  int pivot(int row, int column) {
+    const double p = t_(row, column);
+    t_.row(row) /= p;
+    rhs_[row] /= p;
+    for (int i = 0; i < n_; ++i) {
+      if (i == row) continue;
+      const double f = t_(i, column);
+      if (f == 0.0) continue;
+      t_.row(i) -= f * t_.row(row);
+      rhs_[i] -= f * rhs_[row];
+    }
+    const int left = basic_[row];
+    basic_[row] = column;
+    return left;
+  }
+
+  // The z part of the current basic solution.
+  Eigen::VectorXd z() const {
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(n_);
+    for (int i = 0; i < n_; ++i)
+      if (basic_[i] >= n_ && basic_[i] < 2 * n_) z[basic_[i] - n_] = std::max(0.0, rhs_[i]);
+    return z;
+  }
+
+ private:
+  int n_;
+  Eigen::MatrixXd t_;
+  Eigen::VectorXd rhs_;
+  std::vector<int> basic_;
+};
+
+}  // namespace
+
+const char* to_string(LcpStatus status) {
+  switch (status) {
+    case LcpStatus::solved: return "solved";
+    case LcpStatus::ray: return "secondary ray";
+    case LcpStatus::iteration_limit: return "pivot limit";
+  }
+  return "?";
+}
+
+LcpResult solve_lcp_lemke(const Eigen::MatrixXd& m, const Eigen::VectorXd& q, const LcpOptions& options) {
+  const int n = static_cast<int>(q.size());
+  LcpResult result;
+  result.z = Eigen::VectorXd::Zero(n);
+  result.w = q;
+  if (n == 0 || q.minCoeff() >= 0.0) {
+    result.status = LcpStatus::solved;
+    return result;
+  }
+  // Scaling to unit diagonal: w' = S w, z = S z', M' = S M S, q' = S q.
+  Eigen::VectorXd s(n);
+  for (int i = 0; i < n; ++i) s[i] = m(i, i) > 0.0 ? 1.0 / std::sqrt(m(i, i)) : 1.0;
+  const Eigen::MatrixXd scaled = s.asDiagonal() * m * s.asDiagonal();
+  const Eigen::VectorXd scaled_q = s.cwiseProduct(q);
+
+  Tableau t(scaled, scaled_q);
+  const int max_pivots = options.max_pivots > 0 ? options.max_pivots : 50 * n + 100;
+  // First pivot: z0 enters at the row of the most negative q, the smallest z0 that makes every w >= 0.
+  int row = 0;
+  for (int i = 1; i < n; ++i)
+    if (scaled_q[i] < scaled_q[row]) row = i;
+  int entering = t.complement(t.pivot(row, t.artificial()));
+  result.pivots = 1;
+  result.status = LcpStatus::iteration_limit;
+  while (result.pivots < max_pivots) {
+    row = t.leaving_row(entering, options.pivot_tolerance);
+    if (row < 0) {
+      result.status = LcpStatus::ray;
+      break;
+    }
+    const int left = t.pivot(row, entering);
+    ++result.pivots;
+    if (left == t.artificial()) {
+      result.status = LcpStatus::solved;
+      break;
+    }
+    entering = t.complement(left);
+  }
+  if (result.status != LcpStatus::solved) return result;
+  result.z = s.cwiseProduct(t.z());
+  result.w = q + m * result.z;
+  const double scale = q.cwiseAbs().maxCoeff() + 1e-300;
+  double residual = 0.0;
+  for (int i = 0; i < n; ++i) residual = std::max(residual, std::abs(std::min(result.w[i], result.z[i] * m.col(i).cwiseAbs().maxCoeff())));
+  result.residual = residual / scale;
+  return result;
+}
+
+}  // namespace staircase::sem
