@@ -116,6 +116,10 @@ const std::vector<KeyInfo>& config_schema() {
        "sem: q1 is declared when the axial compliance exceeds this many times its initial value, or when a "
        "grain moves this many times as much as the axial wall along the response (a local mechanism)",
        {}, true},
+      {"test.sem_gap_pairs", T::real, "-", 1.0e-2, 1.0e-2,
+       "sem, non-associated: pairs of network grains (and grains and walls) closer than this many largest "
+       "diameters join the network as open contacts and close when their gap does (contact creation); 0: none",
+       {}, false, true},
       {"test.stair_ratio", T::real, "-", 5.0, 5.0,
        "biaxial_sic: the first stair (summary first_stair_q_over_p) is the first increment whose axial strain "
        "step exceeds this many times the median step of the 10 increments before it",

@@ -154,7 +154,39 @@ ContactNetwork<D> build_network(const dynamics::System<D>& s, const NetworkOptio
     push(g, 0, s.wall_contacts.wall[k], {}, k, s.wall_contacts.history, s.contact.wall_friction_coefficient,
          s.particles.radius[g]);
   }
+  // Pairs about to touch, open with their gap (h_p = 0: they close at h = 0); a touching pair
+  // below the force threshold is open at the apex (h_p = h).
+  const std::size_t pressing = net.size();
+  if (options.gap_pairs > 0.0) {
+    for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+      const auto i = s.pairs.i[k], j = s.pairs.j[k];
+      if (pf[k] > threshold || !net.in_network[i] || !net.in_network[j]) continue;
+      std::array<std::int8_t, D> image;
+      for (int a = 0; a < D; ++a) image[a] = s.pairs.image[a][k];
+      Vec<D> shift;
+      for (int a = 0; a < D; ++a) shift[a] = image[a];
+      const double gap = (s.particles.position(j) - s.particles.position(i) + s.cell.h * shift).norm() -
+                         s.particles.radius[i] - s.particles.radius[j];
+      if (!(gap < options.gap_pairs)) continue;
+      push(i, j, -1, image, k, s.pairs.history, s.contact.friction_coefficient, s.pairs.effective_radius[k]);
+    }
+    for (std::size_t k = 0; k < s.wall_contacts.size(); ++k) {
+      const auto g = s.wall_contacts.particle[k];
+      if (wf[k] > threshold || !net.in_network[g]) continue;
+      const int axis = s.wall_contacts.wall[k] / 2;
+      const bool upper = s.wall_contacts.wall[k] % 2 == 1;
+      const double gap = (upper ? s.cell.h(axis, axis) - s.particles.x[axis][g] : s.particles.x[axis][g]) - s.particles.radius[g];
+      if (!(gap < options.gap_pairs)) continue;
+      push(g, 0, s.wall_contacts.wall[k], {}, k, s.wall_contacts.history, s.contact.wall_friction_coefficient,
+           s.particles.radius[g]);
+    }
+  }
   number_dofs(s, net, options);
+  for (std::size_t c = pressing; c < net.size(); ++c) {
+    net.status[c] = ContactStatus::open;
+    net.tangential_force_3d[c] = Vec<D>::Zero();
+    net.plastic_overlap[c] = std::max(0.0, contact_geometry(s, net, c).overlap);
+  }
   // 2D: the tangential force as a signed scalar along t.
   if constexpr (D == 2) {
     for (std::size_t c = 0; c < net.size(); ++c) {

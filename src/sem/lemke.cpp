@@ -79,6 +79,16 @@ class Tableau {
     return left;
   }
 
+  // The z part of the ray along which `column` enters with no positive entry to stop it: the
+  // entering variable grows by 1, each basic variable by -(its entry).
+  Eigen::VectorXd ray(int column) const {
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(n_);
+    if (column >= n_ && column < 2 * n_) z[column - n_] = 1.0;
+    for (int i = 0; i < n_; ++i)
+      if (basic_[i] >= n_ && basic_[i] < 2 * n_) z[basic_[i] - n_] = std::max(0.0, -t_(i, column));
+    return z;
+  }
+
   // The z part of the current basic solution.
   Eigen::VectorXd z() const {
     Eigen::VectorXd z = Eigen::VectorXd::Zero(n_);
@@ -133,6 +143,7 @@ LcpResult solve_lcp_lemke(const Eigen::MatrixXd& m, const Eigen::VectorXd& q, co
     row = t.leaving_row(entering, options.pivot_tolerance);
     if (row < 0) {
       result.status = LcpStatus::ray;
+      result.ray = s.cwiseProduct(t.ray(entering));
       break;
     }
     const int left = t.pivot(row, entering);

@@ -102,6 +102,8 @@ class PathFollower {
     for (auto& a : s.particles.w) std::fill(a.begin(), a.end(), 0.0);
     s.cell.h_dot.setZero();
     dynamics::evaluate_forces(s);
+    if (def.parts.sliding_rule == SlidingRule::non_associated)  // associated: an open contact is at its apex
+      options_.gap_pairs = def.gap_pairs * 2.0 * s.particles.largest_radius();
     net_ = build_network(s, options_);
     if (net_.dofs.wall[1] < 0) throw std::invalid_argument("SEM: the axial wall must be stress-controlled");
     diameter_ = 2.0 * s.particles.largest_radius();
@@ -261,7 +263,7 @@ class PathFollower {
   // singular and the statuses cycle, from q1 = 0.489 P to 0.605 P, past an energy balance that
   // broke down at 0.55 P.)
   bool factor() {
-    const bool refactor = !pattern_ready_ || refactor_pending_ || solver_.rank() > kMaxLowRank || events_ - factored_at_event_ > kMaxFactorAge;
+    const bool refactor = !pattern_ready_ || refactor_pending_ || !factor_ok_ || solver_.rank() > kMaxLowRank || events_ - factored_at_event_ > kMaxFactorAge;
     if (!refactor) {
       for (std::size_t c = 0; c < net_.size(); ++c) {
         const bool same = solver_status_[c] == net_.status[c] &&
@@ -302,6 +304,7 @@ class PathFollower {
     const auto& k = assembly_.assemble(s_, net_, def_.parts, applied_stress());
     pin_departed_grains();
     const bool ok = solver_.factorize(k, pattern_ready_);
+    factor_ok_ = ok;  // a failed factorization is no base for low-rank updates
     pattern_ready_ = true;
     refactor_pending_ = false;
     solver_status_ = net_.status;
@@ -681,89 +684,128 @@ class PathFollower {
     return e;
   }
 
-  // The statuses of the contacts on their cone decided at once, as the linear complementarity
-  // problem they form (rate_complementarity.hpp), by Lemke's method: a complete pivoting method
-  // where the flips of the iteration below cycle or stall. The contacts at the apex keep the
-  // statuses they have, then take the ones their check asks for, a few rounds at most. False, with
-  // the statuses as they were, when the LCP ends on a ray or the statuses it gives leave K singular.
+  // The statuses of the contacts on their cone or at its apex decided at once, as the linear
+  // complementarity problem they form (rate_complementarity.hpp), by Lemke's method: a complete
+  // pivoting method where the flips of the iteration below cycle or stall. False, with the
+  // statuses as they were, when the LCP ends on a ray (the note gives its evidence) or the statuses
+  // it gives leave K singular.
   bool complementarity_response(double direction, Eigen::VectorXd& u, std::string& note) {
     const std::vector<ContactStatus> saved_status = net_.status;
     const std::vector<double> saved_sign = net_.slide_sign, saved_force = net_.tangential_force;
+    const std::vector<double> saved_plastic = net_.plastic_overlap;
     auto restore_statuses = [&] {
       net_.status = saved_status;
       net_.slide_sign = saved_sign;
       net_.tangential_force = saved_force;
+      net_.plastic_overlap = saved_plastic;
     };
-    for (int round = 0; round < 4; ++round) {
-      ++lcp_solves_;
-      std::vector<SlidingCandidate> candidates;
-      for (std::size_t c = 0; c < net_.size(); ++c) {
-        if (net_.status[c] == ContactStatus::open || !in_network(c) || net_.friction[c] == 0.0) continue;
-        const auto& g = geometry(c);
-        if (at_apex(c, g)) continue;
-        if (net_.status[c] != ContactStatus::sliding && !on_cone(c, g)) continue;
-        const double sign = net_.status[c] == ContactStatus::sliding ? net_.slide_sign[c]
-                                                                      : (net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0);
-        const auto k = contact_stiffness(s_, net_, c, g.overlap);
-        candidates.push_back({c, sign, net_.friction[c], k.normal, k.tangential});
-        net_.status[c] = ContactStatus::sticking;
-        net_.slide_sign[c] = sign;
+    ++lcp_solves_;
+    std::vector<RateVariable> variables;
+    std::vector<std::size_t> apex;
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      if (!in_network(c)) continue;
+      const auto& g = geometry(c);
+      const double mu = net_.friction[c];
+      const auto k = contact_stiffness(s_, net_, c, g.overlap);
+      if (at_apex(c, g)) {
+        apex.push_back(c);
+        if (net_.status[c] == ContactStatus::open) net_.plastic_overlap[c] = g.overlap;  // touching
+        net_.status[c] = mu > 0.0 ? ContactStatus::sticking : ContactStatus::sliding;
+        net_.tangential_force[c] = 0.0;
+        continue;
       }
-      if (!factor()) {
-        restore_statuses();
-        note = " (the tangent with every contact on its cone sticking is singular)";
-        return false;
-      }
-      const Eigen::VectorXd base = response(direction);
-      ++status_iterations_;
-      geometry(0);
-      const RateLcp lcp = assemble_rate_lcp(net_, geometry_cache_, candidates, associated(), base,
-                                            [&](const Eigen::VectorXd& r) { return solver_.solve(r); });
-      const LcpResult solution = solve_lcp_lemke(lcp.m, lcp.q);
-      if (solution.status != LcpStatus::solved) {
-        restore_statuses();
-        note = fmt::format(" (Lemke's method on the {} contacts on their cone: {} after {} pivots)", candidates.size(),
-                           to_string(solution.status), solution.pivots);
-        return false;
-      }
-      for (std::size_t k = 0; k < candidates.size(); ++k) {
-        if (!(solution.z[static_cast<Eigen::Index>(k)] > 0.0)) continue;
-        const std::size_t c = candidates[k].contact;
-        net_.status[c] = ContactStatus::sliding;
-        net_.tangential_force[c] = candidates[k].sign * net_.friction[c] * normal_force(s_, net_, c, geometry(c));
-      }
-      if (!factor()) {
-        restore_statuses();
-        note = " (the statuses of the complementarity solution leave the tangent singular)";
-        return false;
-      }
-      u = response(direction);
-      ++status_iterations_;
-      if (!u.allFinite()) {
-        restore_statuses();
-        note = " (the statuses of the complementarity solution leave the tangent singular)";
-        return false;
-      }
-      contact_increments(u, dn_, dt_);
-      std::vector<Flip> flips;
-      for (std::size_t c = 0; c < net_.size(); ++c) {
-        if (net_.status[c] == ContactStatus::open && !in_network(c)) continue;
-        Flip f{c, net_.status[c], net_.slide_sign[c], 0.0};
-        if (status_check(c, geometry(c), f.status, f.sign) > 0.0) flips.push_back(f);
-      }
-      if (flips.empty()) return true;
-      for (const Flip& f : flips) {
-        if (f.status == ContactStatus::open) {
-          open_contact(f.contact, geometry(f.contact));
-        } else {
-          net_.status[f.contact] = f.status;
-          net_.slide_sign[f.contact] = f.sign;
-        }
-      }
-      prune_rattlers();
-      note = fmt::format(" ({} contacts inconsistent after the complementarity solution)", flips.size());
+      if (net_.status[c] == ContactStatus::open || mu == 0.0) continue;
+      if (net_.status[c] != ContactStatus::sliding && !on_cone(c, g)) continue;
+      const double sign = net_.status[c] == ContactStatus::sliding ? net_.slide_sign[c]
+                                                                    : (net_.tangential_force[c] >= 0.0 ? 1.0 : -1.0);
+      variables.push_back(cone_face(c, sign, mu, k.normal, k.tangential, associated()));
+      net_.status[c] = ContactStatus::sticking;
+      net_.slide_sign[c] = sign;
     }
+    // A fresh K0: near q1 the response amplifies the drift of the geometric terms of an older one,
+    // and the solution's statuses must be checked on the tangent the LCP was formed with.
+    refactor_pending_ = true;
+    if (!factor()) {
+      restore_statuses();
+      note = " (the tangent with every contact on its cone or apex sticking is singular)";
+      return false;
+    }
+    const Eigen::VectorXd base = response(direction);
+    ++status_iterations_;
+    contact_increments(base, dn_, dt_);
+    for (std::size_t c : apex) {
+      // Non-associated, the two faces of the apex would give the LCP a null direction (their slips
+      // cancel: lambda+ = lambda- changes nothing), on which Lemke's method can end: the face is
+      // the one the sticking response pushes the tangential force towards.
+      const auto k = contact_stiffness(s_, net_, c, geometry(c).overlap);
+      const double face = -k.tangential * dt_[c] >= 0.0 ? 1.0 : -1.0;
+      for (const RateVariable& v : apex_variables(c, net_.friction[c], k.normal, k.tangential, associated()))
+        if (associated() || v.mode == RateMode::open || (v.mode == RateMode::slide_positive) == (face > 0.0)) variables.push_back(v);
+    }
+    geometry(0);
+    const RateLcp lcp = assemble_rate_lcp(net_, geometry_cache_, variables, base,
+                                          [&](const Eigen::VectorXd& r) { return solver_.solve(r); });
+    const LcpResult solution = solve_lcp_lemke(lcp.m, lcp.q);
+    if (solution.status != LcpStatus::solved) {
+      restore_statuses();
+      if (solution.status == LcpStatus::ray) {
+        // The ray's multipliers: lambda >= 0 on the contacts it makes slide or open, along which the
+        // form lambda . M lambda, the second-order work of those plastic rates in the LCP's metric,
+        // is negative.
+        const Eigen::VectorXd& ray = solution.ray;
+        note = fmt::format(" (Lemke's method on the {} status variables of the contacts on their cone or apex ends on a "
+                           "secondary ray after {} pivots: plastic rates on {} of them with lambda . M lambda = {:.3g} "
+                           "lambda . D lambda)",
+                           variables.size(), solution.pivots, (ray.array() > 0.0).count(),
+                           ray.dot(lcp.m * ray) / ray.dot(lcp.m.diagonal().cwiseProduct(ray)));
+      } else {
+        note = fmt::format(" (Lemke's method on the {} status variables of the contacts on their cone or apex: {} after {} pivots)",
+                           variables.size(), to_string(solution.status), solution.pivots);
+      }
+      return false;
+    }
+    // The statuses of the solution: a positive multiplier slides (or opens) its contact.
+    std::vector<std::uint8_t> face_pos(net_.size(), 0), face_neg(net_.size(), 0), opens(net_.size(), 0);
+    for (std::size_t k = 0; k < variables.size(); ++k) {
+      if (!(solution.z[static_cast<Eigen::Index>(k)] > 0.0)) continue;
+      const RateVariable& v = variables[k];
+      (v.mode == RateMode::open ? opens : v.mode == RateMode::slide_positive ? face_pos : face_neg)[v.contact] = 1;
+    }
+    for (const RateVariable& v : variables) {
+      const std::size_t c = v.contact;
+      const auto& g = geometry(c);
+      if (opens[c] || (associated() && face_pos[c] && face_neg[c])) {
+        open_contact(c, g);
+      } else if (face_pos[c] || face_neg[c]) {
+        net_.status[c] = ContactStatus::sliding;
+        net_.slide_sign[c] = face_pos[c] ? 1.0 : -1.0;
+        net_.tangential_force[c] = net_.slide_sign[c] * net_.friction[c] * normal_force(s_, net_, c, g);
+      }
+    }
+    prune_rattlers();
+    if (!factor()) {
+      restore_statuses();
+      note = " (the statuses of the complementarity solution leave the tangent singular)";
+      return false;
+    }
+    u = response(direction);
+    ++status_iterations_;
+    if (!u.allFinite()) {
+      restore_statuses();
+      note = " (the statuses of the complementarity solution leave the tangent singular)";
+      return false;
+    }
+    contact_increments(u, dn_, dt_);
+    std::size_t inconsistent = 0;
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      if (net_.status[c] == ContactStatus::open && !in_network(c)) continue;
+      ContactStatus want;
+      double want_sign;
+      if (status_check(c, geometry(c), want, want_sign) > 0.0) ++inconsistent;
+    }
+    if (inconsistent == 0) return true;
     restore_statuses();
+    note = fmt::format(" ({} contacts inconsistent with the complementarity solution)", inconsistent);
     return false;
   }
 
@@ -1399,6 +1441,7 @@ class PathFollower {
   EnergyLedger ledger_;
   bool pattern_ready_ = false;
   bool refactor_pending_ = false;  // grains left the network: K0 must pin them
+  bool factor_ok_ = true;          // the last factorization of K0 found its pivots
   std::vector<ContactStatus> solver_status_;  // the statuses (and slide signs) of the solver's operator
   std::vector<double> solver_sign_;
   long long factored_at_event_ = 0, low_rank_updates_ = 0;

@@ -11,42 +11,74 @@ std::pair<double, double> increments(const ContactNetwork<2>& net, const Contact
   return {du.dot(g.normal), du[1] * g.normal[0] - du[0] * g.normal[1]};
 }
 
-// y_c . u = -mu K_N du_N + s K_T du_T: the rate of mu F_N - s F_T along u without slip.
-double yield_rate(const ContactNetwork<2>& net, const ContactGeometry<2>& g, const SlidingCandidate& k,
-                  const Eigen::VectorXd& u) {
-  const auto [dn, dt] = increments(net, g, k.contact, u);
-  return -k.friction * k.normal_stiffness * dn + k.sign * k.tangential_stiffness * dt;
+// y . u: the rate w of the variable along u without any multiplier.
+double trial_rate(const ContactNetwork<2>& net, const ContactGeometry<2>& g, const RateVariable& v, const Eigen::VectorXd& u) {
+  const auto [dn, dt] = increments(net, g, v.contact, u);
+  return v.yield_normal * (-v.normal_stiffness * dn) + v.yield_tangential * (-v.tangential_stiffness * dt);
 }
 
 }  // namespace
 
+RateVariable cone_face(std::size_t contact, double sign, double friction, double normal_stiffness,
+                       double tangential_stiffness, bool associated) {
+  RateVariable v;
+  v.contact = contact;
+  v.mode = sign > 0.0 ? RateMode::slide_positive : RateMode::slide_negative;
+  v.yield_normal = friction;
+  v.yield_tangential = -sign;
+  v.flow_normal = associated ? friction * normal_stiffness : 0.0;
+  v.flow_tangential = -sign * tangential_stiffness;
+  v.normal_stiffness = normal_stiffness;
+  v.tangential_stiffness = tangential_stiffness;
+  return v;
+}
+
+std::vector<RateVariable> apex_variables(std::size_t contact, double friction, double normal_stiffness,
+                                         double tangential_stiffness, bool associated) {
+  std::vector<RateVariable> v;
+  if (friction > 0.0) {
+    v.push_back(cone_face(contact, 1.0, friction, normal_stiffness, tangential_stiffness, associated));
+    v.push_back(cone_face(contact, -1.0, friction, normal_stiffness, tangential_stiffness, associated));
+  }
+  if (!associated || friction == 0.0) {
+    RateVariable open;
+    open.contact = contact;
+    open.mode = RateMode::open;
+    open.yield_normal = 1.0;
+    open.flow_normal = normal_stiffness;
+    open.normal_stiffness = normal_stiffness;
+    open.tangential_stiffness = tangential_stiffness;
+    v.push_back(open);
+  }
+  return v;
+}
+
 RateLcp assemble_rate_lcp(const ContactNetwork<2>& net, const std::vector<ContactGeometry<2>>& geometry,
-                          const std::vector<SlidingCandidate>& candidates, bool associated, const Eigen::VectorXd& base,
+                          const std::vector<RateVariable>& variables, const Eigen::VectorXd& base,
                           const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& solve) {
-  const std::size_t m = candidates.size();
+  const auto m = static_cast<Eigen::Index>(variables.size());
   RateLcp lcp;
   lcp.base = base;
-  lcp.m.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
-  lcp.q.resize(static_cast<Eigen::Index>(m));
-  lcp.columns.reserve(m);
-  const double a = associated ? 1.0 : 0.0;
-  for (std::size_t d = 0; d < m; ++d) {
-    const SlidingCandidate& k = candidates[d];
-    const auto& g = geometry[k.contact];
+  lcp.m.resize(m, m);
+  lcp.q.resize(m);
+  lcp.columns.reserve(variables.size());
+  for (const RateVariable& v : variables) {
+    const auto& g = geometry[v.contact];
     const Vec<2> t(-g.normal[1], g.normal[0]);
-    const Vec<2> force = a * k.friction * k.normal_stiffness * g.normal - k.sign * k.tangential_stiffness * t;
+    const Vec<2> force = v.flow_normal * g.normal + v.flow_tangential * t;
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(base.size());
-    for_each_contact_term(net, k.contact, g, [&](int dof, const Vec<2>& coefficient) { rhs[dof] += coefficient.dot(force); });
+    for_each_contact_term(net, v.contact, g, [&](int dof, const Vec<2>& coefficient) { rhs[dof] += coefficient.dot(force); });
     lcp.columns.push_back(solve(rhs));
   }
-  for (std::size_t c = 0; c < m; ++c) {
-    const SlidingCandidate& k = candidates[c];
-    const auto& g = geometry[k.contact];
-    lcp.q[static_cast<Eigen::Index>(c)] = yield_rate(net, g, k, base);
-    for (std::size_t d = 0; d < m; ++d)
-      lcp.m(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(d)) = yield_rate(net, g, k, lcp.columns[d]);
-    lcp.m(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(c)) +=
-        k.tangential_stiffness + a * k.friction * k.friction * k.normal_stiffness;
+  for (Eigen::Index r = 0; r < m; ++r) {
+    const RateVariable& v = variables[static_cast<std::size_t>(r)];
+    const auto& g = geometry[v.contact];
+    lcp.q[r] = trial_rate(net, g, v, base);
+    for (Eigen::Index c = 0; c < m; ++c) {
+      const RateVariable& u = variables[static_cast<std::size_t>(c)];
+      lcp.m(r, c) = trial_rate(net, g, v, lcp.columns[static_cast<std::size_t>(c)]);
+      if (u.contact == v.contact) lcp.m(r, c) += v.yield_normal * u.flow_normal + v.yield_tangential * u.flow_tangential;
+    }
   }
   return lcp;
 }

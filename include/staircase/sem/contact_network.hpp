@@ -115,6 +115,9 @@ struct NetworkOptions {
   bool pin_translation = false;      // periodic: pin one grain's translation
   double force_tolerance = 1e-9;     // as analysis::force_threshold: below it a contact is absent
   bool remove_rattlers = true;       // false: keep every grain that touches (tests of small systems)
+  double gap_pairs = 0.0;            // also the candidate pairs (and wall contacts) of network grains with a
+                                     // gap below this [length], as open contacts: the SEM path closes them
+                                     // when the gap does (contact creation); 0: the force-carrying ones only
 };
 
 // The network of the current state (forces as the last force evaluation left them): force-carrying

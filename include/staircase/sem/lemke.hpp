@@ -27,6 +27,9 @@ struct LcpResult {
   LcpStatus status = LcpStatus::iteration_limit;
   Eigen::VectorXd z;      // the solution (status solved)
   Eigen::VectorXd w;      // q + M z
+  Eigen::VectorXd ray;    // status ray: the direction of z along the ray (z0 grows with it); along it
+                          // ray . M ray = -z0' d . ray < 0 (d scaled): a direction z >= 0 of negative
+                          // quadratic form, which no copositive M has
   int pivots = 0;
   double residual = 0.0;  // largest of |min(w_i, z_i)| and |w - q - M z|, relative to the scale of q
 };

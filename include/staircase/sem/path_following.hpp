@@ -10,7 +10,8 @@
 // cycle of flips is settled by trying the combinations of the cycling contacts: docs/theory.md
 // 10.3.1, 10.3.2); positions, normals, levers and forces are updated as the path goes,
 // and the small out-of-balance forces that the finite steps leave are removed by Newton corrections
-// with the same tangent matrix. No contact is created (exact in the rigid limit).
+// with the same tangent matrix. Contacts are created only where a gap of the initial state closes
+// (SemDef::gap_pairs; none at all is exact in the rigid limit).
 //
 // The path ends at q1, where no stable equilibrium is left on the network: the second-order work
 // b . dU along the consistent response turns negative, the consistent system is singular, the
@@ -35,6 +36,9 @@ struct SemDef {
   double tolerance = 1e-5;         // out-of-balance force allowed, in units of P a (grains) and P L (walls)
   double divergence_factor = 1e4;  // q1 when the axial compliance exceeds this many times the initial one
   long long max_events = 10000000;
+  double gap_pairs = 0.0;          // contact creation: pairs of network grains (and grain-wall pairs) with a gap
+                                   // below this many largest diameters join the network open, and close when
+                                   // their gap does (non-associated rule; 0: no contact is created)
   double max_step = 0.0;           // largest change of q in one linear step (0: none; steps cut finer
                                    // than the events, for the step-length dependence of the energy balance)
   bool equilibrium_correction = false; // every state of the path brought to equilibrium, to the rounding

@@ -1,21 +1,27 @@
 #pragma once
 // The incremental status problem of the SEM path as a linear complementarity problem (docs/theory.md
-// 10.3.3), 2D. For a load rate b, the contacts on their Coulomb cone (F_N > 0, |F_T| = mu F_N, slide
-// sign s) are the candidates: each sticks or slides, decided by the response, which depends on them
-// all. With a slip rate lambda_c >= 0 per candidate (du^p_T = -s lambda, and, associated rule, the
-// dilation du^p_N = mu lambda):
+// 10.3.3), 2D. For a load rate b, the contacts whose status the response decides are the
+// unknowns: those on their Coulomb cone (F_N > 0, |F_T| = mu F_N, slide sign s), which stick or
+// slide, and those at its apex (F_N = F_T = 0, touching), which stick, slide on either face or open.
+// Each such choice is a plastic multiplier lambda >= 0 that changes the contact's force rates by
+// (b_N, b_T) lambda, complementary to a rate w = a_N dF_N + a_T dF_T >= 0 of the force staying in
+// its domain:
 //
-//     dF_N = -K_N (du_N - a mu lambda),  dF_T = -K_T (du_T + s lambda),  a = 1 associated, 0 not,
-//     K_stick dU = b + sum_c lambda_c g_c,   g_c = sum_k c_k . (a mu K_N n - s K_T t) on DOF k,
-//     w_c = mu dF_N - s dF_T = -mu K_N du_N + s K_T du_T + (K_T + a mu^2 K_N) lambda_c >= 0,
-//     lambda_c >= 0,  w_c lambda_c = 0,
+//     cone face s:         w = mu dF_N - s dF_T,  (b_N, b_T) = (a mu K_N, -s K_T)   [slip du^p_T = -s lambda,
+//                                                                                      associated dilation mu lambda]
+//     apex, opening (non-associated only):  w = dF_N,  (b_N, b_T) = (K_N, 0)          [separation lambda]
 //
-// K_stick the tangent with every candidate sticking (geometric terms included: they are the same
-// for both statuses). w_c >= 0 keeps a sticking candidate in its cone; w_c = 0 keeps a slider on it.
-// Eliminating dU = u0 + sum_d lambda_d v_d (u0 = K_stick^-1 b, v_d = K_stick^-1 g_d) gives
-// LCP(q, M): w = q + M lambda, with q_c = y_c . u0, M_cd = y_c . v_d + d_c delta_cd. Eliminating
-// lambda_c of a slider from K_stick gives exactly the sliding block of stiffness_matrix.hpp
-// (K_slide = K_stick + g_c y_c^T / d_c): the LCP's solutions are the consistent status sets.
+// (a = 1 for the associated rule, 0 otherwise; an apex contact has both faces, and under the
+// associated rule it opens when both slide.) With K_stick the tangent of every such contact
+// sticking (its geometric terms are those of every status),
+//
+//     K_stick dU = b + sum_v lambda_v g_v,   g_v = sum_k c_k . (b_N n + b_T t) on DOF k,
+//     w_v = y_v . dU + sum_{u of the same contact} (a_N b_N + a_T b_T)_{v,u} lambda_u,
+//     y_v . dU = a_N (-K_N du_N) + a_T (-K_T du_T),
+//
+// and eliminating dU = u0 + sum_v lambda_v K_stick^-1 g_v gives LCP(q, M): w = q + M lambda. For one
+// slider, eliminating its lambda gives exactly the sliding block of stiffness_matrix.hpp
+// (K_slide = K_stick + g y^T / d): the LCP's solutions are the consistent status sets.
 #include <cstddef>
 #include <functional>
 #include <vector>
@@ -26,27 +32,36 @@
 
 namespace staircase::sem {
 
-struct SlidingCandidate {
+enum class RateMode : std::uint8_t { slide_positive, slide_negative, open };
+
+struct RateVariable {
   std::size_t contact = 0;
-  double sign = 1.0;             // s: the side of the cone, sign(F_T)
-  double friction = 0.0;         // mu
-  double normal_stiffness = 0.0; // K_N
-  double tangential_stiffness = 0.0;  // K_T
+  RateMode mode = RateMode::slide_positive;
+  double yield_normal = 0.0, yield_tangential = 0.0;  // a_N, a_T
+  double flow_normal = 0.0, flow_tangential = 0.0;    // b_N, b_T
+  double normal_stiffness = 0.0, tangential_stiffness = 0.0;
 };
+
+// The face s of the cone of a contact with friction mu and stiffnesses K_N, K_T.
+RateVariable cone_face(std::size_t contact, double sign, double friction, double normal_stiffness,
+                       double tangential_stiffness, bool associated);
+// A contact at the apex: both faces and, non-associated, the opening.
+std::vector<RateVariable> apex_variables(std::size_t contact, double friction, double normal_stiffness,
+                                         double tangential_stiffness, bool associated);
 
 struct RateLcp {
   Eigen::MatrixXd m;
   Eigen::VectorXd q;
   Eigen::VectorXd base;                 // u0 = K_stick^-1 b
-  std::vector<Eigen::VectorXd> columns; // v_c = K_stick^-1 g_c
+  std::vector<Eigen::VectorXd> columns; // K_stick^-1 g_v
 };
 
-// solve(r) returns K_stick^-1 r with the tangent of every candidate sticking.
+// solve(r) returns K_stick^-1 r with the tangent of every contact of the variables sticking.
 RateLcp assemble_rate_lcp(const ContactNetwork<2>& net, const std::vector<ContactGeometry<2>>& geometry,
-                          const std::vector<SlidingCandidate>& candidates, bool associated, const Eigen::VectorXd& base,
+                          const std::vector<RateVariable>& variables, const Eigen::VectorXd& base,
                           const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& solve);
 
-// dU = u0 + sum_c lambda_c v_c.
+// dU = u0 + sum_v lambda_v K_stick^-1 g_v.
 Eigen::VectorXd rate_response(const RateLcp& lcp, const Eigen::VectorXd& lambda);
 
 }  // namespace staircase::sem

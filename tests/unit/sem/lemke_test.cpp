@@ -88,6 +88,21 @@ TEST(Lemke, EndsOnARayWhenACopositivePlusProblemHasNoSolution) {
   const LcpResult r = solve_lcp_lemke(m, Eigen::Vector2d(-1.0, -1.0));
   EXPECT_EQ(r.status, LcpStatus::ray);
   EXPECT_TRUE(all_solutions(m, Eigen::Vector2d(-1.0, -1.0)).empty());
+  EXPECT_GE(r.ray.minCoeff(), 0.0);
+  EXPECT_GT(r.ray.maxCoeff(), 0.0);
+}
+
+TEST(Lemke, RayOfANonCopositiveProblemHasANegativeQuadraticForm) {
+  // M = [[1, -3], [-3, 1]], q = (-1, -1): no solution (z = (a, 0) leaves w_2 = -1 - 3a < 0, both
+  // positive needs a = b = -1/2). Lemke ends on a ray whose direction z >= 0 has z . M z < 0.
+  Eigen::MatrixXd m(2, 2);
+  m << 1.0, -3.0, -3.0, 1.0;
+  const Eigen::VectorXd q = Eigen::Vector2d(-1.0, -1.0);
+  const LcpResult r = solve_lcp_lemke(m, q);
+  ASSERT_TRUE(all_solutions(m, q).empty());
+  ASSERT_EQ(r.status, LcpStatus::ray);
+  EXPECT_GE(r.ray.minCoeff(), 0.0);
+  EXPECT_LT(r.ray.dot(m * r.ray), 0.0);
 }
 
 TEST(Lemke, TerminatesOnDegenerateProblems) {

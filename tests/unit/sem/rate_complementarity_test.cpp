@@ -69,12 +69,12 @@ TEST_P(RateLcpBlocks, EliminatingTheSlipGivesTheSlidingBlock) {
   const int n = p.network.dofs.size;
   const auto geometry = std::vector<sem::ContactGeometry<2>>{sem::contact_geometry(p.system, p.network, 0)};
   const bool associated = c.rule == sem::SlidingRule::associated;
-  const std::vector<sem::SlidingCandidate> candidates = {{0, c.sign, kFriction, kNormal, kTangential}};
+  const std::vector<sem::RateVariable> variables = {sem::cone_face(0, c.sign, kFriction, kNormal, kTangential, associated)};
   // With the identity as "solve", the column is g itself, and q for a unit base vector e_k is y_k.
   const auto identity = [](const Eigen::VectorXd& r) { return r; };
   Eigen::VectorXd g, y(n);
   for (int k = 0; k < n; ++k) {
-    const auto lcp = sem::assemble_rate_lcp(p.network, geometry, candidates, associated, Eigen::VectorXd::Unit(n, k), identity);
+    const auto lcp = sem::assemble_rate_lcp(p.network, geometry, variables, Eigen::VectorXd::Unit(n, k), identity);
     y[k] = lcp.q[0];
     g = lcp.columns[0];
   }
