@@ -156,9 +156,13 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       const auto t0 = Clock::now();
       double sem_only = 0.0;  // wall time without the measurements of the recorded states
       auto last = Clock::now();
+      // The DEM's view of the path's states: a grain out of balance there (beyond test.tolerance) carries
+      // a contact the network lacks, as a rattler that the network's motion pinches.
+      nlohmann::json first_unbalanced = nullptr;
       const auto outcome = sem::follow_path(s, def, [&](dynamics::System<2>& sys, const sem::SemPoint& point) {
         sem_only += seconds_since(last);
         auto m = analysis::measure_state(sys, criterion);
+        if (first_unbalanced.is_null() && m.equilibrium.max_force > criterion.tolerance) first_unbalanced = point.q / pressure;
         // The springs of the network, F_el(h - h_p), which the energy balance uses: the DEM's view
         // ignores the dilation h_p of associated sliding and, near q1, counts the overlaps of grains
         // that the path lets interpenetrate without a contact (theory 13.5).
@@ -182,6 +186,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       extra["q1_over_p"] = outcome.q1 / pressure;
       extra["q1_reached"] = !outcome.reached_max_q;
       extra["q1_reason"] = outcome.reason;
+      extra["dem_unbalanced_q_over_p"] = first_unbalanced;
       extra["events"] = outcome.events;
       extra["sliding_contacts"] = outcome.sliding;
       extra["open_contacts"] = outcome.open;

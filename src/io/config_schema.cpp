@@ -10,6 +10,11 @@ const std::vector<KeyInfo>& config_schema() {
       {"sample.from", T::text, "path", std::string(""), std::string(""),
        "start from this file: a staircase sample (.sample) or a LAMMPS data file (.data, atom_style sphere); "
        "empty: generate a random gas"},
+      {"sample.position_jitter", T::real, "-", 0.0, 0.0,
+       "with sample.from: every grain coordinate moved by a uniform random amount of at most this many largest "
+       "diameters (sample.seed draws them); a perturbation at the level of rounding, to check that a result "
+       "does not depend on it",
+       {}, false, true},
       {"sample.dim", T::integer, "-", 2LL, 2LL, "space dimension (2: disks, 3: spheres); picks the 2D or 3D defaults; taken from sample.from when not set", {}, true},
       {"sample.n", T::integer, "-", 300LL, 1000LL, "number of grains of a generated sample", {}, true},
       {"sample.seed", T::integer, "-", 1LL, 1LL, "seed of the random generator (same seed, same sample)", {}, false, true},

@@ -1,5 +1,7 @@
 #include "staircase/io/sample_loader.hpp"
 
+#include <random>
+
 #include <fmt/format.h>
 
 #include "staircase/io/errors.hpp"
@@ -58,6 +60,14 @@ void load_sample_into(const std::string& path, const Config& c, dynamics::System
   } else {
     s = system_from_lammps<D>(read_lammps_data(path));
     s.contact = contact_model_from(c);
+  }
+  // A perturbation at the level of rounding: what a result must not depend on (docs/theory.md 7).
+  if (const double jitter = c.real("sample.position_jitter"); jitter > 0.0) {
+    std::mt19937_64 random(static_cast<std::uint64_t>(c.integer("sample.seed")));
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    const double amplitude = jitter * 2.0 * s.particles.largest_radius();
+    for (int a = 0; a < D; ++a)
+      for (double& x : s.particles.x[a]) x += amplitude * unit(random);
   }
 }
 
