@@ -1,5 +1,7 @@
 #include "staircase/experiment/limit_report.hpp"
 
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include "staircase/io/atomic_file.hpp"
@@ -41,6 +43,51 @@ nlohmann::json limit_summary(const sem::LimitResult<D>& r, double pressure) {
 }
 
 template <int D>
+nlohmann::json kinematic_limit_summary(const sem::LimitResult<D>& statics, const sem::KinematicLimitResult<D>& k,
+                                       double pressure) {
+  const bool optimal = k.status == sem::LimitStatus::optimal;
+  const double gap = sem::duality_gap(statics, k);
+  nlohmann::json j = {{"limit_kinematic_status", status_name(k.status)},
+                      {"limit_kinematic_reason", k.reason},
+                      {"limit_kinematic_moving_contacts", k.moving_contacts},
+                      {"limit_kinematic_flow_violation", k.flow_violation},
+                      {"limit_kinematic_lp_rows", k.rows},
+                      {"limit_kinematic_lp_columns", k.columns},
+                      {"limit_kinematic_seconds", k.seconds},
+                      {"limit_kinematic_solve_seconds", k.solve_seconds},
+                      {"limit_kinematic_cpu_seconds", k.cpu_seconds},
+                      {"limit_kinematic_solve_cpu_seconds", k.solve_cpu_seconds}};
+  j["qu_over_p_kinematic"] = optimal ? nlohmann::json(k.q_u / pressure) : nlohmann::json(nullptr);
+  j["qu_duality_gap"] = std::isnan(gap) ? nlohmann::json(nullptr) : nlohmann::json(gap);
+  return j;
+}
+
+template <int D>
+void write_limit_mechanism(const std::filesystem::path& path, const sem::LimitResult<D>& statics,
+                           const sem::KinematicLimitResult<D>& k) {
+  io::AtomicFileWriter file(path);
+  const char* axes[] = {"x", "y", "z"};
+  std::string header = "grain";
+  for (int d = 0; d < D; ++d) header += fmt::format(",v_{}", axes[d]);
+  if constexpr (D == 2) header += ",w";
+  else header += ",w_x,w_y,w_z";
+  file.write(header + "\n");
+  const auto& dofs = statics.network.dofs;
+  const bool have = k.status == sem::LimitStatus::optimal && k.velocity.size() == dofs.size;
+  for (std::size_t g = 0; g < dofs.rotation.size(); ++g) {
+    if (dofs.rotation[g] < 0) continue;  // not in the network
+    std::string row = fmt::format("{}", g);
+    for (int d = 0; d < D; ++d) {
+      const int tr = dofs.translation[g];
+      row += fmt::format(",{:.17g}", have && tr >= 0 ? k.velocity[tr + d] : 0.0);
+    }
+    for (int r = 0; r < kRotationDofs<D>; ++r) row += fmt::format(",{:.17g}", have ? k.velocity[dofs.rotation[g] + r] : 0.0);
+    file.write(row + "\n");
+  }
+  file.commit();
+}
+
+template <int D>
 void write_limit_forces(const std::filesystem::path& path, const sem::LimitResult<D>& r) {
   io::AtomicFileWriter file(path);
   file.write("i,j,wall,f_n,f_t,at_limit\n");
@@ -56,6 +103,12 @@ void write_limit_forces(const std::filesystem::path& path, const sem::LimitResul
 
 template nlohmann::json limit_summary(const sem::LimitResult<2>&, double);
 template nlohmann::json limit_summary(const sem::LimitResult<3>&, double);
+template nlohmann::json kinematic_limit_summary(const sem::LimitResult<2>&, const sem::KinematicLimitResult<2>&, double);
+template nlohmann::json kinematic_limit_summary(const sem::LimitResult<3>&, const sem::KinematicLimitResult<3>&, double);
+template void write_limit_mechanism(const std::filesystem::path&, const sem::LimitResult<2>&,
+                                    const sem::KinematicLimitResult<2>&);
+template void write_limit_mechanism(const std::filesystem::path&, const sem::LimitResult<3>&,
+                                    const sem::KinematicLimitResult<3>&);
 template void write_limit_forces(const std::filesystem::path&, const sem::LimitResult<2>&);
 template void write_limit_forces(const std::filesystem::path&, const sem::LimitResult<3>&);
 

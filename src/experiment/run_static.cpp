@@ -22,6 +22,7 @@
 #include "staircase/io/sample_file.hpp"
 #include "staircase/io/system_builder.hpp"
 #include "staircase/sem/elastic_moduli.hpp"
+#include "staircase/sem/kinematic_limit_analysis.hpp"
 #include "staircase/sem/limit_analysis.hpp"
 #include "staircase/sem/path_following.hpp"
 
@@ -129,6 +130,13 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
     const nlohmann::json limit = limit_summary(result, pressure);
     for (const auto& [key, value] : limit.items()) extra[key] = value;
     write_limit_forces(out / "limit_forces.csv", result);
+    if (c.boolean("test.limit_check")) {
+      // The dual (kinematic) LP on the same network: its optimum must equal q_u.
+      const auto kinematic = sem::kinematic_limit_analysis<D>(s, result.network, def);
+      const nlohmann::json check = kinematic_limit_summary(result, kinematic, pressure);
+      for (const auto& [key, value] : check.items()) extra[key] = value;
+      write_limit_mechanism(out / "limit_mechanism.csv", result, kinematic);
+    }
     if constexpr (D == 3) {
       // The circumscribed pyramid contains the cone: with the inscribed one it brackets q_u of the cone.
       def.circumscribed = true;

@@ -119,6 +119,9 @@ const std::vector<KeyInfo>& config_schema() {
       {"test.pyramid_faces", T::integer, "-", 8LL, 8LL,
        "yield, 3D: faces of the pyramid inscribed in the Coulomb cone (q_u is then a lower bound; the "
        "circumscribed pyramid gives qu_over_p_upper)", {}, true},
+      {"test.limit_check", T::boolean, "-", false, false,
+       "yield: also solve the dual, kinematic LP (collapse mechanisms, upper-bound theorem) on the same network: "
+       "qu_over_p_kinematic, qu_duality_gap and limit_mechanism.csv"},
       {"test.max_events", T::integer, "-", 10000000LL, 10000000LL, "sem: budget of events (status changes)", {}, true},
       {"test.equilibrium_correction", T::boolean, "-", false, false,
        "sem: Newton corrections after every linear step and event down to the rounding floor, each step booked "

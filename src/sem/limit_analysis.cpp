@@ -20,25 +20,6 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 // Processor time of this process: the measure that a machine shared with other jobs does not inflate.
 double cpu_seconds_since(std::clock_t t0) { return static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC; }
 
-// Adds the DOFs that carry the load when the network was built without them: every walled axis's
-// mobile wall in 2D (stress-controlled for the analysis whatever its driver), the strain DOFs of a
-// periodic cell.
-template <int D>
-void complete_load_dofs(const dynamics::System<D>& s, ContactNetwork<D>& net) {
-  if (s.cell.all_walled()) {
-    for (int k = 0; k < D; ++k)
-      if (net.dofs.wall[k] < 0) net.dofs.wall[k] = net.dofs.size++;
-    return;
-  }
-  if (s.cell.any_walls()) throw std::invalid_argument("limit analysis: the cell must be all walls or all periodic");
-  if (net.dofs.strain < 0) {
-    NetworkOptions options;
-    options.strain_dofs = true;
-    options.pin_translation = true;
-    number_dofs(s, net, options);
-  }
-}
-
 // Orthonormal tangent basis of a 3D normal (as in the stiffness assembly).
 std::pair<Vec<3>, Vec<3>> tangent_basis(const Vec<3>& n) {
   const Vec<3> helper = std::abs(n[0]) < 0.9 ? Vec<3>::UnitX() : Vec<3>::UnitY();
@@ -70,6 +51,34 @@ std::vector<Vec<D>> generators(const Vec<D>& n, double mu, int faces, bool circu
 enum class RowKind : std::uint8_t { translation, rotation, wall, strain };
 
 }  // namespace
+
+template <int D>
+void complete_load_dofs(const dynamics::System<D>& s, ContactNetwork<D>& net) {
+  if (s.cell.all_walled()) {
+    for (int k = 0; k < D; ++k)
+      if (net.dofs.wall[k] < 0) net.dofs.wall[k] = net.dofs.size++;
+    return;
+  }
+  if (s.cell.any_walls()) throw std::invalid_argument("limit analysis: the cell must be all walls or all periodic");
+  if (net.dofs.strain < 0) {
+    NetworkOptions options;
+    options.strain_dofs = true;
+    options.pin_translation = true;
+    number_dofs(s, net, options);
+  }
+}
+
+template <int D>
+ContactNetwork<D> limit_network(const dynamics::System<D>& s) {
+  NetworkOptions options;
+  if (!s.cell.any_walls()) {
+    options.strain_dofs = true;
+    options.pin_translation = true;
+  }
+  ContactNetwork<D> net = build_network(s, options);
+  complete_load_dofs(s, net);
+  return net;
+}
 
 template <int D>
 LimitResult<D> limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> net, const LimitDef& def) {
@@ -264,17 +273,16 @@ template <int D>
 LimitResult<D> limit_analysis(const dynamics::System<D>& s, const LimitDef& def) {
   const auto t0 = Clock::now();
   const std::clock_t cpu0 = std::clock();
-  NetworkOptions options;
-  if (!s.cell.any_walls()) {
-    options.strain_dofs = true;
-    options.pin_translation = true;
-  }
-  auto out = limit_analysis<D>(s, build_network(s, options), def);
+  auto out = limit_analysis<D>(s, limit_network(s), def);
   out.seconds = seconds_since(t0);
   out.cpu_seconds = cpu_seconds_since(cpu0);
   return out;
 }
 
+template void complete_load_dofs(const dynamics::System<2>&, ContactNetwork<2>&);
+template void complete_load_dofs(const dynamics::System<3>&, ContactNetwork<3>&);
+template ContactNetwork<2> limit_network(const dynamics::System<2>&);
+template ContactNetwork<3> limit_network(const dynamics::System<3>&);
 template LimitResult<2> limit_analysis(const dynamics::System<2>&, ContactNetwork<2>, const LimitDef&);
 template LimitResult<3> limit_analysis(const dynamics::System<3>&, ContactNetwork<3>, const LimitDef&);
 template LimitResult<2> limit_analysis(const dynamics::System<2>&, const LimitDef&);

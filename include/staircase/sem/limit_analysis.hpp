@@ -59,6 +59,17 @@ struct LimitResult {
   double solve_cpu_seconds = 0.0;  // processor time of the solve
 };
 
+// Completes a network's DOF layout with the DOFs that carry the load: every walled axis's mobile
+// wall in 2D (stress-controlled for the analysis whatever its driver), the strain DOFs of a periodic
+// cell (one grain's translation pinned). Throws for a cell that mixes walls and periodic axes.
+template <int D>
+void complete_load_dofs(const dynamics::System<D>& system, ContactNetwork<D>& network);
+
+// The network of the current state that the analysis uses: sem::build_network (force-carrying
+// contacts, rattlers removed) with the load DOFs.
+template <int D>
+ContactNetwork<D> limit_network(const dynamics::System<D>& system);
+
 // On a given network (its DOF layout is completed with the load DOFs if it lacks them).
 template <int D>
 LimitResult<D> limit_analysis(const dynamics::System<D>& system, ContactNetwork<D> network, const LimitDef& def);
