@@ -1,5 +1,6 @@
 #include "staircase/sem/kinematic_limit_analysis.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -16,8 +17,10 @@ namespace staircase::sem {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-// A mechanism in which some velocity exceeds this many times the axial rate takes power from the
-// loads without limit: the statics have no admissible forces (the box keeps the LP bounded).
+// A mechanism in which a load DOF moves this many times as fast as the axial one takes power from
+// the loads without limit: the statics have no admissible forces. The objective depends on the load
+// DOFs alone, so boxing them keeps the LP bounded; the grains' velocities stay free (a grain's free
+// rotation, in no row, would otherwise sit at the box in the vertex solution).
 constexpr double kUnboundedVelocity = 1e6;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 double cpu_seconds_since(std::clock_t t0) { return static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC; }
@@ -85,8 +88,17 @@ KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& s, C
 
   // Objective: q_u / P = sum_k load_k U_k / (load_axial |U_axial|), the axial rate fixed at x = -1.
   const double power_unit = load[axial] * reference[axial];
-  std::vector<double> objective(columns, 0.0), lower(columns, -kUnboundedVelocity), upper(columns, kUnboundedVelocity);
-  for (int k = 0; k < columns; ++k) objective[k] = load[k] * reference[k] / power_unit;
+  std::vector<double> objective(columns, 0.0), lower(columns, -COIN_DBL_MAX), upper(columns, COIN_DBL_MAX);
+  std::vector<int> load_dofs;
+  for (int k = 0; k < columns; ++k) {
+    objective[k] = load[k] * reference[k] / power_unit;
+    const bool is_load = (dofs.strain >= 0 && k >= dofs.strain && k < dofs.strain + DofLayout<D>::kStrainDofs) ||
+                         std::find(dofs.wall.begin(), dofs.wall.end(), k) != dofs.wall.end();
+    if (!is_load) continue;
+    load_dofs.push_back(k);
+    lower[k] = -kUnboundedVelocity;
+    upper[k] = kUnboundedVelocity;
+  }
   lower[axial] = upper[axial] = -1.0;
 
   // Rows: the flow rule du . d >= 0 of each contact and direction, du / a = sum_k (c_k . d) x_k
@@ -147,7 +159,7 @@ KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& s, C
   const double* x = model.primalColumnSolution();
   double largest = 0.0;
   if (model.isProvenOptimal())
-    for (int k = 0; k < columns; ++k) largest = std::max(largest, std::abs(x[k]));
+    for (int k : load_dofs) largest = std::max(largest, std::abs(x[k]));
   if (model.isProvenPrimalInfeasible()) {
     out.status = LimitStatus::unbounded;
     out.reason = "unbounded: no admissible mechanism compresses the axial walls (a column of contacts spans them)";
@@ -159,8 +171,8 @@ KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& s, C
     out.reason = fmt::format("the LP solver stopped with status {}", model.status());
   } else if (largest >= (1.0 - 1e-6) * kUnboundedVelocity) {
     out.status = LimitStatus::infeasible;
-    out.reason = fmt::format("a mechanism moves a grain {:g} times as fast as the axial wall and takes power from "
-                             "the loads (no admissible forces balance P)", kUnboundedVelocity);
+    out.reason = fmt::format("a mechanism moves a wall (or strains the cell) {:g} times as fast as the axial one and "
+                             "takes power from the loads (no admissible forces balance P)", kUnboundedVelocity);
   } else {
     out.status = LimitStatus::optimal;
     out.reason = "optimal";
