@@ -17,10 +17,9 @@ namespace staircase::sem {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-// A mechanism in which a load DOF moves this many times as fast as the axial one takes power from
-// the loads without limit: the statics have no admissible forces. The objective depends on the load
-// DOFs alone, so boxing them keeps the LP bounded; the grains' velocities stay free (a grain's free
-// rotation, in no row, would otherwise sit at the box in the vertex solution).
+// Every velocity is boxed at this many times the axial rate: the barrier is several times faster
+// than with free columns. A mechanism in which a load DOF (the objective's only terms) reaches the
+// box takes power from the loads without limit: the statics have no admissible forces.
 constexpr double kUnboundedVelocity = 1e6;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 double cpu_seconds_since(std::clock_t t0) { return static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC; }
@@ -88,18 +87,14 @@ KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& s, C
 
   // Objective: q_u / P = sum_k load_k U_k / (load_axial |U_axial|), the axial rate fixed at x = -1.
   const double power_unit = load[axial] * reference[axial];
-  std::vector<double> objective(columns, 0.0), lower(columns, -COIN_DBL_MAX), upper(columns, COIN_DBL_MAX);
+  std::vector<double> objective(columns, 0.0), lower(columns, -kUnboundedVelocity), upper(columns, kUnboundedVelocity);
   std::vector<int> load_dofs;
   for (int k = 0; k < columns; ++k) {
     objective[k] = load[k] * reference[k] / power_unit;
-    const bool is_load = (dofs.strain >= 0 && k >= dofs.strain && k < dofs.strain + DofLayout<D>::kStrainDofs) ||
-                         std::find(dofs.wall.begin(), dofs.wall.end(), k) != dofs.wall.end();
-    if (!is_load) continue;
-    load_dofs.push_back(k);
-    lower[k] = -kUnboundedVelocity;
-    upper[k] = kUnboundedVelocity;
+    if ((dofs.strain >= 0 && k >= dofs.strain && k < dofs.strain + DofLayout<D>::kStrainDofs) ||
+        std::find(dofs.wall.begin(), dofs.wall.end(), k) != dofs.wall.end())
+      load_dofs.push_back(k);
   }
-  lower[axial] = upper[axial] = -1.0;
 
   // Rows: the flow rule du . d >= 0 of each contact and direction, du / a = sum_k (c_k . d) x_k
   // reference_k / a (a grain touching its own periodic image: one entry, summed).
@@ -135,6 +130,13 @@ KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& s, C
     }
   }
   const int rows = static_cast<int>(length.size());
+  // A velocity that no row constrains (a grain's rotation when all its contacts are frictionless)
+  // is arbitrary: 0, rather than the box where the vertex solution would leave it.
+  std::vector<bool> constrained(columns, false);
+  for (int k : index) constrained[k] = true;
+  for (int k = 0; k < columns; ++k)
+    if (!constrained[k] && objective[k] == 0.0) lower[k] = upper[k] = 0.0;
+  lower[axial] = upper[axial] = -1.0;
   const std::vector<double> row_lower(rows, 0.0), row_upper(rows, COIN_DBL_MAX);
 
   KinematicLimitResult<D> out;

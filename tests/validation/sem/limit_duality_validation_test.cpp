@@ -119,9 +119,10 @@ TEST_P(LimitDuality2D, StaticAndKinematicOptimaAgree) {
 INSTANTIATE_TEST_SUITE_P(SmallPackings, LimitDuality2D,
                          ::testing::Values(Sample2D{30, 1, 0.0}, Sample2D{30, 1, 0.25}, Sample2D{50, 2, 0.0},
                                            Sample2D{50, 2, 0.25}, Sample2D{80, 3, 0.0}, Sample2D{80, 3, 0.25}),
-                         [](const auto& info) {
-                           return fmt::format("n{}_seed{}_{}", info.param.n, info.param.seed,
-                                              info.param.wall_friction > 0.0 ? "frictional_walls" : "frictionless_walls");
+                         [](const auto& instance) {
+                           const Sample2D& p = instance.param;
+                           return fmt::format("n{}_seed{}_{}", p.n, p.seed,
+                                              p.wall_friction > 0.0 ? "frictional_walls" : "frictionless_walls");
                          });
 
 // 3D periodic cell, triaxial load with zero shear stresses: the duality holds for each pyramid (the
