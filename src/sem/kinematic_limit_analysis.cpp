@@ -188,8 +188,8 @@ KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& s, C
       out.velocity[k] = x[k] * reference[k] / reference[axial];  // per unit |U_axial|
     }
     out.q_u = q * def.pressure;
-    // The flow rule on the recovered velocities, and the contacts that move (a tolerance of the
-    // solver's order: barrier and crossover leave about 1e-9 of the axial rate).
+    // The flow rule on the recovered velocities, and the contacts that move (above the rounding of
+    // the solve, relative to the axial rate).
     const double moving = 1e-9;
     for (std::size_t c = 0; c < net.size(); ++c) {
       if (directions[c].empty()) continue;

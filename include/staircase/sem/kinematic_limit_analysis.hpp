@@ -35,8 +35,9 @@ struct KinematicLimitResult {
                                              // takes power from the loads without limit
   std::string reason;
   double q_u = 0.0;                 // the least upper bound [stress] (when optimal)
-  Eigen::VectorXd velocity;         // U of every DOF of the network's layout, per unit axial rate
-                                    // (2D: the axial wall moves at -1; 3D: e_dd = -1) [length, rad]
+  Eigen::VectorXd velocity;         // U of every DOF of the network's layout, per unit axial rate:
+                                    // 2D, the axial wall moves at -1 (translations [-], rotations
+                                    // [1/length]); 3D, e_dd = -1 (translations [length], rotations [-])
   std::size_t moving_contacts = 0;  // contacts with du != 0 in the mechanism (sliding or opening)
   double flow_violation = 0.0;      // largest du . (n + mu e_m) < 0 recomputed from the optimum, in
                                     // units of the axial wall's velocity (2D) or a e_dd (3D)
