@@ -95,15 +95,22 @@ class Result:
             self.per_sample = read_csv(os.path.join(stats, "samples.csv")) or {}
             self.fluctuations = read_json(os.path.join(stats, "fluctuations.json"))
             folder = os.path.join(path, "samples")
+            partial = []  # samples that ended before their goal (a SIC test at its peak)
             for s in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
                 summary = read_json(os.path.join(folder, s, "summary.json"))
-                if summary and summary.get("complete", False):
+                if summary:
                     curve = read_csv(os.path.join(folder, s, "curve.csv"))
                     if curve:
-                        self.sample_curves.append((s, curve))
+                        (self.sample_curves if summary.get("complete", False) else partial).append((s, curve))
+            # A one-sample run whose test ended early (study 1: the SIC test at its peak) is still drawn,
+            # to where it stopped; ensembles keep their complete samples only.
+            self.partial = not self.sample_curves and len(partial) == 1 and self.counts.get("complete", 0) == 0
+            if self.partial:
+                self.sample_curves = partial
         else:
             summary = read_json(os.path.join(path, "summary.json")) or {}
             self.counts, self.statistics, self.fluctuations = {}, None, None
+            self.partial = not summary.get("complete", True)
             self.samples = 1
             self.scalars = {k: {"count": 1, "mean": v, "std": None} for k, v in summary.items()
                             if isinstance(v, (int, float)) and not isinstance(v, bool)}
@@ -138,9 +145,10 @@ class Result:
         # The complete samples that the statistics counted (ensembles without curves, such as
         # yield or moduli, have scalars only).
         n = max(self.samples, len(self.sample_curves)) if self.ensemble else 1
+        early = ", ended early" if self.partial else ""
         if self.ensemble:
-            return f"{n} sample{'s' if n != 1 else ''}"
-        return "1 run"
+            return f"{n} sample{'s' if n != 1 else ''}{early}"
+        return "1 run" + early
 
 
 def fmt(x, digits=4):
@@ -175,21 +183,40 @@ def x_factor(result, rescale):
     return 1.0
 
 
-def draw_curves(ax, result, x, y, label, factor, color):
-    """Mean and one-sigma band of an ensemble; the curve itself for one sample (so unloading shows)."""
+def y_factor(result, rescale, y):
+    """y_rescale = "kappa": the strains (eps_*) times kappa, as the abscissa (type I strains ~ 1/kappa)."""
+    return x_factor(result, rescale) if rescale and y.startswith("eps_") else 1.0
+
+
+def stress_steps(result):
+    """A stress-increment test (biaxial_sic): each row an equilibrium state at its load."""
+    return result.value("test", "kind") == "biaxial_sic"
+
+
+def draw_curves(ax, result, x, y, label, factor, color, yfactor=1.0):
+    """Mean and one-sigma band of an ensemble; the curve itself for one sample (so unloading shows).
+    One SIC sample: its equilibrium states as points, the load as stairs (q held at each state's
+    value while the strain moved from the state before), the other columns joined by lines."""
     if len(result.sample_curves) == 1 or not result.statistics:
         for _, curve in result.sample_curves[:1]:
             if x in curve and y in curve:
-                ax.plot([v * factor for v in curve[x]], curve[y], color=color, label=label, lw=1.2)
+                xs, ys = [v * factor for v in curve[x]], [v * yfactor for v in curve[y]]
+                if stress_steps(result):
+                    ax.plot(xs, ys, ".", color=color, ms=3, label=label)
+                    ax.plot(xs, ys, color=color, lw=0.8, drawstyle="steps-pre" if y in ("q_over_p", "p_over_P") else "default")
+                else:
+                    ax.plot(xs, ys, color=color, label=label, lw=1.2)
         return
     st = result.statistics
     if x not in st or f"{y}_mean" not in st:
         return
     for _, curve in result.sample_curves:  # each sample, faint
         if x in curve and y in curve:
-            ax.plot([v * factor for v in curve[x]], curve[y], color=color, alpha=0.15, lw=0.6)
+            ax.plot([v * factor for v in curve[x]], [v * yfactor for v in curve[y]], color=color, alpha=0.15, lw=0.6,
+                    drawstyle="steps-pre" if stress_steps(result) and y in ("q_over_p", "p_over_P") else "default")
     xs = [v * factor for v in st[x]]
-    mean, std = st[f"{y}_mean"], st[f"{y}_std"]
+    mean = [v * yfactor for v in st[f"{y}_mean"]]
+    std = [v * yfactor for v in st[f"{y}_std"]]
     ax.plot(xs, mean, color=color, lw=1.6, label=label)
     lo = [m - s if math.isfinite(s) else m for m, s in zip(mean, std)]
     hi = [m + s if math.isfinite(s) else m for m, s in zip(mean, std)]
@@ -215,10 +242,16 @@ def curve_figure(spec, results, out_dir):
     ys = spec.get("y", ["q_over_p", "eps_v"])
     x = spec.get("x", "eps_1")
     rescale = spec.get("x_rescale", "")
+    yrescale = spec.get("y_rescale", "")
     fig, axes = plt.subplots(1, len(ys), figsize=(5.2 * len(ys), 3.8), squeeze=False, constrained_layout=True)
+    inset_text = ""
     for ax, y in zip(axes[0], ys):
         for i, r in enumerate(runs):
-            draw_curves(ax, r, x, y, f"{r.name} ({r.count_text()})", x_factor(r, rescale), COLORS[i % len(COLORS)])
+            draw_curves(ax, r, x, y, f"{r.name} ({r.count_text()})", x_factor(r, rescale), COLORS[i % len(COLORS)],
+                        y_factor(r, yrescale, y))
+        inset_run = results.get(spec.get("inset_run", ""))
+        if inset_run and inset_run.sample_curves and y == ys[0]:
+            inset_text = draw_inset(ax, spec, runs, inset_run, x, y, rescale, yrescale)
         if spec.get("slope_run") in results and y == "q_over_p":
             s = results[spec["slope_run"]]
             e = s.scalars.get(spec.get("slope_key", "young_modulus"), {}).get("mean")
@@ -229,16 +262,64 @@ def curve_figure(spec, results, out_dir):
                 ax.plot([0, eps], [0, 0.5 * top], "k--", lw=1, label=f"slope E/P = {fmt(e / p)}")
         xl = {"kappa": f"kappa * {x}", "pressure^-2/3": f"{x} / (P / 100 kPa)^(2/3)"}.get(rescale, x)
         ax.set_xlabel(xl)
-        ax.set_ylabel(LABELS.get(y, y))
+        ax.set_ylabel(f"kappa * {LABELS.get(y, y)}" if yrescale == "kappa" and y.startswith("eps_") else LABELS.get(y, y))
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="upper left" if inset_text and y == ys[0] else "best")
     fig.suptitle(spec.get("title", spec["name"]), fontsize=10)
     src = save(fig, out_dir, spec["name"])
-    what = ", ".join(LABELS.get(y, y) for y in ys)
+    what = ", ".join(f"kappa * {LABELS.get(y, y)}" if yrescale == "kappa" and y.startswith("eps_") else LABELS.get(y, y)
+                     for y in ys)
     how = "mean over samples with a one-standard-deviation band (faint lines: the samples); a single sample as its curve"
+    if any(stress_steps(r) for r in runs):
+        how += ("; stress-increment (SIC) tests: each equilibrium state a point, q/P as stairs (the load held while "
+                "the strain moved from the state before)")
     caption = (f"{spec.get('title', '')}. {what} against {xl}; {how}. "
-               + "; ".join(f"{r.name}: {r.parameters()}, {r.count_text()}" for r in runs) + ".")
+               + "; ".join(f"{r.name}: {r.parameters()}, {r.count_text()}{end_text(r, x, ys, rescale, yrescale)}"
+                           for r in runs) + "." + inset_text)
     return src, caption
+
+
+def end_text(result, x, ys, rescale, yrescale):
+    """The last state of a single curve (the end of an SEM path, q1; the last SIC equilibrium)."""
+    if len(result.sample_curves) != 1:
+        return ""
+    curve = result.sample_curves[0][1]
+    if x not in curve or not curve[x]:
+        return ""
+    xl = "kappa * " + x if rescale == "kappa" else x
+    parts = [f"{xl} = {fmt(curve[x][-1] * x_factor(result, rescale))}"]
+    for y in ys:
+        if y in curve and curve[y]:
+            yl = "kappa * " + y if yrescale == "kappa" and y.startswith("eps_") else LABELS.get(y, y)
+            parts.append(f"{yl} = {fmt(curve[y][-1] * y_factor(result, yrescale, y))}")
+    return ", ends at " + ", ".join(parts)
+
+
+def draw_inset(ax, spec, runs, inset_run, x, y, rescale, yrescale):
+    """An inset of the small strains: eps_1 up to inset_margin (1.5) times the largest eps_1 of
+    inset_run (the SEM path: regime I, where SEM and DEM coincide)."""
+    curve = inset_run.sample_curves[0][1]
+    if x not in curve or not curve[x]:
+        return ""
+    top = max(curve[x]) * x_factor(inset_run, rescale) * float(spec.get("inset_margin", 1.5))
+    reach = max((max(c[x]) * x_factor(r, rescale) for r in runs for _, c in r.sample_curves if c.get(x)), default=0.0)
+    if not top > 0 or top >= 0.7 * reach:  # no zoom to show: the path of inset_run spans the figure
+        return ""
+    sub = ax.inset_axes([0.50, 0.08, 0.46, 0.46])
+    ymax = 0.0
+    for i, r in enumerate(runs):
+        draw_curves(sub, r, x, y, None, x_factor(r, rescale), COLORS[i % len(COLORS)], y_factor(r, yrescale, y))
+        for _, c in r.sample_curves:
+            if x in c and y in c:
+                f = x_factor(r, rescale)
+                ymax = max([ymax] + [v for u, v in zip(c[x], c[y]) if u * f <= top and math.isfinite(v)])
+    sub.set_xlim(0.0, top)
+    sub.set_ylim(0.0, 1.1 * ymax if ymax > 0 else 1.0)
+    sub.tick_params(labelsize=6)
+    sub.grid(alpha=0.3)
+    sub.set_title(f"{x} <= {fmt(top)}", fontsize=7)
+    ax.indicate_inset_zoom(sub, edgecolor="0.5")
+    return f" Inset: the same curves for {x} <= {fmt(top)} (regime I and the end of the path of {inset_run.name})."
 
 
 def per_sample_values(result, key):
@@ -322,9 +403,14 @@ def scaling_figure(spec, scalings, out_dir):
     src = save(fig, out_dir, spec["name"])
     fits = "; ".join(f"{k}: exponent {fmt(data.get(k, {}).get('exponent'), 3)} +- "
                      f"{fmt(data.get(k, {}).get('exponent_error'), 2)}" for k in ("q_over_p", "eps_v"))
-    counts = ", ".join(f"N = {fmt(p['n'])}: {p['samples']} samples" for p in pts)
+    counts = ", ".join(f"N = {fmt(p['n'])}: {p['samples']} samples, eps_1 covered to {fmt(p.get('covered_eps_1'))}"
+                       for p in pts)
+    top = max((p.get("eps_1_max") or 0.02) for p in pts)
+    steps = any(p.get("interpolation") == "stress steps" for p in pts)
+    how = " (SIC curves: q read as stairs on the eps_1 grid)" if steps else ""
     return src, (f"{spec.get('title', '')}: standard deviations of q/P and eps_v averaged over the grid "
-                 f"0 <= eps_1 <= 0.02, fitted by a power law of N ({fits}; -1/2 for independent regions). {counts}.")
+                 f"0 <= eps_1 <= {fmt(top)}{how}, fitted by a power law of N ({fits}; -1/2 for independent regions). "
+                 f"{counts}.")
 
 
 def scalar_rows(results):
@@ -337,14 +423,19 @@ def scalar_rows(results):
     return rows
 
 
+def shown_fluctuations(results):
+    # Only tests that cover a tenth of their interval or more (not the SEM paths on 0 <= eps_1 <= 0.02).
+    return [r for r in results.values() if r.fluctuations and r.fluctuations.get("std_q_over_p") is not None
+            and (r.fluctuations.get("covered_eps_1") or 0) >= 0.1 * (r.fluctuations.get("eps_1_max") or 0.02)]
+
+
 def fluctuation_rows(results):
     rows = []
-    for r in results.values():
+    for r in shown_fluctuations(results):
         f = r.fluctuations
-        # Only tests that cover a tenth of the interval or more (not the SEM paths, strains of 1e-4).
-        if f and f.get("std_q_over_p") is not None and (f.get("covered_eps_1") or 0) >= 0.1 * (f.get("eps_1_max") or 0.02):
-            rows.append([r.name, fmt(f.get("n")), str(f.get("samples")), fmt(f.get("covered_eps_1")),
-                         fmt(f.get("std_q_over_p")), fmt(f.get("std_eps_v"))])
+        rows.append([r.name, fmt(f.get("n")), str(f.get("samples")), fmt(f.get("eps_1_max")),
+                     fmt(f.get("covered_eps_1")), f.get("interpolation", "linear"),
+                     fmt(f.get("std_q_over_p")), fmt(f.get("std_eps_v"))])
     return rows
 
 
@@ -401,7 +492,7 @@ def main(argv):
     intro = (f"{len(results)} result folders ({sum(r.ensemble for r in results.values())} ensembles)"
              + (f", scale `{plan['scale']}` of `staircase reproduce`, {fmt(plan.get('seconds'))} s of runs" if plan.get("scale") else ""))
     sc_header = ["result", "key", "count", "mean", "std"]
-    fl_header = ["ensemble", "N", "samples", "eps_1 covered", "std q/P", "std eps_v"]
+    fl_header = ["ensemble", "N", "samples", "eps_1 range", "eps_1 covered", "interpolation", "std q/P", "std eps_v"]
     fit_header = ["fit", "quantity", "exponent", "error", "prefactor", "points"]
     fit_rows = [[name, k, fmt(d[k].get("exponent"), 3), fmt(d[k].get("exponent_error"), 2), fmt(d[k].get("prefactor")),
                  str(d[k].get("points"))] for name, d in scalings.items() for k in ("q_over_p", "eps_v") if k in d]
@@ -422,8 +513,10 @@ def main(argv):
     md += ["## Scalars (mean and standard deviation over samples)", "", md_table(sc_header, scalar_rows(results)), ""]
     hp += ["<h2>Scalars (mean and standard deviation over samples)</h2>", html_table(sc_header, scalar_rows(results))]
     if fluctuation_rows(results):
-        md += ["## Fluctuations over 0 <= eps_1 <= 0.02", "", md_table(fl_header, fluctuation_rows(results)), ""]
-        hp += ["<h2>Fluctuations over 0 &lt;= eps_1 &lt;= 0.02</h2>", html_table(fl_header, fluctuation_rows(results))]
+        tops = sorted({fmt(r.fluctuations.get("eps_1_max") or 0.02) for r in shown_fluctuations(results)})
+        head = f"Fluctuations over 0 <= eps_1 <= {' or '.join(tops)}"
+        md += [f"## {head}", "", md_table(fl_header, fluctuation_rows(results)), ""]
+        hp += [f"<h2>{html.escape(head)}</h2>", html_table(fl_header, fluctuation_rows(results))]
     if fit_rows:
         md += ["## Fluctuation exponent (std = prefactor * N^exponent)", "", md_table(fit_header, fit_rows), ""]
         hp += ["<h2>Fluctuation exponent (std = prefactor * N^exponent)</h2>", html_table(fit_header, fit_rows)]

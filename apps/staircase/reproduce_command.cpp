@@ -96,6 +96,7 @@ Plan read_plan(const fs::path& path, const std::string& scale) {
     r.sets = strings((*t)["set"].node(), where + ".set");
     for (auto& s : strings((*at_scale)["set"].node(), where + "." + scale + ".set")) r.sets.push_back(s);
     r.statistics = strings((*t)["statistics"].node(), where + ".statistics");
+    for (auto& s : strings((*at_scale)["statistics"].node(), where + "." + scale + ".statistics")) r.statistics.push_back(s);
     r.from = text(*t, "from", where, false);
     if (!r.from.empty() && std::find(names.begin(), names.end(), r.from) == names.end())
       throw io::InputError(fmt::format("{}: from = \"{}\" names no earlier run", where, r.from));

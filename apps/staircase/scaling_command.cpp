@@ -50,7 +50,9 @@ int scaling_command(const ScalingArgs& args) {
     q.push_back(f["std_q_over_p"].get<double>());
     v.push_back(f["std_eps_v"].get<double>());
     points.push_back({{"dir", dir}, {"n", n.back()}, {"samples", f.value("samples", 0)}, {"std_q_over_p", q.back()},
-                      {"std_eps_v", v.back()}, {"eps_1_max", f.value("eps_1_max", 0.0)}});
+                      {"std_eps_v", v.back()}, {"eps_1_max", f.value("eps_1_max", 0.0)},
+                      {"covered_eps_1", f.value("covered_eps_1", 0.0)},
+                      {"interpolation", f.value("interpolation", std::string("linear"))}});
   }
   const nlohmann::json result = {{"model", "std = prefactor * n^exponent, least squares on log std against log n"},
                                  {"points", points},

@@ -233,6 +233,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
         def.pressure = pressure;
         def.dq = c.real("test.dq_over_p") * pressure;
         def.max_q = c.real("test.max_q_over_p") * pressure;
+        def.max_axial_strain = c.real("test.sic_max_axial_strain");
         for (double u : unload_at) def.unload_at.push_back(u * pressure);
         def.unload_by = c.real("test.unload_by") * pressure;
         def.relaxation.method = c.text("test.relaxation") == "fire" ? dynamics::Relaxation::fire : dynamics::Relaxation::dynamics;

@@ -103,6 +103,9 @@ const std::vector<KeyInfo>& config_schema() {
       {"test.dq_over_p", T::real, "-", 1.0e-3, 1.0e-3,
        "biaxial_sic: deviator increment dq / P; sem: interval of q / P between rows of curve.csv", {}, true},
       {"test.max_q_over_p", T::real, "-", 1.0, 1.0, "biaxial_sic, sem: the test ends when q / P reaches this", {}, true},
+      {"test.sic_max_axial_strain", T::real, "-", 0.0, 0.0,
+       "biaxial_sic: the test also ends, complete, at the first equilibrium state whose axial strain reaches this "
+       "(a strain range for ensembles, before any peak; 0: only test.max_q_over_p ends it)", {}, false, true},
       {"test.sliding_rule", T::text, "-", std::string("non-associated"), std::string("non-associated"),
        "sem: flow rule of sliding contacts: non-associated (Coulomb slider, no dilatancy) or associated "
        "(dilatancy angle equal to the friction angle)",

@@ -75,6 +75,11 @@ SicOutcome run_sic_test(dynamics::System<D>& s, const SicDef& def, const SicObse
     out.increments = point.increment;
     out.last_equilibrium_q = q;
     on_equilibrium(s, point, relaxed.last);
+    if (def.max_axial_strain > 0.0 && s.cell.strain()[D - 1] >= def.max_axial_strain) {
+      out.complete = true;
+      out.reason = "sic_max_axial_strain reached";
+      return out;
+    }
     if (at_increment_end) at_increment_end(s, SicProgress{point.increment});
   }
   out.complete = true;

@@ -43,14 +43,16 @@ bool parse_number(std::string_view text, double& value) {
 
 std::string number(double x) { return std::isnan(x) ? std::string("nan") : fmt::format("{:.10g}", x); }
 
-// Value of column `values` at grid point g on the first segment of `x` that brackets g (header).
-double first_passage(const std::vector<double>& x, const std::vector<double>& values, double g) {
+// Value of column `values` at grid point g on the first segment of `x` that brackets g (header);
+// held: the staircase of a load column (the later row's value inside the segment).
+double first_passage(const std::vector<double>& x, const std::vector<double>& values, double g, bool held = false) {
   const std::size_t n = x.size();
   if (n == 1) return x[0] == g ? values[0] : kNaN;
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const double a = x[i], b = x[i + 1];
     if (!(std::min(a, b) <= g && g <= std::max(a, b))) continue;
-    if (a == b) return values[i];
+    if (a == b || g == a) return values[i];
+    if (held) return values[i + 1];
     const double t = (g - a) / (b - a);
     return values[i] + t * (values[i + 1] - values[i]);
   }
@@ -108,14 +110,23 @@ Curve read_curve_csv(const std::filesystem::path& path) {
 }
 
 std::vector<std::vector<double>> resample(const Curve& curve, const std::string& grid_column,
-                                          const std::vector<double>& grid) {
+                                          const std::vector<double>& grid, const std::vector<std::string>& held) {
   const int g = curve.column(grid_column);
   if (g < 0) throw io::InputError(fmt::format("curve has no numeric column \"{}\" to resample on", grid_column));
   std::vector<std::vector<double>> out(curve.columns.size(), std::vector<double>(grid.size(), kNaN));
   if (curve.rows() == 0) return out;
   const auto& x = curve.values[static_cast<std::size_t>(g)];
-  for (std::size_t c = 0; c < curve.columns.size(); ++c)
-    for (std::size_t i = 0; i < grid.size(); ++i) out[c][i] = first_passage(x, curve.values[c], grid[i]);
+  for (std::size_t c = 0; c < curve.columns.size(); ++c) {
+    const bool step = static_cast<int>(c) != g && std::find(held.begin(), held.end(), curve.columns[c]) != held.end();
+    for (std::size_t i = 0; i < grid.size(); ++i) out[c][i] = first_passage(x, curve.values[c], grid[i], step);
+  }
+  return out;
+}
+
+std::vector<std::string> stress_columns(const Curve& curve) {
+  std::vector<std::string> out;
+  for (const auto& name : curve.columns)
+    if (name == "q_over_p" || name == "p_over_P" || name.rfind("sigma_", 0) == 0) out.push_back(name);
   return out;
 }
 
@@ -149,7 +160,7 @@ std::vector<double> grid_for(const std::vector<Curve>& curves, const GridChoice&
 }
 
 CurveStatistics curve_statistics(const std::vector<Curve>& curves, const std::string& grid_column,
-                                 const std::vector<double>& grid) {
+                                 const std::vector<double>& grid, const std::vector<std::string>& held) {
   CurveStatistics s;
   s.grid_column = grid_column;
   s.grid = grid;
@@ -159,7 +170,7 @@ CurveStatistics curve_statistics(const std::vector<Curve>& curves, const std::st
   std::vector<std::vector<RunningStatistics>> acc(s.columns.size(), std::vector<RunningStatistics>(grid.size()));
   std::vector<RunningStatistics> reach(grid.size());
   for (const Curve& curve : curves) {
-    const auto values = resample(curve, grid_column, grid);
+    const auto values = resample(curve, grid_column, grid, held);
     const auto& x = values[static_cast<std::size_t>(curve.column(grid_column))];
     for (std::size_t i = 0; i < grid.size(); ++i)
       if (!std::isnan(x[i])) reach[i].add(1.0);
@@ -198,7 +209,8 @@ std::string format_curve_statistics_csv(const CurveStatistics& s) {
   return out;
 }
 
-Fluctuations fluctuations(const std::vector<Curve>& curves, double eps_1_max, int intervals) {
+Fluctuations fluctuations(const std::vector<Curve>& curves, double eps_1_max, int intervals,
+                          const std::vector<std::string>& held) {
   Fluctuations f;
   f.eps_1_max = eps_1_max;
   f.intervals = intervals;
@@ -210,7 +222,7 @@ Fluctuations fluctuations(const std::vector<Curve>& curves, double eps_1_max, in
   for (const Curve& curve : curves)
     for (const char* name : {"q_over_p", "eps_v"})
       if (curve.column(name) < 0) throw io::InputError(fmt::format("fluctuations: a curve has no column \"{}\"", name));
-  const auto s = curve_statistics(curves, "eps_1", grid);
+  const auto s = curve_statistics(curves, "eps_1", grid, held);
   const auto q = static_cast<std::size_t>(std::find(s.columns.begin(), s.columns.end(), "q_over_p") - s.columns.begin());
   const auto v = static_cast<std::size_t>(std::find(s.columns.begin(), s.columns.end(), "eps_v") - s.columns.begin());
   RunningStatistics q_std, v_std, count;

@@ -67,6 +67,7 @@ StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble
   std::vector<Curve> curves;
   std::vector<long long> used;
   std::vector<std::string> seeds;
+  bool stress_controlled = true;  // every curve from a biaxial_sic test: its load columns read as a staircase
   for (long long k : sample_indices(ensemble)) {
     const auto folder = sample_folder(ensemble, k);
     const auto summary = finished_summary(folder);
@@ -86,7 +87,11 @@ StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble
     const auto values = experiment::resolved_values(config_text.str());
     const auto seed = values.find("sample.seed");
     seeds.push_back(seed == values.end() ? std::string() : seed->second);
-    if (std::filesystem::exists(folder / "curve.csv", ec)) curves.push_back(read_curve_csv(folder / "curve.csv"));
+    if (std::filesystem::exists(folder / "curve.csv", ec)) {
+      curves.push_back(read_curve_csv(folder / "curve.csv"));
+      const auto kind = values.find("test.kind");
+      stress_controlled = stress_controlled && kind != values.end() && kind->second.find("biaxial_sic") != std::string::npos;
+    }
   }
   record.curves = static_cast<int>(curves.size());
   const auto out = ensemble / "statistics";
@@ -120,16 +125,18 @@ StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble
   for (const Curve& c : curves) grid_ok = grid_ok && c.column(choice.grid.column) >= 0;
   if (!curves.empty() && !grid_ok)
     throw io::InputError(fmt::format("--grid {}: not a numeric column of every sample's curve.csv", choice.grid.column));
+  const std::vector<std::string> held =
+      stress_controlled && !curves.empty() ? stress_columns(curves.front()) : std::vector<std::string>{};
   if (grid_ok) {
     const auto grid = grid_for(curves, choice.grid);
-    put("curve_statistics.csv", format_curve_statistics_csv(curve_statistics(curves, choice.grid.column, grid)));
+    put("curve_statistics.csv", format_curve_statistics_csv(curve_statistics(curves, choice.grid.column, grid, held)));
   } else {
     drop("curve_statistics.csv");
   }
   bool fluct_ok = !curves.empty();
   for (const Curve& c : curves) fluct_ok = fluct_ok && c.column("eps_1") >= 0 && c.column("q_over_p") >= 0 && c.column("eps_v") >= 0;
   if (fluct_ok) {
-    const Fluctuations f = fluctuations(curves, choice.fluctuation_eps_1_max);
+    const Fluctuations f = fluctuations(curves, choice.fluctuation_eps_1_max, 200, held);
     const auto n = table.keys.count("n") ? table.keys.at("n").mean() : std::nan("");
     nlohmann::json j = {{"n", json_number(n)},
                         {"samples", f.samples},
@@ -141,7 +148,9 @@ StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble
                         {"min_count", f.min_count},
                         {"max_count", f.max_count},
                         {"std_q_over_p", json_number(f.std_q_over_p)},
-                        {"std_eps_v", json_number(f.std_eps_v)}};
+                        {"std_eps_v", json_number(f.std_eps_v)},
+                        {"interpolation", held.empty() ? "linear" : "stress steps"},
+                        {"held_columns", held}};
     put("fluctuations.json", j.dump(2) + "\n");
   } else {
     drop("fluctuations.json");

@@ -19,6 +19,8 @@ struct SicDef {
   double pressure = 0.0;               // lateral stress P
   double dq = 0.0;                     // load increment (> 0)
   double max_q = 0.0;                  // the test ends when q reaches it
+  double max_axial_strain = 0.0;       // > 0: it also ends (complete) at the first equilibrium state
+                                       // whose axial strain reaches this
   std::vector<double> unload_at;       // values of q, ascending, where the load is reversed
   double unload_by = 0.0;              // the decrease of q of each unloading branch
   dynamics::RelaxationDef relaxation;  // per increment; criterion reference = P
@@ -33,7 +35,7 @@ struct SicPoint {
 };
 
 struct SicOutcome {
-  bool complete = false;  // reached max_q
+  bool complete = false;  // reached max_q, or max_axial_strain
   std::string reason;
   int increments = 0;
   double last_equilibrium_q = 0.0;

@@ -9,6 +9,12 @@
 // monotone in the grid column (unloading branches, tiny creep back of eps_1): a grid point reached
 // again on a reloading branch keeps the value of the first passage, and a point beyond the curve's
 // reach has none (the sample does not count there).
+//
+// Stress-controlled curves (biaxial_sic): a row is an equilibrium state, reached at the load of that
+// row while the strain moved from the previous state to this one at that load. On a strain grid the
+// load columns of such a curve (held columns) are read as that staircase: between two rows they take
+// the later row's value (a grid point exactly on a row takes that row's), and the other columns
+// (eps_v, ...) are interpolated linearly as before; on a grid of q_over_p nothing changes.
 #include <filesystem>
 #include <limits>
 #include <string>
@@ -33,8 +39,13 @@ Curve read_curve_csv(const std::filesystem::path& path);
 // Every column of `curve` at each grid value of column `grid_column` (NaN where the curve does not
 // reach it). result[c][i] for column c of curve.columns and grid point i. Throws io::InputError if
 // the curve has no such column.
+// held: columns read as a staircase (the later row's value between two rows), see above.
 std::vector<std::vector<double>> resample(const Curve& curve, const std::string& grid_column,
-                                          const std::vector<double>& grid);
+                                          const std::vector<double>& grid, const std::vector<std::string>& held = {});
+
+// The load columns of a stress-controlled curve that `curve` has: q_over_p, p_over_P and the
+// sigma_* columns.
+std::vector<std::string> stress_columns(const Curve& curve);
 
 // from, from + step, ... up to `to` (included within a rounding of 1e-9 step).
 std::vector<double> uniform_grid(double from, double to, double step);
@@ -58,7 +69,7 @@ struct CurveStatistics {
   std::vector<std::vector<double>> std;    // sample standard deviation (n - 1), NaN for count < 2
 };
 CurveStatistics curve_statistics(const std::vector<Curve>& curves, const std::string& grid_column,
-                                 const std::vector<double>& grid);
+                                 const std::vector<double>& grid, const std::vector<std::string>& held = {});
 // CSV: the grid column, `count`, then `<column>_mean`, `<column>_std` for each column; NaN as `nan`.
 std::string format_curve_statistics_csv(const CurveStatistics& statistics);
 
@@ -75,6 +86,8 @@ struct Fluctuations {
   double std_q_over_p = 0.0;
   double std_eps_v = 0.0;
 };
-Fluctuations fluctuations(const std::vector<Curve>& curves, double eps_1_max = 0.02, int intervals = 200);
+// held: as for resample (the stress columns of stress-controlled curves).
+Fluctuations fluctuations(const std::vector<Curve>& curves, double eps_1_max = 0.02, int intervals = 200,
+                          const std::vector<std::string>& held = {});
 
 }  // namespace staircase::study

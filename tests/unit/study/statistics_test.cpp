@@ -1,6 +1,7 @@
 // Ensemble statistics against values computed by hand: resampling of curves (first passage, linear
-// interpolation), mean and sample standard deviation per grid point, the flattened scalar table,
-// the averaged fluctuations, and the power-law fit with its standard error.
+// interpolation; the stairs of stress-controlled curves), mean and sample standard deviation per
+// grid point, the flattened scalar table, the averaged fluctuations, and the power-law fit with its
+// standard error.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -103,6 +104,36 @@ TEST(Fluctuations, StandardDeviationAveragedOverTheStrainRange) {
   EXPECT_NEAR(f.covered_eps_1, 0.02, 1e-15);
   EXPECT_NEAR(f.std_q_over_p, std::sqrt(50.0) * 0.01, 1e-12);
   EXPECT_NEAR(f.std_eps_v, std::sqrt(0.02) * 0.01, 1e-14);
+}
+
+// SIC curves (stress steps): rows at q = 0, 0.1, 0.2, 0.3 with eps_1 = 0, 0.001, 0.002 (regime I,
+// small steps) and then a stair to 0.012 at q = 0.3. On an eps_1 grid the load is the later row's
+// (q = 0.3 along the stair, not a ramp from 0.2), eps_v linear, and a grid point on a row takes it.
+TEST(Resample, StressStepsOfASicCurveOnAStrainGrid) {
+  const Curve c = curve({0.0, 0.001, 0.002, 0.012}, {0.0, 0.1, 0.2, 0.3}, {0.0, 0.0005, 0.001, -0.004});
+  ASSERT_EQ(stress_columns(c), (std::vector<std::string>{"q_over_p"}));
+  const std::vector<double> grid = {0.0, 0.0005, 0.002, 0.003, 0.007, 0.012, 0.013};
+  const auto held = resample(c, "eps_1", grid, stress_columns(c));
+  const std::vector<double> q = {0.0, 0.1, 0.2, 0.3, 0.3, 0.3};
+  for (std::size_t i = 0; i < q.size(); ++i) EXPECT_NEAR(held[1][i], q[i], 1e-15) << "grid point " << i;
+  EXPECT_TRUE(std::isnan(held[1][6]));  // beyond the curve
+  EXPECT_NEAR(held[2][3], 0.001 - 0.1 * 0.005, 1e-15);  // eps_v linear along the stair: a tenth of it
+  EXPECT_NEAR(held[2][4], 0.001 - 0.5 * 0.005, 1e-15);
+  EXPECT_NEAR(held[0][4], 0.007, 1e-15);  // the grid column itself
+  const auto linear = resample(c, "eps_1", grid);  // the strain-controlled reading, unchanged
+  EXPECT_NEAR(linear[1][4], 0.25, 1e-15);
+  EXPECT_NEAR(linear[1][1], 0.05, 1e-15);
+  // Two samples with their stairs at different strains: the mean and std of the staircases, and
+  // the fluctuations over 0 <= eps_1 <= 0.01 read them the same way.
+  const Curve d = curve({0.0, 0.001, 0.0065}, {0.0, 0.1, 0.2}, {0.0, 0.0005, 0.0});
+  const auto s = curve_statistics({c, d}, "eps_1", {0.0005, 0.004, 0.008}, stress_columns(c));
+  EXPECT_NEAR(s.mean[0][1], 0.5 * (0.3 + 0.2), 1e-15);  // q at 0.004: 0.3 and 0.2
+  EXPECT_NEAR(s.std[0][1], std::sqrt(0.005), 1e-12);
+  EXPECT_EQ(s.count[2], 1);  // d ends at 0.0065
+  EXPECT_NEAR(s.mean[0][0], 0.1, 1e-15);
+  const auto f = fluctuations({c, d}, 0.01, 10, stress_columns(c));
+  EXPECT_EQ(f.points, 7);  // grid points 0 ... 0.006 that both reach
+  EXPECT_NEAR(f.covered_eps_1, 0.006, 1e-12);
 }
 
 TEST(ScalarStatistics, FlattensNumbersAndCountsPerKey) {
