@@ -76,6 +76,17 @@ def read_csv(path):
     return columns
 
 
+def clip_at_q1(curve, summary):
+    """An SEM path drawn to q1 only: the rows after the first with q/P above q1_over_p (the responses
+    tried past q1) are left out."""
+    q1 = summary.get("q1_over_p") if summary.get("q1_reached") else None
+    if not isinstance(q1, (int, float)) or "q_over_p" not in curve:
+        return curve
+    q = curve["q_over_p"]
+    end = next((i for i, v in enumerate(q) if isinstance(v, float) and v > q1 + 1e-9), len(q))
+    return {k: v[:end] for k, v in curve.items()} if end < len(q) else curve
+
+
 class Result:
     """One ensemble folder or one single-run folder."""
 
@@ -101,6 +112,7 @@ class Result:
                 if summary:
                     curve = read_csv(os.path.join(folder, s, "curve.csv"))
                     if curve:
+                        curve = clip_at_q1(curve, summary)
                         (self.sample_curves if summary.get("complete", False) else partial).append((s, curve))
             # A one-sample run whose test ended early (study 1: the SIC test at its peak) is still drawn,
             # to where it stopped; ensembles keep their complete samples only.
@@ -118,7 +130,7 @@ class Result:
             self.per_sample["sample"] = ["-"]
             curve = read_csv(os.path.join(path, "curve.csv"))
             if curve:
-                self.sample_curves.append(("-", curve))
+                self.sample_curves.append(("-", clip_at_q1(curve, summary)))
 
     def value(self, section, key, default=None):
         return self.config.get(section, {}).get(key, default)
@@ -210,10 +222,13 @@ def draw_curves(ax, result, x, y, label, factor, color, yfactor=1.0):
     st = result.statistics
     if x not in st or f"{y}_mean" not in st:
         return
-    for _, curve in result.sample_curves:  # each sample, faint
+    top = max((v for v in st[x] if math.isfinite(v)), default=math.inf)  # the grid's end (--grid-to)
+    held = stress_steps(result) and y in ("q_over_p", "p_over_P")
+    for _, curve in result.sample_curves:  # each sample, faint, over the grid's range
         if x in curve and y in curve:
-            ax.plot([v * factor for v in curve[x]], [v * yfactor for v in curve[y]], color=color, alpha=0.15, lw=0.6,
-                    drawstyle="steps-pre" if stress_steps(result) and y in ("q_over_p", "p_over_P") else "default")
+            cx, cy = clip_to(curve[x], curve[y], top, held)
+            ax.plot([v * factor for v in cx], [v * yfactor for v in cy], color=color, alpha=0.15, lw=0.6,
+                    drawstyle="steps-pre" if held else "default")
     xs = [v * factor for v in st[x]]
     mean = [v * yfactor for v in st[f"{y}_mean"]]
     std = [v * yfactor for v in st[f"{y}_std"]]
@@ -221,6 +236,20 @@ def draw_curves(ax, result, x, y, label, factor, color, yfactor=1.0):
     lo = [m - s if math.isfinite(s) else m for m, s in zip(mean, std)]
     hi = [m + s if math.isfinite(s) else m for m, s in zip(mean, std)]
     ax.fill_between(xs, lo, hi, color=color, alpha=0.25, lw=0)
+
+
+def clip_to(xs, ys, top, held=False):
+    """The rows with x <= top, and the curve at top (a SIC test's last stair may go far past the grid):
+    held, the later row's value (a load column), else linear."""
+    for i, v in enumerate(xs):
+        if isinstance(v, float) and v > top:
+            if i == 0:
+                return [], []
+            a, b = xs[i - 1], v
+            t = (top - a) / (b - a) if b != a else 1.0
+            end = ys[i] if held else ys[i - 1] + t * (ys[i] - ys[i - 1])
+            return list(xs[:i]) + [top], list(ys[:i]) + [end]
+    return xs, ys
 
 
 def save(fig, out_dir, name):
@@ -249,6 +278,13 @@ def curve_figure(spec, results, out_dir):
         for i, r in enumerate(runs):
             draw_curves(ax, r, x, y, f"{r.name} ({r.count_text()})", x_factor(r, rescale), COLORS[i % len(COLORS)],
                         y_factor(r, yrescale, y))
+        # Ensembles only: the axis spans their statistics grid (--grid-to), so that a sample whose last
+        # stair goes far past the range (a SIC test ends at its first state beyond it) does not set it.
+        grids = [max(v for v in r.statistics[x] if math.isfinite(v)) * x_factor(r, rescale) for r in runs
+                 if len(r.sample_curves) > 1 and r.statistics and r.statistics.get(x)]
+        if grids and len(grids) == len(runs):
+            ax.set_xlim(min(min(v for v in r.statistics[x] if math.isfinite(v)) * x_factor(r, rescale) for r in runs),
+                        max(grids))
         inset_run = results.get(spec.get("inset_run", ""))
         if inset_run and inset_run.sample_curves and y == ys[0]:
             inset_text = draw_inset(ax, spec, runs, inset_run, x, y, rescale, yrescale)
@@ -394,7 +430,8 @@ def scaling_figure(spec, scalings, out_dir):
         if fit.get("exponent") is not None and fit.get("prefactor") is not None:
             nn = [min(n), max(n)]
             ax.loglog(nn, [fit["prefactor"] * v ** fit["exponent"] for v in nn], "-", color=COLORS[i],
-                      label=f"N^{fmt(fit['exponent'], 3)}")
+                      label=f"N^{fmt(fit['exponent'], 3)}"
+                      + (f" +- {fmt(fit['exponent_error'], 2)}" if fit.get("exponent_error") is not None else ""))
     ax.set_xlabel("N (grains)")
     ax.set_ylabel("standard deviation over samples")
     ax.legend(fontsize=7)

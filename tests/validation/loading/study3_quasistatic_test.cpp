@@ -36,7 +36,9 @@ TEST_F(StudyThree, SicTestHoldsTheLateralStressAndFollowsTheLoadFromTheStart) {
     EXPECT_EQ(at(eq), 1.0) << "state " << k << " is not an equilibrium state";
     EXPECT_NEAR(at(lateral), 1.0, 0.01) << "lateral stress of state " << k;
     EXPECT_NEAR(at(q), static_cast<double>(k) * dq, 0.01) << "q/P of state " << k << " against the applied load";
-    if (k > 0) EXPECT_GT(e[k], e[k - 1] - 1e-7) << "eps_1 went back at state " << k;
+    if (k > 0) {
+      EXPECT_GT(e[k], e[k - 1] - 1e-7) << "eps_1 went back at state " << k;
+    }
   }
   // Start-up: the first states carry the applied load and the small elastic strain of regime I
   // (of order q / kappa), not a dynamic overshoot.
