@@ -352,6 +352,7 @@ def draw_inset(ax, spec, runs, inset_run, x, y, rescale, yrescale):
     sub.set_xlim(0.0, top)
     sub.set_ylim(0.0, 1.1 * ymax if ymax > 0 else 1.0)
     sub.tick_params(labelsize=6)
+    sub.xaxis.get_offset_text().set_fontsize(6)
     sub.grid(alpha=0.3)
     sub.set_title(f"{x} <= {fmt(top)}", fontsize=7)
     ax.indicate_inset_zoom(sub, edgecolor="0.5")
