@@ -4,9 +4,11 @@
 # path to q1 (examples/sem-2d.toml), then runs the SIC DEM test (examples/biaxial-sic-2d.toml,
 # dq = 1e-3 P) from the same sample to q1 + MARGIN, and prints q1, the DEM's first stair (summary
 # first_stair_q_over_p, test.stair_ratio), their difference, the relative difference of eps_1 at
-# 0.8 q1, and the wall times of both.
+# 0.8 q1, and the wall times: SEM to q1, SIC DEM to its first stair (the run's wall time in the
+# proportion of the time steps taken to the stair) and in all.
 #   bench/q1_dem_check.sh [build-dir] N seed [seed ...]
-#   MARGIN=0.06 (how far past q1 the DEM goes), OUT=out/q1-dem, THREADS=1
+#   MARGIN=0.06 (how far past q1 the DEM goes), OUT=out/q1-dem, THREADS=1, REUSE_DEM=1 (keep the DEM
+#   runs already in OUT: the SEM alone is run again)
 set -euo pipefail
 build=${1:-build}
 n=${2:-256}
@@ -19,7 +21,7 @@ margin=${MARGIN:-0.06}
 threads=${THREADS:-1}
 mkdir -p "$out"
 json() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); v=d.get(sys.argv[2]); print('nan' if v is None else v)" "$@"; }
-printf "%6s %6s %8s %10s %8s %10s %9s %9s  %s\n" N seed q1/P stair/P diff eps1@0.8q1 sem_s dem_s q1_reason
+printf "%6s %6s %8s %10s %8s %10s %9s %12s %9s  %s\n" N seed q1/P stair/P diff eps1@0.8q1 sem_s dem_stair_s dem_s q1_reason
 for seed in "${seeds[@]}"; do
   tag="$n-$seed"
   sample="$out/prepared-$tag/final.sample"
@@ -28,15 +30,18 @@ for seed in "${seeds[@]}"; do
   "$bin" run examples/sem-2d.toml --out "$out/sem-$tag" --set sample.from="$sample" --set output.progress=off > /dev/null || true
   q1=$(json "$out/sem-$tag/summary.json" q1_over_p)
   q_dem=$(/usr/bin/python3 -c "print(round($q1 + $margin, 3))")
-  "$bin" run examples/biaxial-sic-2d.toml --out "$out/sic-$tag" --set sample.from="$sample" \
-      --set test.max_q_over_p="$q_dem" --set integration.threads="$threads" --set output.progress=off > /dev/null || true
+  if [ "${REUSE_DEM:-0}" != 1 ] || [ ! -f "$out/sic-$tag/summary.json" ]; then
+    "$bin" run examples/biaxial-sic-2d.toml --out "$out/sic-$tag" --set sample.from="$sample" \
+        --set test.max_q_over_p="$q_dem" --set integration.threads="$threads" --set output.progress=off > /dev/null || true
+  fi
   /usr/bin/python3 - "$out/sem-$tag" "$out/sic-$tag" "$n" "$seed" <<'EOF'
 import csv, json, sys
 sem_dir, sic_dir, n, seed = sys.argv[1:5]
 sem, sic = json.load(open(sem_dir + "/summary.json")), json.load(open(sic_dir + "/summary.json"))
+def rows(d):
+    return [r for r in csv.DictReader(open(d + "/curve.csv")) if r["stage"] == "loading"]
 def curve(d):
-    rows = [r for r in csv.DictReader(open(d + "/curve.csv")) if r["stage"] == "loading"]
-    return [float(r["q_over_p"]) for r in rows], [float(r["eps_1"]) for r in rows]
+    return [float(r["q_over_p"]) for r in rows(d)], [float(r["eps_1"]) for r in rows(d)]
 def at(q, e, x):
     for k in range(1, len(q)):
         if q[k - 1] <= x <= q[k]:
@@ -46,8 +51,14 @@ q1 = sem["q1_over_p"]
 stair = sic.get("first_stair_q_over_p")
 x = 0.8 * q1
 e_sem, e_dem = at(*curve(sem_dir), x), at(*curve(sic_dir), x)
+dem = rows(sic_dir)
+steps = [float(r["steps"]) for r in dem]
+to_stair = float("nan")
+if stair is not None:
+    k = min(range(len(dem)), key=lambda i: abs(float(dem[i]["q_over_p"]) - stair))
+    to_stair = sic["wall_seconds"] * (steps[k] - steps[0]) / (steps[-1] - steps[0])
 print(f"{int(n):6d} {int(seed):6d} {q1:8.4f} {stair if stair is not None else float('nan'):10.4f} "
       f"{(stair - q1) if stair is not None else float('nan'):8.4f} {(e_sem - e_dem) / e_dem:10.2e} "
-      f"{sem['sem_seconds']:9.2f} {sic['wall_seconds']:9.1f}  {sem['q1_reason'][:90]}")
+      f"{sem['sem_seconds']:9.2f} {to_stair:12.1f} {sic['wall_seconds']:9.1f}  {sem['q1_reason'][:90]}")
 EOF
 done
