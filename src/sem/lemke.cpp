@@ -62,16 +62,18 @@ class Tableau {
     return rows.front();
   }
 
-  // Pivots `column` into the basis at `row`; returns the variable that left.
+  // Pivots `column` into the basis at `row`; returns the variable that left. Rows are contiguous
+  // (row-major): each elimination is one streaming pass over a row.
   int pivot(int row, int column) {
     const double p = t_(row, column);
     t_.row(row) /= p;
     rhs_[row] /= p;
+    const auto pivot_row = t_.row(row);
     for (int i = 0; i < n_; ++i) {
       if (i == row) continue;
       const double f = t_(i, column);
       if (f == 0.0) continue;
-      t_.row(i) -= f * t_.row(row);
+      t_.row(i) -= f * pivot_row;
       rhs_[i] -= f * rhs_[row];
     }
     const int left = basic_[row];
@@ -99,7 +101,7 @@ class Tableau {
 
  private:
   int n_;
-  Eigen::MatrixXd t_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> t_;
   Eigen::VectorXd rhs_;
   std::vector<int> basic_;
 };

@@ -263,12 +263,19 @@ class PathFollower {
   // singular and the statuses cycle, from q1 = 0.489 P to 0.605 P, past an energy balance that
   // broke down at 0.55 P.)
   bool factor() {
-    const bool refactor = !pattern_ready_ || refactor_pending_ || !factor_ok_ || solver_.rank() > kMaxLowRank || events_ - factored_at_event_ > kMaxFactorAge;
+    bool refactor = !pattern_ready_ || refactor_pending_ || !factor_ok_ || solver_.rank() > kMaxLowRank || events_ - factored_at_event_ > kMaxFactorAge;
+    auto same = [&](std::size_t c) {
+      return solver_status_[c] == net_.status[c] && (net_.status[c] != ContactStatus::sliding || solver_sign_[c] == net_.slide_sign[c]);
+    };
+    if (!refactor) {
+      // Many changes at once (a complementarity solution, an enumeration's first trial): each update
+      // refreshes the dense capacitance, O(rank^3), so past the rank limit a factorization is cheaper.
+      int changes = 0;
+      for (std::size_t c = 0; c < net_.size() && !refactor; ++c) refactor = !same(c) && ++changes > kMaxLowRank / 2;
+    }
     if (!refactor) {
       for (std::size_t c = 0; c < net_.size(); ++c) {
-        const bool same = solver_status_[c] == net_.status[c] &&
-                          (net_.status[c] != ContactStatus::sliding || solver_sign_[c] == net_.slide_sign[c]);
-        if (same) continue;
+        if (same(c)) continue;
         const auto before = contact_block(s_, net_, c, def_.parts, solver_status_[c], solver_sign_[c]);
         const auto after = contact_block(s_, net_, c, def_.parts, net_.status[c], net_.slide_sign[c]);
         const Eigen::MatrixXd change = (after.block - before.block).topLeftCorner(after.count, after.count);
