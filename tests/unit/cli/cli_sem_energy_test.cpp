@@ -62,5 +62,22 @@ TEST_F(CliSemEnergy, CurveAndSummaryCarryTheBalance) {
   EXPECT_TRUE(s.contains("energy_released"));
 }
 
+// A path that ends at q1 writes no state beyond it: the DEM's view of every recorded state (the
+// q_over_p of curve.csv, from the wall forces of a force evaluation) is the path's load, at most q1,
+// and every row is in equilibrium by the DEM's criterion at the path's axial load.
+TEST_F(CliSemEnergy, NoRowBeyondQ1) {
+  const auto r = run((kSourceDir / "examples" / "sem-2d.toml").string(),
+                     {"sample.n=60", "contact.kappa=1.0e4", "output.progress=off", "test.dq_over_p=0.02"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto s = summary();
+  ASSERT_TRUE(s["q1_reached"].get<bool>()) << s.dump();
+  const double q1 = s["q1_over_p"].get<double>();
+  const auto rows = read_curve(dir() / "out" / "curve.csv");
+  ASSERT_GE(rows.size(), 3u);
+  for (std::size_t k = 0; k < rows.size(); ++k) EXPECT_LE(rows[k].at("q_over_p"), q1 + 1e-6) << "row " << k;
+  EXPECT_NEAR(rows.back().at("q_over_p"), q1, 0.02 + 1e-6);
+  EXPECT_EQ(rows[1].at("in_equilibrium"), 1.0);
+}
+
 }  // namespace
 }  // namespace staircase::cli::testing

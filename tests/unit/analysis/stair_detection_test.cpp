@@ -1,0 +1,70 @@
+// The first stair of a stress-controlled curve: a strain step many times the typical step of the
+// increments before it, found on steps that change slowly (regime I) and not on a lone small jump.
+#include "staircase/analysis/stair_detection.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace staircase::analysis {
+namespace {
+
+// Steps of 1e-6 growing by 1 % per increment, with the given step at increment `at` (q = k dq).
+void curve(std::vector<double>& q, std::vector<double>& e, int at, double jump, int rows = 60) {
+  q.assign(1, 0.0);
+  e.assign(1, 0.0);
+  double step = 1e-6;
+  for (int k = 1; k < rows; ++k) {
+    step *= 1.01;
+    q.push_back(1e-3 * k);
+    e.push_back(e.back() + (k == at ? jump : step));
+  }
+}
+
+TEST(FirstStair, FindsTheIncrementWhoseStepJumps) {
+  std::vector<double> q, e;
+  curve(q, e, 40, 2e-5);
+  const FirstStair s = first_stair(q, e);
+  ASSERT_TRUE(s.found);
+  EXPECT_DOUBLE_EQ(s.q, 0.040);
+  EXPECT_DOUBLE_EQ(s.q_before, 0.039);
+  EXPECT_DOUBLE_EQ(s.strain_step, 2e-5);
+  EXPECT_NEAR(s.typical_step, 1e-6 * std::pow(1.01, 35), 1e-9);  // the median of steps 29 to 39 is step 34 or 35
+}
+
+TEST(FirstStair, IgnoresSmoothGrowthAndSmallJumps) {
+  std::vector<double> q, e;
+  curve(q, e, 30, 3e-6);  // three times the step: not a stair at ratio 5
+  EXPECT_FALSE(first_stair(q, e).found);
+  EXPECT_TRUE(first_stair(q, e, 2.0).found);  // but one at ratio 2
+}
+
+TEST(FirstStair, AJumpJustBeforeDoesNotHideTheStair) {
+  // A step of about 2.5 times the typical one at 39, then about 6.5 times at 40: the median of the
+  // 10 before is still the typical step, so 40 is a stair (against the step before alone, 2.6).
+  std::vector<double> q, e;
+  curve(q, e, 40, 6.0e-6 * 1.5);
+  e[39] += 2e-6;
+  for (std::size_t k = 40; k < e.size(); ++k) e[k] += 2e-6;
+  const FirstStair s = first_stair(q, e);
+  ASSERT_TRUE(s.found);
+  EXPECT_DOUBLE_EQ(s.q, 0.040);
+}
+
+TEST(FirstStair, ReadsTheFirstLoadingBranchOfACurveCsv) {
+  std::vector<double> q, e;
+  curve(q, e, 40, 2e-5);
+  std::string csv = "eps_1,q_over_p,stage\n";
+  for (std::size_t k = 0; k < q.size(); ++k) csv += std::to_string(e[k]) + "," + std::to_string(q[k]) + ",loading\n";
+  // An unloading branch after it: not read.
+  csv += "0.0,0.0,unloading\n";
+  const FirstStair s = first_stair_of_curve(csv);
+  ASSERT_TRUE(s.found);
+  EXPECT_NEAR(s.q, 0.040, 1e-9);
+  EXPECT_FALSE(first_stair_of_curve("eps_1,stage\n0,loading\n").found);  // no q column
+}
+
+}  // namespace
+}  // namespace staircase::analysis
