@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <variant>
 
 #include <fmt/format.h>
 
@@ -61,7 +63,227 @@ void stop_boundaries(System<D>& s) {
   for (int a = 0; a < D; ++a) s.cell.h_dot(a, a) = 0.0;
 }
 
+// Bounds of the cell-step loop (PressureControl::cell_steps). The grains are relaxed, between cell
+// steps, to a tolerance that follows the stress error (kInnerFraction of it, within
+// [test tolerance, kLooseInner]): a coarse minimum is enough to measure a stress far from the
+// target, and the last minimizations are done at the test's tolerance.
+constexpr double kInnerFraction = 0.1;
+constexpr double kLooseInner = 1e-3;
+// The response is split into a mean part (mean stress against volume) and a deviatoric part
+// (stress deviations against strain deviations), each with a stiffness taken as a fraction of the
+// affine one and corrected by a secant after each step. First guesses and bounds of the fractions:
+// near jamming the relaxed bulk stiffness of frictionless disks is about 0.6 of the affine one,
+// their shear stiffness a few hundredths of it, vanishing at jamming.
+constexpr double kFirstBulkFraction = 0.6;
+constexpr double kMinBulkFraction = 0.1;
+constexpr double kMaxBulkFraction = 1.5;
+constexpr double kFirstShearFraction = 0.05;
+constexpr double kMinShearFraction = 1e-2;
+constexpr double kMaxShearFraction = 1.5;
+// A secant is taken only from a step whose predicted stress change exceeds this many times the
+// stress resolution of the relaxation that followed it (its force tolerance, in units of P).
+constexpr double kSecantSignal = 3.0;
+// Below this fraction of the target the packing is treated as not yet jammed (its contacts do not
+// tell its stiffness at P), and its compression steps grow by 2 up to kMaxOvershoot times the
+// step that would bring an isostatic network at P to the target.
+constexpr double kJammedFraction = 0.3;
+// A deviatoric step is cut to one whose affine stress change is at most this many P: a shear
+// secant measured through the relaxation's noise can be far too soft, and a step by it shears the
+// packing apart (observed on 3025 disks: the stresses fell to 2 % of P).
+constexpr double kMaxAffineShearStep = 0.2;
+constexpr double kMaxOvershoot = 16.0;
+
+// Stiffness of a contact at the overlap where it carries P a^(d-1): the scale of the bulk
+// stiffness of a packing at P whatever its contacts now (an unjammed one has none).
+template <int D>
+double reference_contact_stiffness(const System<D>& s, double pressure) {
+  const double a = 2.0 * s.particles.largest_radius();
+  const double force = pressure * std::pow(a, D - 1);
+  return std::visit(
+      [&](const auto& law) {
+        double lo = 0.0, hi = a;  // F_el(h) increases: bisection
+        for (int it = 0; it < 200 && law.normal(hi, a / 4.0).elastic_force >= force; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (law.normal(mid, a / 4.0).elastic_force < force ? lo : hi) = mid;
+        }
+        return law.normal(hi, a / 4.0).normal_stiffness;
+      },
+      s.contact.elastic);
+}
+
+// Strains the cell and every grain affinely, e_a along axis a (extension positive): the grains
+// keep their place relative to the boundaries, so that only the non-affine part of the response
+// is left to the relaxation. The work of the boundaries is booked with the stresses before and
+// after (trapezoid, as for a strain-driven step).
+template <int D>
+void strain_affinely(System<D>& s, const Vec<D>& strain) {
+  const Vec<D> sigma_before = axis_stress(s);
+  Vec<D> area_before, length_before;
+  for (int a = 0; a < D; ++a) {
+    area_before[a] = s.cell.face_area(a);
+    length_before[a] = s.cell.h(a, a);
+  }
+  auto& p = s.particles;
+  for (int a = 0; a < D; ++a) {
+    const double factor = 1.0 + strain[a];
+    for (double& x : p.x[a]) x *= factor;
+    s.cell.h.row(a) *= factor;
+  }
+  prepare(s);
+  const Vec<D> sigma_after = axis_stress(s);
+  for (int a = 0; a < D; ++a) {
+    const double area = 0.5 * (area_before[a] + s.cell.face_area(a));
+    s.energy.boundary_work -= 0.5 * (sigma_before[a] + sigma_after[a]) * area * (s.cell.h(a, a) - length_before[a]);
+  }
+}
+
+// Stage 2 by cell steps: relax at a fixed cell, strain the cell by the stress error times the
+// compliance estimate, repeat until the stresses are within tolerance at the test's tolerance.
+template <int D>
+RelaxationOutcome relax_by_cell_steps(System<D>& s, const CompressionDef& def, const EquilibriumCriterion& criterion,
+                                      long long budget, const CheckObserver<D>& observer) {
+  // Hold the cell: the boundaries stop (their kinetic energy dissipated) and are strain-driven at
+  // zero rate between the steps.
+  stop_boundaries(s);
+  for (int a = 0; a < D; ++a) {
+    s.cell.driver[a].control = geometry::AxisControl::strain_rate;
+    s.cell.driver[a].strain_rate = 0.0;
+  }
+  prepare(s);
+  const double pressure = def.pressure;
+  const double tol = criterion.tolerance;
+  // Bulk stiffness dp/de_v of an isostatic network (d contacts per grain) of contacts at P: the
+  // scale used while the packing carries less than the target (or nothing at all).
+  double mean_length2 = 0.0;
+  for (double r : s.particles.radius) mean_length2 += 4.0 * r * r;
+  mean_length2 /= static_cast<double>(s.particles.size());
+  const double jammed_bulk = static_cast<double>(s.particles.size()) * reference_contact_stiffness(s, pressure) *
+                             mean_length2 / (D * s.cell.volume());
+  auto stress_error = [&](const Vec<D>& sigma) { return (sigma.array() - pressure).abs().maxCoeff() / pressure; };
+  double bulk_fraction = kFirstBulkFraction, shear_fraction = kFirstShearFraction;
+  double inner = std::clamp(kInnerFraction * stress_error(axis_stress(s)), tol, kLooseInner);
+  bool have_step = false;
+  double mean_at_step = 0.0, mean_predicted = 0.0;
+  Vec<D> deviation_at_step = Vec<D>::Zero(), deviation_predicted = Vec<D>::Zero();
+  double bulk_used = 0.0, shear_used = 0.0, growth = 0.5;
+  double inner_at_step = inner;
+  RelaxationOutcome out;
+  const long long first_step = s.steps;
+  while (true) {
+    RelaxationDef relax;
+    relax.method = def.relaxation;
+    relax.fire = def.fire;
+    relax.criterion = criterion;
+    relax.criterion.tolerance = inner;
+    relax.max_steps = std::max(def.check_interval, budget - (s.steps - first_step));
+    relax.check_interval = def.check_interval;
+    const RelaxationOutcome relaxed = relax_to_equilibrium<D>(s, relax, observer);
+    out.steps = s.steps - first_step;
+    out.last = relaxed.last;
+    out.peak_kinetic_energy = std::max(out.peak_kinetic_energy, relaxed.peak_kinetic_energy);
+    if (!relaxed.converged) {
+      out.reason = relaxed.reason;
+      return out;
+    }
+    const Vec<D> sigma = axis_stress(s);
+    const double error = stress_error(sigma);
+    const double mean = sigma.mean();
+    const Vec<D> deviation = sigma.array() - mean;
+    const Mat<D> affine = affine_axis_stiffness(s);
+    const double affine_bulk = affine.sum() / (D * D);
+    // Deviatoric affine stiffness: the response of the deviations to a unit deviatoric strain.
+    const double affine_shear = (affine.trace() - affine.sum() / D) / std::max(1, D - 1);
+    if (have_step) {
+      const double resolution = kSecantSignal * inner_at_step * pressure;
+      if (std::abs(mean_predicted) > resolution && mean >= kJammedFraction * pressure) {
+        const double ratio = (mean - mean_at_step) / mean_predicted;
+        if (std::isfinite(ratio) && affine_bulk > 0.0)
+          bulk_fraction = std::clamp(ratio * bulk_used / affine_bulk, kMinBulkFraction, kMaxBulkFraction);
+      }
+      if (deviation_predicted.norm() > resolution && mean >= kJammedFraction * pressure) {
+        const double ratio = (deviation - deviation_at_step).dot(deviation_predicted) / deviation_predicted.squaredNorm();
+        if (std::isfinite(ratio) && affine_shear > 0.0)
+          shear_fraction = std::clamp(ratio * shear_used / affine_shear, kMinShearFraction, kMaxShearFraction);
+      }
+    }
+    if (std::getenv("STAIRCASE_DEBUG_CELL"))
+      fmt::print(stderr, "cell step: steps {} relax {} inner {:.2g} sigma {:.6g} {:.6g} err {:.3g} bulk {:.3g} shear {:.3g}\n",
+                 out.steps, relaxed.steps, inner, sigma[0], sigma[1], error, bulk_fraction, shear_fraction);
+    have_step = false;
+    if (error < tol) {
+      if (inner <= tol) {
+        out.converged = true;
+        out.reason = "equilibrium";
+        return out;
+      }
+      inner = tol;  // the stress is there: finish the minimization at the test's tolerance
+      continue;
+    }
+    if (out.steps >= budget) {
+      out.reason = fmt::format("step budget of {} exhausted before equilibrium (max force {:.3g} P a^(d-1), max torque "
+                               "{:.3g} P a^d, stress error {:.3g} P)",
+                               budget, out.last.max_force, out.last.max_torque, error);
+      return out;
+    }
+    Vec<D> strain;
+    double shear_scale = 1.0;
+    if (mean < kJammedFraction * pressure) {
+      // Barely or not jammed: the contacts say nothing of the stiffness at P. Compress by the
+      // strain that would bring an isostatic network at P from this stress to P, growing while
+      // the packing stays loose (the distance to jamming is unknown), within kMaxOvershoot P.
+      growth = std::min(2.0 * growth, kMaxOvershoot);
+      strain = Vec<D>::Constant(-growth * (pressure - mean) / (kFirstBulkFraction * jammed_bulk) / D);
+      bulk_used = 0.0;
+      shear_used = 0.0;
+    } else {
+      growth = 0.5;
+      bulk_used = bulk_fraction * affine_bulk;
+      shear_used = shear_fraction * affine_shear;
+      strain = Vec<D>::Constant((mean - pressure) / bulk_used / D);
+      if (shear_used > 0.0) {
+        shear_scale = std::min(1.0, kMaxAffineShearStep * pressure * shear_used / (affine_shear * deviation.norm()));
+        strain += shear_scale * deviation / shear_used;
+      }
+    }
+    strain_affinely(s, strain);
+    mean_at_step = mean;
+    deviation_at_step = deviation;
+    mean_predicted = bulk_used > 0.0 ? pressure - mean : 0.0;
+    deviation_predicted = shear_used > 0.0 ? Vec<D>(-shear_scale * deviation) : Vec<D>::Zero();
+    have_step = bulk_used > 0.0;
+    inner = std::clamp(kInnerFraction * error, tol, kLooseInner);
+    inner_at_step = inner;
+  }
+}
+
 }  // namespace
+
+template <int D>
+Mat<D> affine_axis_stiffness(const System<D>& s) {
+  const auto& p = s.particles;
+  Mat<D> k = Mat<D>::Zero();
+  std::visit(
+      [&](const auto& law) {
+        for (std::size_t c = 0; c < s.pairs.size(); ++c) {
+          if (!(s.pairs.history.normal_force[c] > 0.0)) continue;
+          const std::uint32_t i = s.pairs.i[c], j = s.pairs.j[c];
+          const Vec<D> l = p.position(j) - p.position(i) + s.cell.h * s.pairs.image_vector(c);
+          const double ri = p.radius[i], rj = p.radius[j], length = l.norm();
+          const double stiffness = law.normal(ri + rj - length, ri * rj / (ri + rj)).normal_stiffness;
+          const Vec<D> l2 = l.cwiseProduct(l);
+          k += (stiffness / (length * length)) * l2 * l2.transpose();
+        }
+        for (std::size_t c = 0; c < s.wall_contacts.size(); ++c) {
+          if (!(s.wall_contacts.history.normal_force[c] > 0.0)) continue;
+          const std::uint32_t g = s.wall_contacts.particle[c];
+          const int axis = s.wall_contacts.wall[c] / 2;
+          const double gap = s.wall_contacts.wall[c] % 2 == 1 ? s.cell.h(axis, axis) - p.x[axis][g] : p.x[axis][g];
+          k(axis, axis) += law.normal(p.radius[g] - gap, p.radius[g]).normal_stiffness * gap * gap;
+        }
+      },
+      s.contact.elastic);
+  return k / s.cell.volume();
+}
 
 template <int D>
 StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, const StageObserver<D>& observer) {
@@ -127,7 +349,21 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
       return out;
     }
   }
-  // Stage 2: relaxation under stress control, with what is left of the budget.
+  // Stage 2: relaxation at the target pressure, with what is left of the budget.
+  if (def.pressure_control == PressureControl::cell_steps) {
+    const RelaxationOutcome relaxed = relax_by_cell_steps<D>(
+        s, def, criterion, std::max(def.check_interval, def.max_steps - out.steps),
+        [&](System<D>& sys, const EquilibriumReport& r) {
+          if (observer) observer(sys, "cell_steps", r);
+        });
+    out.converged = relaxed.converged;
+    out.reason = relaxed.reason;
+    out.steps = s.steps - first_step;
+    drive_by_stress(s, def.pressure);  // at rest, stress-driven at P, as the other route leaves it
+    s.cell.h_start = h_start;
+    out.last = check_equilibrium(s, criterion);
+    return out;
+  }
   RelaxationDef relax;
   relax.method = def.relaxation;
   relax.fire = def.fire;
@@ -158,6 +394,8 @@ template StageOutcome compress_isotropically(System<2>&, const CompressionDef&, 
 template StageOutcome compress_isotropically(System<3>&, const CompressionDef&, const StageObserver<3>&);
 template void set_friction_unloaded(System<2>&, double);
 template void set_friction_unloaded(System<3>&, double);
+template Mat<2> affine_axis_stiffness(const System<2>&);
+template Mat<3> affine_axis_stiffness(const System<3>&);
 template double contacts_per_grain(const System<2>&);
 template double contacts_per_grain(const System<3>&);
 

@@ -40,6 +40,8 @@ prep::ProtocolDef protocol_from(const io::Config& c, const dynamics::System<D>& 
   comp.fire.max_time_step_factor = c.real("test.fire_time_step_factor");
   if (!(comp.fire.max_time_step_factor >= 1.0))
     throw io::InputError(fmt::format("test.fire_time_step_factor = {} must be at least 1", comp.fire.max_time_step_factor));
+  def.frictionless_control = c.text("sample.pressure_control") == "cell_steps" ? dynamics::PressureControl::cell_steps
+                                                                               : dynamics::PressureControl::boundaries;
   comp.equilibrium.tolerance = c.real("test.tolerance");
   comp.max_steps = c.integer("test.max_steps");
   comp.check_interval = c.integer("test.check_interval");

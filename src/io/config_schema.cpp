@@ -37,6 +37,13 @@ const std::vector<KeyInfo>& config_schema() {
       {"sample.frictionless_tolerance", T::real, "-", 0.0, 0.0,
        "compress, states A and C: equilibrium tolerance of the frictionless stage, never below test.tolerance "
        "(0: 3e-2 for A, 0.5 for C, see docs/theory.md 9.4); the saved state always meets test.tolerance", {}, false, true},
+      {"sample.pressure_control", T::text, "-", std::string("boundaries"), std::string("boundaries"),
+       "compress, set_pressure: how the stages with frictionless contacts hold P once the servo has jammed the "
+       "packing: cell_steps (grains relaxed at a fixed cell, the cell then strained by the stress error times a "
+       "compliance estimate, until the stresses are within test.tolerance of P with the grains in equilibrium) or "
+       "boundaries (stress-driven walls or cell relaxed with the grains; a frictionless packing keeps creeping "
+       "under them, see docs/theory.md 9.1)",
+       {"cell_steps", "boundaries"}},
       {"sample.dilation", T::real, "-", 0.01, 0.01,
        "compress, state C: relative decrease of the solid fraction by the homothetic dilation", {}, true},
       {"sample.agitation_speed", T::real, "sqrt(P/rho)", 1.0, 1.0,

@@ -51,6 +51,7 @@ bool compress_stage(dynamics::System<D>& s, const ProtocolDef& def, double press
   c.pressure = pressure;
   if (c.strain_rate == 0.0) c.strain_rate = def.inertial_number * def.inertial_rate_scale * std::sqrt(pressure);
   c.skip_strain_driven = skip_strain_driven;
+  if (s.contact.friction_coefficient == 0.0) c.pressure_control = def.frictionless_control;
   const auto stage = dynamics::compress_isotropically<D>(
       s, c, [&](dynamics::System<D>& sys, std::string_view name, const dynamics::EquilibriumReport& r) {
         if (observer) observer(sys, fmt::format("{}{}", prefix, name), r);

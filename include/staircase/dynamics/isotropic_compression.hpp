@@ -16,11 +16,24 @@
 
 namespace staircase::dynamics {
 
+// How stage 2 holds the target pressure.
+enum class PressureControl {
+  // The boundaries obey their equation of motion towards the target stress and are relaxed with
+  // the grains (FIRE or damped dynamics).
+  boundaries,
+  // The cell is held fixed while the grains relax (FIRE or damped dynamics), then strained
+  // affinely, grains with it, by the stress error times a compliance estimate; repeated until the
+  // axis stresses are within tolerance of the target with the grains in equilibrium. Nothing can
+  // pump the work of the pressure into the grains, so a frictionless packing stops rearranging.
+  cell_steps,
+};
+
 struct CompressionDef {
   double pressure = 0.0;             // target P, compression positive
   double strain_rate = 0.0;          // full rate of the stage-1 servo [1/time]
   bool skip_strain_driven = false;   // start under stress control (the sample is already a packing)
   Relaxation relaxation = Relaxation::fire;
+  PressureControl pressure_control = PressureControl::boundaries;
   FireParameters fire;
   EquilibriumCriterion equilibrium;  // reference_pressure is set to pressure
   long long max_steps = 0;           // budget of the whole compression
@@ -46,6 +59,11 @@ StageOutcome compress_isotropically(System<D>& system, const CompressionDef& def
 // Sets the friction coefficient with every tangential spring unloaded (SPEC 5) and re-evaluates the forces.
 template <int D>
 void set_friction_unloaded(System<D>& system, double friction);
+
+// Affine stiffness of the contact springs on the axes: K_ab = d sigma_aa / d e_b for an affine
+// extension e_b of axis b (grains and boundaries together), without the order-P geometric terms.
+template <int D>
+Mat<D> affine_axis_stiffness(const System<D>& system);
 
 // Contacts per grain carrying force (walls counted once).
 template <int D>

@@ -34,6 +34,9 @@ struct ProtocolDef {
   // the test's); the final state always meets the test's tolerance.
   double frictionless_tolerance = 0.0;
   dynamics::CompressionDef compression;  // relaxation, tolerance, budget per stage (pressure set per stage)
+  // How the stages with frictionless contacts hold the pressure (compression.pressure_control is
+  // that of the frictional ones).
+  dynamics::PressureControl frictionless_control = dynamics::PressureControl::boundaries;
   // The servo rate of each compression stage: compression.strain_rate when not 0, else
   // inertial_number * inertial_rate_scale * sqrt(P_stage) (scale sqrt(1/m) in 2D, sqrt(a/m) in 3D).
   double inertial_number = 0.0;

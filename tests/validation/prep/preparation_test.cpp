@@ -154,5 +154,29 @@ TEST(Preparation, LooseFrictionlessStageOfStateAStillEndsInEquilibrium) {
   EXPECT_EQ(reloaded.contact.friction_coefficient, 0.3);
 }
 
+// Cell steps (sample.pressure_control = cell_steps): the frictionless compression of 1024 disks at
+// kappa = 1e5 reaches the equilibrium criterion within a fixed budget on every seed (the
+// stress-driven walls need 0.6 M to 1.2 M steps at 3025 disks and a number that varies by a factor
+// two between seeds), each axis within tol P of P, and the packing it leaves is the isostatic one of
+// the stress-driven route (z* between 3.7 and 4.05, as above).
+TEST(Preparation, CellStepsBringFrictionlessDisksToEquilibriumWithinABudget) {
+  constexpr long long kBudget = 1'000'000;
+  for (int seed = 1; seed <= 5; ++seed) {
+    Prepared p = prepare_disks({"sample.n=1024", "contact.kappa=1e5", "sample.seed=" + std::to_string(seed),
+                                "sample.pressure_control=cell_steps", "test.max_steps=" + std::to_string(kBudget)});
+    ASSERT_TRUE(p.outcome.converged) << "seed " << seed << ": " << p.outcome.reason;
+    RecordProperty("steps_seed_" + std::to_string(seed), std::to_string(p.system.steps));
+    EXPECT_LT(p.system.steps, kBudget) << "seed " << seed;
+    auto reloaded = io::parse_sample<2>(io::format_sample(p.system), "saved.sample");
+    dynamics::prepare(reloaded);
+    const auto sigma = dynamics::axis_stress(reloaded);
+    for (int a = 0; a < 2; ++a) EXPECT_NEAR(sigma[a], 1.0, 1e-5) << "seed " << seed << ", axis " << a;
+    EXPECT_TRUE(dynamics::check_equilibrium(reloaded, criterion_at(1.0, 1e-5)).satisfied) << "seed " << seed;
+    const double z_star = analysis::coordination(reloaded).z_star;
+    EXPECT_GT(z_star, 3.7) << "seed " << seed;
+    EXPECT_LT(z_star, 4.05) << "seed " << seed;
+  }
+}
+
 }  // namespace
 }  // namespace staircase
