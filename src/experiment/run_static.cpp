@@ -66,6 +66,7 @@ sem::SemDef sem_definition(const io::Config& c, double pressure, const std::vect
   def.tolerance = c.real("test.tolerance");
   def.divergence_factor = c.real("test.sem_divergence");
   def.gap_pairs = c.real("test.sem_gap_pairs");
+  def.wedged_rattlers = c.boolean("test.sem_wedged_rattlers");
   def.max_events = c.integer("test.max_events");
   def.equilibrium_correction = c.boolean("test.equilibrium_correction");
   def.energy_step_budget = c.real("test.energy_step_budget");

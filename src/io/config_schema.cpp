@@ -128,6 +128,10 @@ const std::vector<KeyInfo>& config_schema() {
        "sem, non-associated: pairs of network grains (and grains and walls) closer than this many largest "
        "diameters join the network as open contacts and close when their gap does (contact creation); 0: none",
        {}, false, true},
+      {"test.sem_wedged_rattlers", T::boolean, "-", true, true,
+       "sem, non-associated: rattlers (and grains that leave the network) are pushed out of the network's way "
+       "at every step and rejoin it when it wedges them (two contacts closing on them from opposite sides "
+       "within the friction cones, or no way out); false: pushed back at records only, never rejoining"},
       {"test.stair_ratio", T::real, "-", 5.0, 5.0,
        "biaxial_sic: the first stair (summary first_stair_q_over_p) is the first increment whose axial strain "
        "step exceeds this many times the median step of the 10 increments before it",

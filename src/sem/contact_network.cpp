@@ -90,7 +90,7 @@ void number_dofs(const dynamics::System<D>& s, ContactNetwork<D>& net, const Net
   int next = 0;
   bool pinned = !options.pin_translation;
   for (std::size_t g = 0; g < n; ++g) {
-    if (!net.in_network[g]) continue;
+    if (!(net.has_dofs.empty() ? net.in_network[g] : net.has_dofs[g])) continue;
     if (pinned) {
       dofs.translation[g] = next;
       next += D;
@@ -158,25 +158,45 @@ ContactNetwork<D> build_network(const dynamics::System<D>& s, const NetworkOptio
   // below the force threshold is open at the apex (h_p = h).
   const std::size_t pressing = net.size();
   if (options.gap_pairs > 0.0) {
+    auto pair_gap = [&](std::size_t k) {
+      const auto i = s.pairs.i[k], j = s.pairs.j[k];
+      Vec<D> shift;
+      for (int a = 0; a < D; ++a) shift[a] = s.pairs.image[a][k];
+      return (s.particles.position(j) - s.particles.position(i) + s.cell.h * shift).norm() - s.particles.radius[i] -
+             s.particles.radius[j];
+    };
+    auto wall_gap = [&](std::size_t k) {
+      const auto g = s.wall_contacts.particle[k];
+      const int axis = s.wall_contacts.wall[k] / 2;
+      const bool upper = s.wall_contacts.wall[k] % 2 == 1;
+      return (upper ? s.cell.h(axis, axis) - s.particles.x[axis][g] : s.particles.x[axis][g]) - s.particles.radius[g];
+    };
+    // Mobile rattlers: those next to the network or a wall, so that each is coupled to it (a
+    // cluster of rattlers alone would be a block of its own in K).
+    std::vector<bool> mobile = net.in_network;
+    if (options.rattler_dofs) {
+      for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+        const auto i = s.pairs.i[k], j = s.pairs.j[k];
+        if (net.in_network[i] == net.in_network[j] || !(pair_gap(k) < options.gap_pairs)) continue;
+        mobile[net.in_network[i] ? j : i] = true;
+      }
+      for (std::size_t k = 0; k < s.wall_contacts.size(); ++k)
+        if (wall_gap(k) < options.gap_pairs) mobile[s.wall_contacts.particle[k]] = true;
+      net.has_dofs = mobile;
+    }
     for (std::size_t k = 0; k < s.pairs.size(); ++k) {
       const auto i = s.pairs.i[k], j = s.pairs.j[k];
-      if (pf[k] > threshold || !net.in_network[i] || !net.in_network[j]) continue;
+      if (!mobile[i] || !mobile[j]) continue;
+      if (pf[k] > threshold && net.in_network[i] && net.in_network[j]) continue;  // pressing, above
+      if (!(pair_gap(k) < options.gap_pairs)) continue;
       std::array<std::int8_t, D> image;
       for (int a = 0; a < D; ++a) image[a] = s.pairs.image[a][k];
-      Vec<D> shift;
-      for (int a = 0; a < D; ++a) shift[a] = image[a];
-      const double gap = (s.particles.position(j) - s.particles.position(i) + s.cell.h * shift).norm() -
-                         s.particles.radius[i] - s.particles.radius[j];
-      if (!(gap < options.gap_pairs)) continue;
       push(i, j, -1, image, k, s.pairs.history, s.contact.friction_coefficient, s.pairs.effective_radius[k]);
     }
     for (std::size_t k = 0; k < s.wall_contacts.size(); ++k) {
       const auto g = s.wall_contacts.particle[k];
-      if (wf[k] > threshold || !net.in_network[g]) continue;
-      const int axis = s.wall_contacts.wall[k] / 2;
-      const bool upper = s.wall_contacts.wall[k] % 2 == 1;
-      const double gap = (upper ? s.cell.h(axis, axis) - s.particles.x[axis][g] : s.particles.x[axis][g]) - s.particles.radius[g];
-      if (!(gap < options.gap_pairs)) continue;
+      if (!mobile[g] || (wf[k] > threshold && net.in_network[g])) continue;
+      if (!(wall_gap(k) < options.gap_pairs)) continue;
       push(g, 0, s.wall_contacts.wall[k], {}, k, s.wall_contacts.history, s.contact.wall_friction_coefficient,
            s.particles.radius[g]);
     }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <numbers>
 
 #include <fmt/format.h>
 #include <omp.h>
@@ -102,9 +103,14 @@ class PathFollower {
     for (auto& a : s.particles.w) std::fill(a.begin(), a.end(), 0.0);
     s.cell.h_dot.setZero();
     dynamics::evaluate_forces(s);
-    if (def.parts.sliding_rule == SlidingRule::non_associated)  // associated: an open contact is at its apex
+    if (def.parts.sliding_rule == SlidingRule::non_associated) {  // associated: an open contact is at its apex
       options_.gap_pairs = def.gap_pairs * 2.0 * s.particles.largest_radius();
+      follow_detached_ = options_.gap_pairs > 0.0 && def.wedged_rattlers;
+      options_.rattler_dofs = follow_detached_;
+    }
     net_ = build_network(s, options_);
+    rejoined_.assign(s.particles.size(), false);
+    failed_rejoin_q_.assign(s.particles.size(), kInfinity);
     if (net_.dofs.wall[1] < 0) throw std::invalid_argument("SEM: the axial wall must be stress-controlled");
     diameter_ = 2.0 * s.particles.largest_radius();
     double radius_sum = 0.0;
@@ -201,6 +207,11 @@ class PathFollower {
         }
         last_work_ = step * step * work;
         last_stiffness_ = stiffness;
+        bool rejoined = false;
+        if (follow_detached_) {
+          if (step > 1e-13 * def_.pressure) std::fill(rejoined_.begin(), rejoined_.end(), false);
+          rejoined = track_detached_grains();
+        }
         // Events at one load level follow one another (a cascade); a cascade in which one contact
         // comes back again and again (a cycle of statuses), or that does not end, means the
         // statuses cannot settle.
@@ -224,6 +235,7 @@ class PathFollower {
           apply_event(event_contact, event, event_sign);
           ++events_;
         }
+        if (rejoined) fresh = true;
         if (sanitize_statuses()) fresh = true;
         if (fresh && def_.equilibrium_correction) equilibrate_statuses();
         if (at_record) {
@@ -298,7 +310,7 @@ class PathFollower {
   void pin_departed_grains() {
     for (std::size_t g = 0; g < s_.particles.size(); ++g) {
       if (net_.in_network[g]) continue;
-      // On the diagonal, in the pattern: the grain had contacts in the initial network.
+      // On the diagonal, in the pattern: the grain has contacts in the initial network.
       if (const int tr = net_.dofs.translation[g]; tr >= 0)
         for (int a = 0; a < 2; ++a) assembly_.add_to_diagonal(tr + a, mean_normal_stiffness_);
       if (const int rot = net_.dofs.rotation[g]; rot >= 0)
@@ -933,6 +945,8 @@ class PathFollower {
     return false;
   }
 
+  bool has_dofs(std::size_t g) const { return net_.dofs.translation[g] >= 0 || net_.dofs.rotation[g] >= 0; }
+
   // Both grains of contact c are in the network (an open contact of a grain that left it is gone).
   bool in_network(std::size_t c) const {
     return net_.in_network[net_.grain_i[c]] && (net_.is_wall(c) || net_.in_network[net_.grain_j[c]]);
@@ -1284,9 +1298,11 @@ class PathFollower {
     bool changed = true, any = false;
     while (changed) {
       changed = false;
-      std::vector<int> count(s_.particles.size(), 0);
+      std::vector<int> count(s_.particles.size(), 0), closed(s_.particles.size(), 0);
       for (std::size_t c = 0; c < net_.size(); ++c) {
         if (net_.status[c] == ContactStatus::open) continue;
+        ++closed[net_.grain_i[c]];
+        if (!net_.is_wall(c)) ++closed[net_.grain_j[c]];
         if (!(normal_force(s_, net_, c, geometry(c)) > analysis::kDefaultForceTolerance * mean_normal_force_))
           continue;
         ++count[net_.grain_i[c]];
@@ -1294,6 +1310,12 @@ class PathFollower {
       }
       for (std::size_t g = 0; g < count.size(); ++g) {
         if (!net_.in_network[g] || count[g] >= minimum) continue;
+        // A grain that just rejoined (track_detached_grains) has its contacts at the apex, with no
+        // force until the network's next move presses it: they count while they are closed.
+        if (!rejoined_.empty() && rejoined_[g]) {
+          if (closed[g] >= minimum) continue;
+          failed_rejoin_q_[g] = q_;  // the response took it out again (track_detached_grains)
+        }
         net_.in_network[g] = false;
         changed = any = true;
         for (std::size_t c = 0; c < net_.size(); ++c)
@@ -1383,6 +1405,118 @@ class PathFollower {
     }
   }
 
+  // Grains outside the network with DOFs (rattlers next to it, grains that left it: pinned in K, their
+  // contacts open), after each move of the path. Where a network grain or a wall touches one, the
+  // response (the grain held) gives the rate at which each contact closes. The grain is wedged when
+  // it cannot get out of the way: two of those contacts point against each other within the
+  // friction cones (directions at least pi - 2 atan(mu) apart, their chord inside both cones: the
+  // grain cannot slip out sideways) and close on each other, or no rigid motion of the grain keeps
+  // every contact from closing (caged, friction aside). A wedged grain rejoins the network, those
+  // contacts closed at the apex (h_p = h, no force yet: the next move presses them, or the status
+  // iteration opens them if the grain rolls out after all); any other is pushed back to touching,
+  // as it would be moved away freely. Contacts with another detached grain are only pushed. True if a
+  // grain rejoined.
+  bool track_detached_grains() {
+    struct Touch {
+      std::uint32_t grain;
+      std::size_t contact;
+      Vec<2> direction;  // from the grain's centre to the contact
+      double excess;     // h - h_p
+      double closing;    // -du_N per unit dq, the grain held
+      bool anchored;     // the other side is in the network or a wall
+    };
+    std::vector<Touch> touches;
+    const double touching = -kApexGap * mean_overlap_;
+    for (std::size_t c = 0; c < net_.size(); ++c) {
+      if (in_network(c) || net_.status[c] != ContactStatus::open) continue;
+      const auto& g = geometry(c);
+      const double excess = g.overlap - net_.plastic_overlap[c];
+      if (!(excess > touching)) continue;
+      const double closing = c < dn_.size() ? -dn_[c] : 0.0;
+      const std::uint32_t i = net_.grain_i[c];
+      const bool wall = net_.is_wall(c);
+      const std::uint32_t j = wall ? i : net_.grain_j[c];
+      if (!net_.in_network[i] && has_dofs(i)) touches.push_back({i, c, g.normal, excess, closing, wall || net_.in_network[j]});
+      if (!wall && !net_.in_network[j] && has_dofs(j)) touches.push_back({j, c, Vec<2>(-g.normal), excess, closing, net_.in_network[i]});
+    }
+    if (touches.empty()) return false;
+    std::stable_sort(touches.begin(), touches.end(), [](const Touch& a, const Touch& b) { return a.grain < b.grain; });
+    bool any = false;
+    auto& p = s_.particles;
+    std::vector<const Touch*> anchored;
+    for (std::size_t first = 0; first < touches.size();) {
+      std::size_t last = first;
+      while (last < touches.size() && touches[last].grain == touches[first].grain) ++last;
+      const std::uint32_t grain = touches[first].grain;
+      anchored.clear();
+      double scale = 0.0;
+      for (std::size_t k = first; k < last; ++k)
+        if (touches[k].anchored) {
+          anchored.push_back(&touches[k]);
+          scale = std::max(scale, std::abs(touches[k].closing));
+        }
+      bool wedged = false;
+      // A grain that the status iteration took out again at once (the network's response with it opens
+      // its contacts) is tried again one record interval later: each try costs a factorization.
+      if (std::abs(q_ - failed_rejoin_q_[grain]) < def_.record_dq) anchored.clear();
+      for (std::size_t a = 0; a < anchored.size() && !wedged; ++a)
+        for (std::size_t b = a + 1; b < anchored.size() && !wedged; ++b) {
+          const Touch& x = *anchored[a];
+          const Touch& y = *anchored[b];
+          const double mu = std::min(net_.friction[x.contact], net_.friction[y.contact]);
+          wedged = x.direction.dot(y.direction) <= -std::cos(2.0 * std::atan(mu)) &&
+                   x.closing + y.closing > 1e-6 * (std::abs(x.closing) + std::abs(y.closing));
+        }
+      if (!wedged && anchored.size() >= 2 && scale > 0.0) wedged = !can_get_away(anchored, 1e-9 * scale);
+      if (wedged) {
+        for (const Touch* k : anchored) {
+          const std::size_t c = k->contact;
+          net_.status[c] = net_.friction[c] > 0.0 ? ContactStatus::sticking : ContactStatus::sliding;
+          net_.tangential_force[c] = 0.0;
+          net_.plastic_overlap[c] = geometry(c).overlap;  // touching with zero force
+        }
+        net_.in_network[grain] = true;
+        rejoined_[grain] = true;
+        any = true;
+      } else {
+        for (std::size_t k = first; k < last; ++k) {
+          if (!(touches[k].excess > 0.0)) continue;
+          for (int a = 0; a < 2; ++a) p.x[a][grain] -= touches[k].excess * touches[k].direction[a];
+          geometry_valid_ = false;
+        }
+      }
+      first = last;
+    }
+    if (any) refactor_pending_ = true;
+    return any;
+  }
+
+  // Whether a rigid velocity v of a grain keeps every one of its touching contacts from closing,
+  // closing + v . direction <= tolerance for each: a linear feasibility problem in the plane, whose
+  // feasible set, if not empty, holds the origin, a projection of the origin onto one boundary line,
+  // or the intersection of two of them.
+  template <class Touches>
+  static bool can_get_away(const Touches& touches, double tolerance) {
+    auto feasible = [&](const Vec<2>& v) {
+      for (const auto* k : touches)
+        if (k->closing + v.dot(k->direction) > tolerance) return false;
+      return true;
+    };
+    if (feasible(Vec<2>::Zero())) return true;
+    for (const auto* k : touches)
+      if (feasible(Vec<2>(-k->closing * k->direction))) return true;
+    for (std::size_t a = 0; a < touches.size(); ++a)
+      for (std::size_t b = a + 1; b < touches.size(); ++b) {
+        const Vec<2>& x = touches[a]->direction;
+        const Vec<2>& y = touches[b]->direction;
+        const double det = x[0] * y[1] - x[1] * y[0];
+        if (std::abs(det) < 1e-12) continue;
+        const double rx = -touches[a]->closing, ry = -touches[b]->closing;
+        if (feasible(Vec<2>((rx * y[1] - ry * x[1]) / det, (x[0] * ry - y[0] * rx) / det))) return true;
+      }
+    return false;
+  }
+
   // The DEM's view of a state of the path (its equilibrium criterion, the saved sample) sees the
   // axial wall at the load of the path.
   void set_wall_targets() { s_.cell.driver[1].target_stress = def_.pressure + q_; }
@@ -1448,6 +1582,9 @@ class PathFollower {
   EnergyLedger ledger_;
   bool pattern_ready_ = false;
   bool refactor_pending_ = false;  // grains left the network: K0 must pin them
+  bool follow_detached_ = false;   // detached grains kept out of the way and rejoining (def.wedged_rattlers)
+  std::vector<bool> rejoined_;     // grains rejoined since the last move of the path (prune_rattlers spares them)
+  std::vector<double> failed_rejoin_q_;  // the q where a grain's last rejoining was undone at once
   bool factor_ok_ = true;          // the last factorization of K0 found its pivots
   std::vector<ContactStatus> solver_status_;  // the statuses (and slide signs) of the solver's operator
   std::vector<double> solver_sign_;

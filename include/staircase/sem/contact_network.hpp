@@ -53,6 +53,8 @@ struct ContactNetwork {
   std::vector<double> tangential_force;     // 2D: F_T along t = (-n_y, n_x) [force]
   std::vector<Vec<D>> tangential_force_3d;  // 3D: F_T as a vector (moduli only)
   std::vector<bool> in_network;             // grain kept (not a rattler)
+  std::vector<bool> has_dofs;               // grain has DOFs: in_network, or a rattler kept mobile
+                                            // (NetworkOptions::rattler_dofs); empty: in_network
   DofLayout<D> dofs;
 
   std::size_t size() const { return grain_i.size(); }
@@ -118,6 +120,9 @@ struct NetworkOptions {
   double gap_pairs = 0.0;            // also the candidate pairs (and wall contacts) of network grains with a
                                      // gap below this [length], as open contacts: the SEM path closes them
                                      // when the gap does (contact creation); 0: the force-carrying ones only
+  bool rattler_dofs = false;         // with gap_pairs: rattlers with a gap pair to a network grain or a wall get
+                                     // DOFs, and their gap pairs join open, so that a path can follow a rattler
+                                     // that the network's motion wedges into load
 };
 
 // The network of the current state (forces as the last force evaluation left them): force-carrying

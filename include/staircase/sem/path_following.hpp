@@ -11,7 +11,8 @@
 // 10.3.1, 10.3.2); positions, normals, levers and forces are updated as the path goes,
 // and the small out-of-balance forces that the finite steps leave are removed by Newton corrections
 // with the same tangent matrix. Contacts are created only where a gap of the initial state closes
-// (SemDef::gap_pairs; none at all is exact in the rigid limit).
+// (SemDef::gap_pairs; none at all is exact in the rigid limit), and where the network wedges a
+// rattler, which then rejoins it (SemDef::wedged_rattlers).
 //
 // The path ends at q1, where no stable equilibrium is left on the network: the second-order work
 // b . dU along the consistent response turns negative, the consistent system is singular, the
@@ -39,6 +40,9 @@ struct SemDef {
   double gap_pairs = 0.0;          // contact creation: pairs of network grains (and grain-wall pairs) with a gap
                                    // below this many largest diameters join the network open, and close when
                                    // their gap does (non-associated rule; 0: no contact is created)
+  bool wedged_rattlers = false;    // with gap_pairs: grains outside the network (rattlers, departed grains) keep
+                                   // DOFs and their gap pairs, are pushed out of the network's way at every
+                                   // step, and rejoin it when it wedges them (track_detached_grains)
   double max_step = 0.0;           // largest change of q in one linear step (0: none; steps cut finer
                                    // than the events, for the step-length dependence of the energy balance)
   bool equilibrium_correction = false; // every state of the path brought to equilibrium, to the rounding

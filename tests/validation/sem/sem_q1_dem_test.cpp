@@ -48,6 +48,7 @@ Path sem_path(dynamics::System<2> s) {
   def.max_q = 2.0;
   def.record_dq = 0.01;
   def.gap_pairs = 0.01;
+  def.wedged_rattlers = true;  // as the CLI's default
   Path p;
   p.outcome = sem::follow_path(s, def, [&](dynamics::System<2>& sys, const sem::SemPoint& point) {
     p.q.push_back(point.q);
