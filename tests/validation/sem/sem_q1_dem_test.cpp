@@ -23,8 +23,8 @@ namespace {
 constexpr int kDisks = 100;
 constexpr int kSeed = 4;
 
-dynamics::System<2> prepared() {
-  const auto config = io::Config::parse("", "test", {"sample.n=" + std::to_string(kDisks), "sample.seed=" + std::to_string(kSeed)});
+dynamics::System<2> prepared(int disks, int seed) {
+  const auto config = io::Config::parse("", "test", {"sample.n=" + std::to_string(disks), "sample.seed=" + std::to_string(seed)});
   auto s = io::build_system<2>(config);
   const auto outcome = prep::run_protocol<2>(s, experiment::protocol_from<2>(config, s));
   if (!outcome.converged) throw std::runtime_error("preparation failed: " + outcome.reason);
@@ -33,7 +33,7 @@ dynamics::System<2> prepared() {
 }
 
 const dynamics::System<2>& sample() {
-  static const dynamics::System<2> s = prepared();
+  static const dynamics::System<2> s = prepared(kDisks, kSeed);
   return s;
 }
 
@@ -42,12 +42,13 @@ struct Path {
   std::vector<double> q, eps_1;
 };
 
-Path sem_path(dynamics::System<2> s) {
+Path sem_path(dynamics::System<2> s, bool wedged_rattlers = true) {
   sem::SemDef def;
   def.pressure = 1.0;
   def.max_q = 2.0;
   def.record_dq = 0.01;
   def.gap_pairs = 0.01;
+  def.wedged_rattlers = wedged_rattlers;  // the CLI's default: true
   Path p;
   p.outcome = sem::follow_path(s, def, [&](dynamics::System<2>& sys, const sem::SemPoint& point) {
     p.q.push_back(point.q);
@@ -62,6 +63,24 @@ double at(const std::vector<double>& q, const std::vector<double>& e, double x) 
   return std::nan("");
 }
 
+// The SIC DEM test (dq = 1e-3 P, tol = 1e-5) from the sample to max_q, its loading points.
+Path sic_path(dynamics::System<2> dem, double max_q) {
+  loading::SicDef sic;
+  sic.pressure = 1.0;
+  sic.dq = 1e-3;
+  sic.max_q = max_q;
+  sic.relaxation.criterion.tolerance = 1e-5;
+  sic.relaxation.criterion.reference_pressure = 1.0;
+  sic.relaxation.max_steps = 1000000;
+  Path p;
+  loading::run_sic_test<2>(dem, sic, [&](dynamics::System<2>& s, const loading::SicPoint& point, const dynamics::EquilibriumReport&) {
+    if (point.unloading) return;
+    p.q.push_back(point.q);
+    p.eps_1.push_back(s.cell.strain()[1]);
+  });
+  return p;
+}
+
 TEST(SemQ1, EndsWhereSicDemMeetsItsFirstStair) {
   const Path path = sem_path(sample());
   ASSERT_FALSE(path.outcome.reached_max_q) << path.outcome.reason;
@@ -69,22 +88,11 @@ TEST(SemQ1, EndsWhereSicDemMeetsItsFirstStair) {
   // No recorded state beyond q1: the last record is the last stable equilibrium.
   for (double q : path.q) EXPECT_LE(q, q1 + 1e-12);
 
-  auto dem = sample();
-  loading::SicDef sic;
-  sic.pressure = 1.0;
-  sic.dq = 1e-3;
-  sic.max_q = q1 + 0.06;
-  sic.relaxation.criterion.tolerance = 1e-5;
-  sic.relaxation.criterion.reference_pressure = 1.0;
-  sic.relaxation.max_steps = 1000000;
-  std::vector<double> q, eps_1;
-  loading::run_sic_test<2>(dem, sic, [&](dynamics::System<2>& s, const loading::SicPoint& p, const dynamics::EquilibriumReport&) {
-    if (p.unloading) return;
-    q.push_back(p.q);
-    eps_1.push_back(s.cell.strain()[1]);
-  });
+  const Path dem = sic_path(sample(), q1 + 0.06);
+  const auto& q = dem.q;
+  const auto& eps_1 = dem.eps_1;
   const auto stair = analysis::first_stair(q, eps_1);
-  ASSERT_TRUE(stair.found) << "no stair of SIC DEM up to q/P = " << sic.max_q;
+  ASSERT_TRUE(stair.found) << "no stair of SIC DEM up to q/P = " << q1 + 0.06;
   std::printf("SEM q1/P %.4f, SIC DEM first stair within (%.4f, %.4f] (step %.3g times the median)\n", q1, stair.q_before,
               stair.q, stair.strain_step / stair.typical_step);
   EXPECT_NEAR(stair.q_before, q1, 0.03);
@@ -92,6 +100,26 @@ TEST(SemQ1, EndsWhereSicDemMeetsItsFirstStair) {
   const double x = 0.8 * q1;
   const double e_sem = at(path.q, path.eps_1, x), e_dem = at(q, eps_1, x);
   EXPECT_NEAR(e_sem / e_dem, 1.0, 5e-3) << "eps_1 at q/P = " << x;
+}
+
+// 256 disks, seed 2: near q/P = 0.43 the network closes on a rattler, and the DEM stiffens by the
+// contacts it then carries. Followed (wedged rattlers rejoining the network), the SEM ends where the
+// DEM stairs; with rattlers pinned out of the network it ends more than 0.03 P before.
+TEST(SemQ1, FollowsARattlerThatTheNetworkWedges) {
+  const auto s = prepared(256, 2);
+  const Path path = sem_path(s);
+  ASSERT_FALSE(path.outcome.reached_max_q) << path.outcome.reason;
+  const double q1 = path.outcome.q1;
+  const Path dem = sic_path(s, q1 + 0.06);
+  const auto stair = analysis::first_stair(dem.q, dem.eps_1);
+  ASSERT_TRUE(stair.found) << "no stair of SIC DEM up to q/P = " << q1 + 0.06;
+  std::printf("256 disks: SEM q1/P %.4f, SIC DEM first stair within (%.4f, %.4f]\n", q1, stair.q_before, stair.q);
+  EXPECT_NEAR(stair.q_before, q1, 0.03);
+  EXPECT_LE(q1, stair.q + 1e-12);  // never beyond the DEM's own end
+  const double x = 0.8 * q1;
+  EXPECT_NEAR(at(path.q, path.eps_1, x) / at(dem.q, dem.eps_1, x), 1.0, 2e-2) << "eps_1 at q/P = " << x;
+  const double pinned = sem_path(s, false).outcome.q1;
+  EXPECT_LT(pinned, stair.q_before - 0.03) << "rattlers pinned: q1/P " << pinned;
 }
 
 TEST(SemQ1, DoesNotMoveWithRoundingLevelPerturbations) {
