@@ -30,6 +30,12 @@ constexpr std::size_t kStiffnessHistory = 20;
 // A contact below this fraction of the mean normal force whose status the consistency iteration
 // cannot settle is opened.
 constexpr double kFlickerForce = 1e-4;
+// A grain whose contacts all carry less than this fraction of the mean normal force, and whose
+// statuses would end the path (a local mechanism of the grain, or no consistent status left for it),
+// leaves the network instead (rescue_weak_grains): a rattler in the making.
+constexpr double kWeakGrainForce = 1e-2;
+// The most such rescues of one response.
+constexpr int kMaxRescues = 4;
 // An open contact whose gap is below this fraction of the mean overlap touches: it is at the apex
 // of its Coulomb cone, where its status is decided by the response (see status_check).
 constexpr double kApexGap = 1e-9;
@@ -156,7 +162,18 @@ class PathFollower {
         if (events_ >= def_.max_events) return finish(out, fmt::format("event budget of {} spent", def_.max_events));
         if (fresh) {
           std::string failure;
-          if (!consistent_response(direction, u, failure)) return finish(out, failure);
+          bool consistent = false;
+          for (int rescue = 0;; ++rescue) {
+            consistent = consistent_response(direction, u, failure);
+            // An end caused by a grain that carries almost no force is a rattler leaving its cage,
+            // which the network follows without it (it rejoins if wedged later): the grains of a
+            // local mechanism, or those for which no combination of statuses was consistent.
+            // A mechanism must be the weak grains' alone; of the unsettled grains the weak ones leave
+            // (their neighbours, in the same enumerations, carry load).
+            const std::vector<std::uint32_t> culprits = consistent ? mechanism_grains(u) : unsettled_grains_;
+            if (culprits.empty() || rescue >= kMaxRescues || !rescue_weak_grains(culprits, consistent)) break;
+          }
+          if (!consistent) return finish(out, failure);
           work = load_vector(direction).dot(u);  // second-order work per unit dq^2
           stiffness = path_stiffness(u, work);
         }
@@ -562,11 +579,8 @@ class PathFollower {
     return contacts;
   }
 
-  // The grains of the given contacts that carry almost no force (every contact below kFlickerForce
-  // of the mean normal force) leave the network: they have no consistent status because they are
-  // squeezed out of their cage (two contacts on the cone closing like a wedge), a rearrangement
-  // that carries no load. True if any did.
-  bool expel_weak_grains(const std::vector<std::size_t>& contacts) {
+  // The largest normal force of each grain's closed contacts.
+  std::vector<double> largest_contact_forces() const {
     std::vector<double> largest(s_.particles.size(), 0.0);
     for (std::size_t c = 0; c < net_.size(); ++c) {
       if (net_.status[c] == ContactStatus::open) continue;
@@ -574,14 +588,70 @@ class PathFollower {
       largest[net_.grain_i[c]] = std::max(largest[net_.grain_i[c]], f_n);
       if (!net_.is_wall(c)) largest[net_.grain_j[c]] = std::max(largest[net_.grain_j[c]], f_n);
     }
+    return largest;
+  }
+
+  // The grains of a local mechanism of the response u (see run): each moving more than
+  // def.divergence_factor times the axial wall. Empty if there is none.
+  std::vector<std::uint32_t> mechanism_grains(const Eigen::VectorXd& u) const {
+    std::vector<std::uint32_t> grains;
+    const double limit = def_.divergence_factor * std::abs(u[net_.dofs.wall[1]]);
+    if (!(limit > 0.0)) return grains;
+    for (std::uint32_t g = 0; g < s_.particles.size(); ++g) {
+      if (!net_.in_network[g]) continue;
+      GrainMove move;
+      if (const int tr = net_.dofs.translation[g]; tr >= 0) move.size = std::max(std::abs(u[tr]), std::abs(u[tr + 1]));
+      if (const int rot = net_.dofs.rotation[g]; rot >= 0) move.size = std::max(move.size, s_.particles.radius[g] * std::abs(u[rot]));
+      if (!(move.size <= limit)) grains.push_back(g);
+    }
+    return grains;
+  }
+
+  // The given grains that carry less than kWeakGrainForce of the mean normal force on each contact
+  // leave the network; with all_weak, only if every one of them does (a grain that carries load is
+  // part of the end: the path ends). True if any left.
+  bool rescue_weak_grains(const std::vector<std::uint32_t>& grains, bool all_weak) {
+    const std::vector<double> largest = largest_contact_forces();
+    auto weak = [&](std::uint32_t g) { return largest[g] < kWeakGrainForce * mean_normal_force_; };
+    if (all_weak && !std::all_of(grains.begin(), grains.end(), weak)) return false;
+    bool any = false;
+    for (std::uint32_t g : grains) {
+      if (!net_.in_network[g] || !weak(g)) continue;
+      remove_grain(g);
+      ++rescued_grains_;
+      any = true;
+    }
+    if (any) {
+      refactor_pending_ = true;
+      prune_rattlers();
+    }
+    return any;
+  }
+
+  // Grain g leaves the network: its closed contacts open (it is pinned in K, pin_departed_grains).
+  void remove_grain(std::uint32_t g) {
+    for (std::size_t d = 0; d < net_.size(); ++d)
+      if (net_.status[d] != ContactStatus::open && (net_.grain_i[d] == g || (!net_.is_wall(d) && net_.grain_j[d] == g)))
+        open_contact(d, geometry(d));
+    net_.in_network[g] = false;
+  }
+
+  // The grains of the given contacts that carry almost no force (every contact below kFlickerForce
+  // of the mean normal force) leave the network: they have no consistent status because they are
+  // squeezed out of their cage (two contacts on the cone closing like a wedge), a rearrangement
+  // that carries no load. True if any did.
+  // Grains of the given contacts that stay (they carry more force) are noted in unsettled_grains_.
+  bool expel_weak_grains(const std::vector<std::size_t>& contacts) {
+    const std::vector<double> largest = largest_contact_forces();
     bool any = false;
     for (std::size_t c : contacts) {
       for (std::uint32_t g : {net_.grain_i[c], net_.is_wall(c) ? net_.grain_i[c] : net_.grain_j[c]}) {
-        if (!net_.in_network[g] || !(largest[g] < kFlickerForce * mean_normal_force_)) continue;
-        for (std::size_t d = 0; d < net_.size(); ++d)
-          if (net_.status[d] != ContactStatus::open && (net_.grain_i[d] == g || (!net_.is_wall(d) && net_.grain_j[d] == g)))
-            open_contact(d, geometry(d));
-        net_.in_network[g] = false;
+        if (!net_.in_network[g]) continue;
+        if (!(largest[g] < kFlickerForce * mean_normal_force_)) {
+          if (std::find(unsettled_grains_.begin(), unsettled_grains_.end(), g) == unsettled_grains_.end()) unsettled_grains_.push_back(g);
+          continue;
+        }
+        remove_grain(g);
         ++expelled_grains_;
         any = true;
       }
@@ -834,6 +904,7 @@ class PathFollower {
     bool guard_enumerated = false;  // the grains without a sticking contact were enumerated once
     bool cycle_enumerated = false;  // so were the contacts that cycled
     std::string cycle_note;
+    unsettled_grains_.clear();
     prune_rattlers();
     {  // events may have left a grain with no sticking contact
       std::vector<Flip> start;
@@ -1561,6 +1632,7 @@ class PathFollower {
     out.status_enumerations = status_enumerations_;
     out.ambiguous_statuses = ambiguous_statuses_;
     out.lcp_solves = lcp_solves_;
+    out.weak_grains_released = rescued_grains_;
     out.stiffness_history.assign(stiffness_history_.begin(), stiffness_history_.end());
     out.q_history.assign(q_history_.begin(), q_history_.end());
     out.energy = ledger_.balance(s_, net_);
@@ -1601,6 +1673,10 @@ class PathFollower {
   long long corrections_ = 0;
   long long events_ = 0, status_flips_ = 0, status_iterations_ = 0, flicker_openings_ = 0;
   long long status_enumerations_ = 0, ambiguous_statuses_ = 0, expelled_grains_ = 0, lcp_solves_ = 0;
+  long long rescued_grains_ = 0;
+  // The grains of the last consistency iteration for which no combination of their contacts'
+  // statuses was consistent (expel_weak_grains), and that stayed in the network.
+  std::vector<std::uint32_t> unsettled_grains_;
   std::vector<double> dn_, dt_;
   mutable std::vector<ContactGeometry<2>> geometry_cache_;
   mutable std::vector<double> overlap_cache_;  // their overlaps, for the energy ledger

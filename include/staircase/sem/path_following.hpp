@@ -87,6 +87,7 @@ struct SemOutcome {
   long long status_enumerations = 0;  // cycles of the iteration resolved by trying every combination of the cycling contacts
   long long ambiguous_statuses = 0;   // of which more than one combination was consistent (a non-unique response)
   long long lcp_solves = 0;           // status problems solved as complementarity problems (Lemke's method)
+  long long weak_grains_released = 0;  // grains of nearly no force taken out of the network instead of ending the path
   std::vector<double> stiffness_history;  // path stiffness of the last segments before the end (oldest first)
   std::vector<double> q_history;          // the q of those segments
   EnergyBalance energy;                   // the energy ledger at the last equilibrium state
