@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
+#include <limits>
 #include <variant>
 
 #include <fmt/format.h>
@@ -92,6 +92,13 @@ constexpr double kJammedFraction = 0.3;
 // packing apart (observed on 3025 disks: the stresses fell to 2 % of P).
 constexpr double kMaxAffineShearStep = 0.2;
 constexpr double kMaxOvershoot = 16.0;
+// Cell steps stall where the packing, jammed, keeps a stress anisotropy that shear steps do not
+// remove (rearrangements restore it, or unjam the packing): after this many jammed steps without
+// a stress error below kStallProgress times the smallest so far, the stage is finished by the
+// stress-driven boundaries, from a state already at rest near P.
+constexpr int kStallSteps = 25;
+constexpr double kStallProgress = 0.7;
+constexpr const char* kStalled = "cell steps stalled";
 
 // Stiffness of a contact at the overlap where it carries P a^(d-1): the scale of the bulk
 // stiffness of a packing at P whatever its contacts now (an unjammed one has none).
@@ -169,6 +176,8 @@ RelaxationOutcome relax_by_cell_steps(System<D>& s, const CompressionDef& def, c
   double inner_at_step = inner;
   RelaxationOutcome out;
   const long long first_step = s.steps;
+  double best_error = std::numeric_limits<double>::infinity();
+  int since_best = 0;
   while (true) {
     RelaxationDef relax;
     relax.method = def.relaxation;
@@ -206,10 +215,16 @@ RelaxationOutcome relax_by_cell_steps(System<D>& s, const CompressionDef& def, c
           shear_fraction = std::clamp(ratio * shear_used / affine_shear, kMinShearFraction, kMaxShearFraction);
       }
     }
-    if (std::getenv("STAIRCASE_DEBUG_CELL"))
-      fmt::print(stderr, "cell step: steps {} relax {} inner {:.2g} sigma {:.6g} {:.6g} err {:.3g} bulk {:.3g} shear {:.3g}\n",
-                 out.steps, relaxed.steps, inner, sigma[0], sigma[1], error, bulk_fraction, shear_fraction);
     have_step = false;
+    if (mean >= kJammedFraction * pressure) {
+      if (error < kStallProgress * best_error) {
+        best_error = error;
+        since_best = 0;
+      } else if (++since_best >= kStallSteps && error >= tol) {
+        out.reason = kStalled;
+        return out;
+      }
+    }
     if (error < tol) {
       if (inner <= tol) {
         out.converged = true;
@@ -356,13 +371,16 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
         [&](System<D>& sys, const EquilibriumReport& r) {
           if (observer) observer(sys, "cell_steps", r);
         });
-    out.converged = relaxed.converged;
-    out.reason = relaxed.reason;
-    out.steps = s.steps - first_step;
     drive_by_stress(s, def.pressure);  // at rest, stress-driven at P, as the other route leaves it
-    s.cell.h_start = h_start;
-    out.last = check_equilibrium(s, criterion);
-    return out;
+    if (relaxed.reason != kStalled) {
+      out.converged = relaxed.converged;
+      out.reason = relaxed.reason;
+      out.steps = s.steps - first_step;
+      s.cell.h_start = h_start;
+      out.last = check_equilibrium(s, criterion);
+      return out;
+    }
+    out.steps = s.steps - first_step;
   }
   RelaxationDef relax;
   relax.method = def.relaxation;

@@ -122,17 +122,35 @@ TEST(SemQ1, FollowsARattlerThatTheNetworkWedges) {
   EXPECT_LT(pinned, stair.q_before - 0.03) << "rattlers pinned: q1/P " << pinned;
 }
 
+// Every position moved by up to `size` a, at random.
+dynamics::System<2> jittered(dynamics::System<2> s, double size, std::uint64_t seed) {
+  std::mt19937_64 random(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const double amplitude = size * 2.0 * s.particles.largest_radius();
+  for (int a = 0; a < 2; ++a)
+    for (double& x : s.particles.x[a]) x += amplitude * unit(random);
+  return s;
+}
+
 TEST(SemQ1, DoesNotMoveWithRoundingLevelPerturbations) {
   const double q1 = sem_path(sample()).outcome.q1;
-  for (std::uint64_t seed : {11u, 12u}) {
-    auto s = sample();
-    std::mt19937_64 random(seed);
-    std::uniform_real_distribution<double> unit(-1.0, 1.0);
-    const double amplitude = 1e-12 * 2.0 * s.particles.largest_radius();
-    for (int a = 0; a < 2; ++a)
-      for (double& x : s.particles.x[a]) x += amplitude * unit(random);
-    EXPECT_NEAR(sem_path(s).outcome.q1, q1, 0.01) << "positions moved by 1e-12 a, seed " << seed;
-  }
+  for (std::uint64_t seed : {11u, 12u})
+    EXPECT_NEAR(sem_path(jittered(sample(), 1e-12, seed)).outcome.q1, q1, 0.01) << "positions moved by 1e-12 a, seed " << seed;
+}
+
+// 256 disks, seed 5: near q/P = 0.76 a grain whose contacts carry almost no force has no
+// consistent status, and rounding decided whether the path ended there (a local mechanism of that
+// grain, or a singular system) or went on to the network's own end near 0.79. The grain leaves the
+// network instead, and q1 is the same for every perturbation.
+TEST(SemQ1, DoesNotMoveWithRoundingOnAFewHundredDisks) {
+  const auto s = prepared(256, 5);
+  const auto path = sem_path(s);
+  ASSERT_FALSE(path.outcome.reached_max_q) << path.outcome.reason;
+  std::printf("256 disks, seed 5: SEM q1/P %.4f (%s)\n", path.outcome.q1, path.outcome.reason.c_str());
+  for (double size : {1e-12, 3e-12})
+    for (std::uint64_t seed : {11u, 12u})
+      EXPECT_NEAR(sem_path(jittered(s, size, seed)).outcome.q1, path.outcome.q1, 0.01)
+          << "positions moved by " << size << " a, seed " << seed;
 }
 
 }  // namespace
