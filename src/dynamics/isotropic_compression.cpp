@@ -87,11 +87,11 @@ constexpr double kSecantSignal = 3.0;
 // tell its stiffness at P), and its compression steps grow by 2 up to kMaxOvershoot times the
 // step that would bring an isostatic network at P to the target.
 constexpr double kJammedFraction = 0.3;
+constexpr double kMaxOvershoot = 16.0;
 // A deviatoric step is cut to one whose affine stress change is at most this many P: a shear
 // secant measured through the relaxation's noise can be far too soft, and a step by it shears the
 // packing apart (observed on 3025 disks: the stresses fell to 2 % of P).
 constexpr double kMaxAffineShearStep = 0.2;
-constexpr double kMaxOvershoot = 16.0;
 // Cell steps stall where the packing, jammed, keeps a stress anisotropy that shear steps do not
 // remove (rearrangements restore it, or unjam the packing): after this many jammed steps without
 // a stress error below kStallProgress times the smallest so far, the stage is finished by the
