@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
 # Side-by-side timing of the DEM step, staircase against LAMMPS, on the same 4000-sphere dense periodic
-# packing with the same Hertz-Mindlin law, time step, friction and skin (bench/data, copied from
-# ../shared/data). The two codes
+# packing with the same Hertz-Mindlin law, time step, friction and skin (bench/data). The two codes
 # take turns (L S L S ...) so that both see the same machine state; the script prints each round and
 # the median ratio of microseconds per particle-step (staircase / LAMMPS). LAMMPS runs its fastest
 # style for this law, pair gran/hertz/history (-var pstyle hertzhist), on one core.
