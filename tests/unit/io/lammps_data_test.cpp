@@ -189,9 +189,8 @@ TEST(LammpsData, WritingASheared3DCellIsRefused) {
 }
 
 TEST(LammpsData, ReferencePackingReadsAs4000Atoms) {
-  std::filesystem::path path = kDataDir / "pack3d_N4000.data";
-  if (!std::filesystem::exists(path)) path = "/work/shared/data/pack3d_N4000.data";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "pack3d_N4000.data not present";
+  // The benchmark's packing, kept in the repository.
+  const std::filesystem::path path = std::filesystem::path(STAIRCASE_SOURCE_DIR) / "bench" / "data" / "pack3d_N4000.data";
   const io::LammpsData d = io::read_lammps_data(path);
   EXPECT_EQ(d.size(), 4000u);
   EXPECT_TRUE(d.has_velocities);
