@@ -45,6 +45,8 @@ constexpr double kStatusRounding = 1e-10;
 // sanitize_statuses): a contact set sliding has |F_T| = mu F_N to the last bits, while the moves
 // update F_T and F_N separately.
 constexpr double kConeRounding = 1e-9;
+// Rounds of the LCP that open the apex contacts the previous one opened with their tangential spring.
+constexpr int kMaxApexReleaseRounds = 4;
 // K is refactorized when its low-rank part exceeds this rank, or when the factorized K0 is this many
 // events old (K0 holds the geometry and forces of its state: the geometric terms drift slowly).
 constexpr int kMaxLowRank = 64;
@@ -778,6 +780,11 @@ class PathFollower {
   // pivoting method where the flips of the iteration below cycle or stall. False, with the
   // statuses as they were, when the LCP ends on a ray (the note gives its evidence) or the statuses
   // it gives leave K singular.
+  //
+  // Non-associated, an apex contact enters the LCP with one face and its opening (see below), so an
+  // opening keeps the tangential spring that a real opening drops: the solution's response is then
+  // not the tangent's, and other contacts come out inconsistent. Such contacts are opened outright
+  // and the LCP solved again without them; their own check then says whether they may stay open.
   bool complementarity_response(double direction, Eigen::VectorXd& u, std::string& note) {
     const std::vector<ContactStatus> saved_status = net_.status;
     const std::vector<double> saved_sign = net_.slide_sign, saved_force = net_.tangential_force;
@@ -788,6 +795,21 @@ class PathFollower {
       net_.tangential_force = saved_force;
       net_.plastic_overlap = saved_plastic;
     };
+    std::vector<std::uint8_t> released(net_.size(), 0);
+    for (int round = 0;; ++round) {
+      std::vector<std::size_t> opened_apex;
+      if (complementarity_round(direction, released, u, note, opened_apex)) return true;
+      restore_statuses();
+      if (opened_apex.empty() || round + 1 >= kMaxApexReleaseRounds) return false;
+      for (std::size_t c : opened_apex) released[c] = 1;
+    }
+  }
+
+  // One LCP solution with the apex contacts marked in released opened beforehand. True with u and
+  // the statuses of a consistent solution; else false, the statuses left to the caller to restore,
+  // and opened_apex the apex contacts that the solution opened with their tangential spring kept.
+  bool complementarity_round(double direction, const std::vector<std::uint8_t>& released, Eigen::VectorXd& u,
+                             std::string& note, std::vector<std::size_t>& opened_apex) {
     ++lcp_solves_;
     std::vector<RateVariable> variables;
     std::vector<std::size_t> apex;
@@ -797,6 +819,10 @@ class PathFollower {
       const double mu = net_.friction[c];
       const auto k = contact_stiffness(s_, net_, c, g.overlap);
       if (at_apex(c, g)) {
+        if (released[c]) {
+          open_contact(c, g);
+          continue;
+        }
         apex.push_back(c);
         if (net_.status[c] == ContactStatus::open) net_.plastic_overlap[c] = g.overlap;  // touching
         net_.status[c] = mu > 0.0 ? ContactStatus::sticking : ContactStatus::sliding;
@@ -815,7 +841,6 @@ class PathFollower {
     // and the solution's statuses must be checked on the tangent the LCP was formed with.
     refactor_pending_ = true;
     if (!factor()) {
-      restore_statuses();
       note = " (the tangent with every contact on its cone or apex sticking is singular)";
       return false;
     }
@@ -836,7 +861,6 @@ class PathFollower {
                                           [&](const Eigen::VectorXd& r) { return solver_.solve(r); });
     const LcpResult solution = solve_lcp_lemke(lcp.m, lcp.q);
     if (solution.status != LcpStatus::solved) {
-      restore_statuses();
       if (solution.status == LcpStatus::ray) {
         // The ray's multipliers: lambda >= 0 on the contacts it makes slide or open, along which the
         // form lambda . M lambda, the second-order work of those plastic rates in the LCP's metric,
@@ -873,14 +897,12 @@ class PathFollower {
     }
     prune_rattlers();
     if (!factor()) {
-      restore_statuses();
       note = " (the statuses of the complementarity solution leave the tangent singular)";
       return false;
     }
     u = response(direction);
     ++status_iterations_;
     if (!u.allFinite()) {
-      restore_statuses();
       note = " (the statuses of the complementarity solution leave the tangent singular)";
       return false;
     }
@@ -893,7 +915,9 @@ class PathFollower {
       if (status_check(c, geometry(c), want, want_sign) > 0.0) ++inconsistent;
     }
     if (inconsistent == 0) return true;
-    restore_statuses();
+    if (!associated())
+      for (std::size_t c : apex)
+        if (opens[c]) opened_apex.push_back(c);
     note = fmt::format(" ({} contacts inconsistent with the complementarity solution)", inconsistent);
     return false;
   }
