@@ -1,6 +1,7 @@
 #include "staircase/sem/path_following.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -286,25 +287,41 @@ class PathFollower {
     return solver_.solve_unit(net_.dofs.wall[1], -direction * s_.cell.face_area(1));
   }
 
-  // Brings the solver to the tangent of the current statuses: a fresh factorization of K when grains
-  // left the network (K0 must pin them: pin_departed_grains) or the low-rank part grew too large or
-  // old, otherwise the low-rank change of every contact whose status differs from the one the solver
-  // holds. (Pinning a departed grain by a low-rank update instead, 3 ranks for the pin and 2 to 3 per
-  // contact taken out, was tried: it moved the end of the path at 4900 disks, where K is nearly
-  // singular and the statuses cycle, from q1 = 0.489 P to 0.605 P, past an energy balance that
-  // broke down at 0.55 P.)
+  // Brings the solver to the tangent of the current statuses: a fresh factorization of K when the
+  // low-rank part grew too large or old (or a caller asked for one), otherwise the low-rank change of
+  // every contact whose status differs from the one the solver holds and of every grain that left or
+  // rejoined the network since (the pin of pin_departed_grains, added or taken off: rank 3). Grains
+  // leave and rejoin hundreds of times on a path of thousands of disks; a factorization each time was
+  // most of the factorizations.
   bool factor() {
     bool refactor = !pattern_ready_ || refactor_pending_ || !factor_ok_ || solver_.rank() > kMaxLowRank || events_ - factored_at_event_ > kMaxFactorAge;
     auto same = [&](std::size_t c) {
       return solver_status_[c] == net_.status[c] && (net_.status[c] != ContactStatus::sliding || solver_sign_[c] == net_.slide_sign[c]);
     };
+    auto pinned_alike = [&](std::size_t g) { return solver_pinned_[g] == !net_.in_network[g] || !has_dofs(g); };
     if (!refactor) {
       // Many changes at once (a complementarity solution, an enumeration's first trial): each update
       // refreshes the dense capacitance, O(rank^3), so past the rank limit a factorization is cheaper.
       int changes = 0;
       for (std::size_t c = 0; c < net_.size() && !refactor; ++c) refactor = !same(c) && ++changes > kMaxLowRank / 2;
+      for (std::size_t g = 0; g < solver_pinned_.size() && !refactor; ++g)
+        refactor = !pinned_alike(g) && (changes += 3) > kMaxLowRank / 2;
     }
     if (!refactor) {
+      // Each update must leave the operator regular: the pins of departing grains go on before their
+      // contacts are taken out, those of rejoining grains come off after their contacts are in.
+      auto update_pins = [&](bool departing) {
+        for (std::size_t g = 0; g < solver_pinned_.size(); ++g) {
+          if (pinned_alike(g) || net_.in_network[g] == departing) continue;
+          const GrainPin pin = grain_pin(static_cast<std::uint32_t>(g));
+          solver_pinned_[g] = departing;
+          ++low_rank_updates_;
+          const Eigen::MatrixXd change = (departing ? 1.0 : -1.0) * pin.block.topLeftCorner(pin.count, pin.count);
+          if (!solver_.update(pin.dof.data(), pin.count, change)) return false;
+        }
+        return true;
+      };
+      if (!update_pins(true)) return full_factorization();
       for (std::size_t c = 0; c < net_.size(); ++c) {
         if (same(c)) continue;
         const auto before = contact_block(s_, net_, c, def_.parts, solver_status_[c], solver_sign_[c]);
@@ -315,9 +332,33 @@ class PathFollower {
         ++low_rank_updates_;
         if (!solver_.update(after.dof.data(), after.count, change)) return full_factorization();  // confirm
       }
+      if (!update_pins(false)) return full_factorization();
       return true;
     }
     return full_factorization();
+  }
+
+  // The diagonal spring that holds a grain out of the network in K (pin_departed_grains): stiff as
+  // a mean contact, so K's conditioning does not change with it.
+  struct GrainPin {
+    std::array<int, 3> dof{};
+    int count = 0;
+    Eigen::Matrix3d block = Eigen::Matrix3d::Zero();
+  };
+  GrainPin grain_pin(std::uint32_t g) const {
+    GrainPin pin;
+    if (const int tr = net_.dofs.translation[g]; tr >= 0)
+      for (int a = 0; a < 2; ++a) {
+        pin.dof[pin.count] = tr + a;
+        pin.block(pin.count, pin.count) = mean_normal_stiffness_;
+        ++pin.count;
+      }
+    if (const int rot = net_.dofs.rotation[g]; rot >= 0) {
+      pin.dof[pin.count] = rot;
+      pin.block(pin.count, pin.count) = mean_normal_stiffness_ * mean_radius_ * mean_radius_;
+      ++pin.count;
+    }
+    return pin;
   }
 
   // Grains that left the network keep their DOFs (the numbering of the initial network holds along
@@ -329,11 +370,8 @@ class PathFollower {
   void pin_departed_grains() {
     for (std::size_t g = 0; g < s_.particles.size(); ++g) {
       if (net_.in_network[g]) continue;
-      // On the diagonal, in the pattern: the grain has contacts in the initial network.
-      if (const int tr = net_.dofs.translation[g]; tr >= 0)
-        for (int a = 0; a < 2; ++a) assembly_.add_to_diagonal(tr + a, mean_normal_stiffness_);
-      if (const int rot = net_.dofs.rotation[g]; rot >= 0)
-        assembly_.add_to_diagonal(rot, mean_normal_stiffness_ * mean_radius_ * mean_radius_);
+      const GrainPin pin = grain_pin(static_cast<std::uint32_t>(g));
+      for (int k = 0; k < pin.count; ++k) assembly_.add_to_diagonal(pin.dof[k], pin.block(k, k));
     }
   }
 
@@ -347,6 +385,8 @@ class PathFollower {
     refactor_pending_ = false;
     solver_status_ = net_.status;
     solver_sign_ = net_.slide_sign;
+    solver_pinned_.resize(s_.particles.size());
+    for (std::size_t g = 0; g < solver_pinned_.size(); ++g) solver_pinned_[g] = !net_.in_network[g];
     factored_at_event_ = events_;
     return ok;
   }
@@ -1390,7 +1430,7 @@ class PathFollower {
   // and its statuses would be decided by rounding.
   void prune_rattlers() {
     const int minimum = s_.contact.friction_coefficient > 0.0 ? 2 : 3;
-    bool changed = true, any = false;
+    bool changed = true;
     while (changed) {
       changed = false;
       std::vector<int> count(s_.particles.size(), 0), closed(s_.particles.size(), 0);
@@ -1412,13 +1452,12 @@ class PathFollower {
           failed_rejoin_q_[g] = q_;  // the response took it out again (track_detached_grains)
         }
         net_.in_network[g] = false;
-        changed = any = true;
+        changed = true;
         for (std::size_t c = 0; c < net_.size(); ++c)
           if (net_.status[c] != ContactStatus::open && (net_.grain_i[c] == g || (!net_.is_wall(c) && net_.grain_j[c] == g)))
             open_contact(c, geometry(c));
       }
     }
-    if (any) refactor_pending_ = true;
   }
 
   // At a reversal of the load every sliding contact sticks (SPEC 7.3).
@@ -1582,7 +1621,6 @@ class PathFollower {
       }
       first = last;
     }
-    if (any) refactor_pending_ = true;
     return any;
   }
 
@@ -1684,6 +1722,7 @@ class PathFollower {
   bool factor_ok_ = true;          // the last factorization of K0 found its pivots
   std::vector<ContactStatus> solver_status_;  // the statuses (and slide signs) of the solver's operator
   std::vector<double> solver_sign_;
+  std::vector<std::uint8_t> solver_pinned_;  // the grains the solver's operator pins (out of the network)
   long long factored_at_event_ = 0, low_rank_updates_ = 0;
   double q_ = 0.0;
   double last_recorded_q_ = -1.0;
