@@ -8,7 +8,8 @@
 # proportion of the time steps taken to the stair) and in all.
 #   bench/q1_dem_check.sh [build-dir] N seed [seed ...]
 #   MARGIN=0.06 (how far past q1 the DEM goes), OUT=out/q1-dem, THREADS=1, REUSE_DEM=1 (keep the DEM
-#   runs already in OUT: the SEM alone is run again)
+#   runs already in OUT: the SEM alone is run again), PRESSURE_CONTROL=cell_steps (prepare with
+#   sample.pressure_control = cell_steps instead of the default, docs/theory.md 9.1)
 set -euo pipefail
 build=${1:-build}
 n=${2:-256}
@@ -19,6 +20,8 @@ bin="$build/apps/staircase/staircase"
 out=${OUT:-out/q1-dem}
 margin=${MARGIN:-0.06}
 threads=${THREADS:-1}
+prep_set=()
+[ -z "${PRESSURE_CONTROL:-}" ] || prep_set=(--set sample.pressure_control="$PRESSURE_CONTROL")
 mkdir -p "$out"
 json() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); v=d.get(sys.argv[2]); print('nan' if v is None else v)" "$@"; }
 printf "%6s %6s %8s %10s %8s %10s %9s %12s %9s  %s\n" N seed q1/P stair/P diff eps1@0.8q1 sem_s dem_stair_s dem_s q1_reason
@@ -26,7 +29,7 @@ for seed in "${seeds[@]}"; do
   tag="$n-$seed"
   sample="$out/prepared-$tag/final.sample"
   [ -f "$sample" ] || "$bin" run examples/prepare-2d.toml --out "$out/prepared-$tag" --set sample.n="$n" \
-      --set sample.seed="$seed" --set integration.threads="$threads" --set output.progress=off > /dev/null
+      --set sample.seed="$seed" --set integration.threads="$threads" "${prep_set[@]}" --set output.progress=off > /dev/null
   "$bin" run examples/sem-2d.toml --out "$out/sem-$tag" --set sample.from="$sample" --set output.progress=off > /dev/null || true
   q1=$(json "$out/sem-$tag/summary.json" q1_over_p)
   q_dem=$(/usr/bin/python3 -c "print(round($q1 + $margin, 3))")
