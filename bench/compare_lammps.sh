@@ -32,7 +32,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cp "$DATA" "$work/data.pack3d_N4000"
 cp "$INPUT" "$work/in.bench3d"
-# Timed from a copy: on the host of session 7 the binary as the linker had just written it ran
+# Timed from a copy: on one host the binary as the linker had just written it ran
 # 20 % slower on one thread than any byte-identical copy of it (0.081 against 0.066 us per
 # particle-step, alternated, three times; copying LAMMPS's library changed nothing for LAMMPS).
 cp "$STAIRCASE" "$work/staircase"
@@ -62,7 +62,7 @@ lammps_mpi2_us() {
 }
 
 # Same law (E = 70 GPa, nu = 0.3), friction 0.3, time step 3.4e-7 s, skin 0.2 mm as in.bench3d; normal
-# damping zeta = 0.103 gives the restitution 0.7 of the LAMMPS input for Hertz contacts (SPEC 10).
+# damping zeta = 0.103 gives the restitution 0.7 of the LAMMPS input for Hertz contacts (docs/validation.md 1.3).
 staircase_us() {
   OMP_NUM_THREADS=$1 "$STAIRCASE" bench dem --sample "$work/data.pack3d_N4000" --steps "$STEPS" --threads "$1" \
     --dt 3.4e-7 --set contact.friction=0.3 --set contact.damping=0.103 --set integration.skin=0.2 \

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Parallel efficiency of `staircase ensemble` (issue 7, benchmark): the same K samples (2D biaxial
+# Parallel efficiency of `staircase ensemble` (docs/performance.md, "Ensembles"): the same K samples (2D biaxial
 # SIC tests of N disks, prepared first, one OpenMP thread each) run with --jobs 1, --jobs 2 and,
 # if mpirun is there, `mpirun -np 2 ... --jobs 1`, each into a fresh folder, ROUNDS times in turns;
 # prints the median wall times, the speed-up T1 / T2 and the efficiency T1 / (2 T2), and checks that

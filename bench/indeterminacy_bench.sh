@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Cost of the force indeterminacy h and mechanisms k (issue 6): for each N, a 2D sample prepared by
+# Cost of the force indeterminacy h and mechanisms k (theory 13.1): for each N, a 2D sample prepared by
 # examples/prepare-2d.toml (frictionless compression at kappa = 1e5, then friction 0.25; cached as
 # SAMPLES/prepared-N/final.sample), measured with output.indeterminacy = true; prints h, k and the
 # time of the count (network, equilibrium matrix and SuiteSparseQR rank). With BEADS=1 also the 3D

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Limit analysis timing (issue 6, benchmark): for each N, a 2D sample prepared as examples/prepare-2d.toml
+# Limit analysis timing (docs/performance.md): for each N, a 2D sample prepared as examples/prepare-2d.toml
 # (frictionless compression at kappa = 1e5, then mu = 0.25; cached under OUT), then test.kind = "yield"
 # on it; prints the network and LP sizes, q_u / P, the wall time of the whole analysis (network,
 # assembly, Clp solve, recovery) and of the solve alone, and the growth exponent of the processor time with N

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Wall time of the DEM loading tests (issue 4), and the triaxial test side by side with LAMMPS.
+# Wall time of the DEM loading tests (theory 9.8), and the triaxial test side by side with LAMMPS.
 #
 #   1. 3D strain-rate-controlled triaxial test (triaxial_src) of 4000 glass beads at P = 100 kPa to
 #      STRAIN (1 %) of axial strain at I = 1e-3, staircase on 1 and 2 threads, and the same test in

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Wall time of sample preparation on this machine (issue 3): 2D frictionless packings of 256, 1024
+# Wall time of sample preparation on this machine (theory 9.4): 2D frictionless packings of 256, 1024
 # and 4900 disks (kappa = 1e5, tol = 1e-5), 3D states A, C and D of 4000 glass beads at 100 kPa
 # (tol = 1e-4), and, as the in-run reference, the 1024-disk packing relaxed by the plain damped
 # dynamics instead of FIRE. Prints one Markdown table row per run.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The benchmark of the main job (README "Studies and the main job"): the wall time of
+# The benchmark of the main job (docs/performance.md, "The main job"): the wall time of
 # `staircase reproduce --scale quick` into a fresh folder, then per run of the plan the number of
 # samples, N and the mean wall time of one sample (from its ensemble.json), from which the time of
 # `--scale paper` is extrapolated.

@@ -1,7 +1,7 @@
 // Micro-benchmarks of the sparse LU candidates for the SEM tangent K (non-symmetric: sliding
 // contacts and geometric terms): factorization and one solve, on the network of a prepared 2D
 // sample. The sample is STAIRCASE_SEM_SAMPLE, by default out/sem-bench/prepared-1024/final.sample
-// (bench/sem_bench.sh prepares it). The choice of the path follower rests on these figures (README).
+// (bench/sem_bench.sh prepares it). The choice of the path follower rests on these figures (docs/performance.md).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/KLUSupport>

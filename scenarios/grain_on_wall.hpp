@@ -1,6 +1,6 @@
 #pragma once
-// One grain thrown at the fixed wall of a walled axis (the wall at x_k = 0, SPEC 1.1), the other axes
-// periodic: the oblique-impact and tangential-spring cases of SPEC 10. The grain starts just above
+// One grain thrown at the fixed wall of a walled axis (the wall at x_k = 0, theory 3), the other axes
+// periodic: the oblique-impact and tangential-spring cases of docs/validation.md 1.4, 1.5. The grain starts just above
 // the wall with velocity -approach_speed along the wall axis, tangential_speed along the tangential
 // axis and the given spin. The mobile wall at x_k = H_kk stays still (strain rate 0) and far away.
 #include <stdexcept>

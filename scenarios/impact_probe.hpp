@@ -1,6 +1,6 @@
 #pragma once
 // Runs a single impact (two grains, or a grain and a wall) until the contact has opened again, and
-// records what the closed forms of SPEC 10 are about: the contact duration (first and last instants
+// records what the closed forms of docs/validation.md 1 are about: the contact duration (first and last instants
 // of positive overlap, each interpolated linearly between the two steps that bracket it), the largest
 // overlap and the largest normal force. The caller supplies the overlap as a function of the state,
 // and may observe every step (for instance to follow the sliding flag of the contact).

@@ -3,7 +3,7 @@
 // the same overlap h: the lattice spacing is 2R - h. Periodic along every axis (the cell holds
 // cells_per_side^d grains, spacing times cells_per_side wide), or framed by walls that the outer
 // grains touch with the same overlap, the fixed walls at x_k = 0. In equilibrium by symmetry; the
-// Love-Weber stress has the closed form sigma_kk = F_N(h) (2R - h) / (2R - h)^d (SPEC 4).
+// Love-Weber stress has the closed form sigma_kk = F_N(h) (2R - h) / (2R - h)^d (docs/validation.md 2.2).
 #include <stdexcept>
 
 #include "staircase/dynamics/system.hpp"

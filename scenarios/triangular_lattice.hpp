@@ -1,7 +1,7 @@
 #pragma once
 // Equal disks on a triangular lattice in a periodic cell, each pressed on its six neighbours with the
 // overlap h (spacing 2R - h): columns x rows grains, rows even so that the cell is periodic. The
-// exact elastic moduli of SPEC 7.4: B = (sqrt 3 / 2) K_N, G = (sqrt 3 / 4)(K_N + K_T), whatever
+// exact elastic moduli of docs/validation.md 5.3: B = (sqrt 3 / 2) K_N, G = (sqrt 3 / 4)(K_N + K_T), whatever
 // the spacing (in 2D the moduli have the units of K_N).
 #include <cmath>
 #include <stdexcept>

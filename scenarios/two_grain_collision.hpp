@@ -1,6 +1,6 @@
 #pragma once
 // Two grains approaching head-on along x in a periodic cell much larger than they are: the
-// normal-impact problems of SPEC 10 (spring-dashpot restitution, Hertz impact). Velocities are given
+// normal-impact problems of docs/validation.md 1 (spring-dashpot restitution, Hertz impact). Velocities are given
 // in the centre-of-mass frame, so the pair stays near the middle of the cell and never meets an image.
 // Grain 0 (i) is on the left, moving towards +x; grain 1 (j) on the right, moving towards -x; the
 // normal n from i to j is +x and the overlap is h = R_i + R_j - (x_j - x_i).

@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   displacements_cmd->add_option("--out", moved.out, "result folder")->capture_default_str();
   displacements_cmd->add_option("--bin", moved.bin_width, "bin width of C(r) [length] (0: half the mean diameter)");
   displacements_cmd->add_option("--max-r", moved.max_distance, "largest distance of C(r) [length] (0: half the cell)");
-  // Ensembles and their statistics (README "Ensembles and statistics", docs/cli.md).
+  // Ensembles and their statistics (docs/usage.md "Ensembles and statistics", docs/cli.md).
   cli::EnsembleArgs ensemble;
   auto add_statistics_options = [](CLI::App* cmd, cli::StatisticsArgs& a) {
     cmd->add_option("--grid", a.grid, "column of curve.csv the curves are resampled on (eps_1, q_over_p ...)")
@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
   scaling_cmd->add_option("dirs", scaling.dirs, "ensemble folders (one per N)")->required();
   scaling_cmd->add_option("--out", scaling.out, "result file (JSON)")->required();
 
-  // The studies of SPEC 9 and their report (README "Studies and the main job").
+  // The studies of docs/studies.md and their report (docs/usage.md "Studies and the main job").
   cli::ReportArgs report;
   auto* report_cmd = app.add_subcommand("report", "figures (PNG), report.md and report.html of a results folder");
   report_cmd->add_option("dir", report.dir, "results folder (ensembles, single runs)")->required();

@@ -1,4 +1,4 @@
-// `staircase reproduce --scale smoke|quick|paper --out DIR`: the studies of SPEC 9 as listed in
+// `staircase reproduce --scale smoke|quick|paper --out DIR`: the studies of docs/studies.md as listed in
 // studies/reproduce.toml, each run as `staircase ensemble` (a child process: its per-sample
 // progress lines reach the terminal, its plain log stays in DIR/NAME/ensemble.log), then the
 // fits of `staircase scaling`, then `staircase report DIR`. Resumable because ensembles are: a

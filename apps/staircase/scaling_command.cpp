@@ -1,5 +1,5 @@
 // `staircase scaling DIR... --out FILE`: the decay with N of the sample-to-sample fluctuations of
-// several ensembles (their statistics/fluctuations.json), fitted by a power law (SPEC 9).
+// several ensembles (their statistics/fluctuations.json), fitted by a power law (docs/studies.md, study 3).
 #include <cmath>
 #include <cstdio>
 #include <fstream>

@@ -77,7 +77,7 @@ Coordination coordination(const dynamics::System<D>& s, double force_tolerance) 
   for (bool r : out.rattler) rattlers += r ? 1 : 0;
   out.grain_contacts = gg;
   out.wall_contacts = gw;
-  // Rattlers carry no force (SPEC 4): their contacts, whatever residual force they hold, are left out
+  // Rattlers carry no force (theory 8.3): their contacts, whatever residual force they hold, are left out
   // of z as well as of z*, so that z = (1 - x0) z* holds exactly.
   out.z = (2.0 * static_cast<double>(gg_star) + static_cast<double>(gw_star)) / static_cast<double>(n);
   const std::size_t kept = n - rattlers;

@@ -106,7 +106,7 @@ PairArrays<D> pair_arrays(const geometry::Particles<D>& p, neighbor::PairList<D>
 //
 // The contact point is taken midway through the overlap, at R_i - h/2 from i and R_j - h/2 from j,
 // both for the relative velocity and for the torques: the two grains then share one contact point,
-// so a rigid rotation of the pair gives no tangential relative velocity (objectivity, SPEC 2.3) and
+// so a rigid rotation of the pair gives no tangential relative velocity (objectivity, theory 4.1) and
 // the pair's torques conserve angular momentum. With levers R_i and R_j (contact points h apart) a
 // rigid spin w would load the spring by K_T h |w| per unit time, which is of the order of F_T itself.
 // Returns the energy dissipated by damping and by friction during the step, summed over the pairs.

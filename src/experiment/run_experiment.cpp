@@ -89,7 +89,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
   criterion.reference_pressure = pressure;
 
   ProgressLine progress(c.text("output.progress"));
-  StateColumns<D> state_columns(c.boolean("output.indeterminacy"));  // issue 6: loading tests only
+  StateColumns<D> state_columns(c.boolean("output.indeterminacy"));  // theory 13: loading tests only
   CurveTable<D> curve(out / "curve.csv", pressure, loading_test ? state_columns.names() : std::vector<std::string>{});
   std::optional<io::VtkSeries> vtk;
   if (c.boolean("output.vtk")) vtk.emplace(out / "vtk", "snapshots");

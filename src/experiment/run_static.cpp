@@ -153,9 +153,9 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   } else if (complete && kind == "sem") {
     if constexpr (D == 2) {
       ProgressLine progress(c.text("output.progress"));
-      StateColumns<2> state_columns(c.boolean("output.indeterminacy"), false);  // issue 6
+      StateColumns<2> state_columns(c.boolean("output.indeterminacy"), false);  // theory 13
       state_columns.start(s);
-      // The energy ledger of the path (issue 6; no viscous dissipation in statics): the DEM's names.
+      // The energy ledger of the path (theory 13.5; no viscous dissipation in statics): the DEM's names.
       std::vector<std::string> columns = {"events", "sliding_contacts", "open_contacts", "min_eigenvalue",
                                           "second_order_work", "out_of_balance", "boundary_work",
                                           "friction_dissipation", "energy_residual"};

@@ -28,7 +28,7 @@ const std::vector<KeyInfo>& config_schema() {
       {"sample.boundary", T::text, "-", std::string("walls"), std::string("periodic"),
        "cell of a generated sample: rigid walls (fixed at 0, mobile at L) or periodic", {"walls", "periodic"}},
       {"sample.state", T::text, "-", std::string("frictionless"), std::string("A"),
-       "compress: preparation route (SPEC 5): frictionless (frictionless compression, then contact.friction "
+       "compress: preparation route (theory 9.4): frictionless (frictionless compression, then contact.friction "
        "with unloaded springs), A (frictionless to sample.low_pressure, then friction and compression), C (A's "
        "frictionless packing dilated, agitated, recompressed with friction), D (compression with friction)",
        {"frictionless", "A", "C", "D"}},

@@ -56,7 +56,7 @@ double largest_diameter(const dynamics::System<D>& s) {
 
 namespace {
 
-// Mass and damping of each mobile wall or cell component (SPEC 6: their own equations of motion).
+// Mass and damping of each mobile wall or cell component (theory 3: their own equations of motion).
 }  // namespace
 
 template <int D>

@@ -120,7 +120,7 @@ StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble
   }
   put("samples.csv", rows);
 
-  // Curves on the common grid, and the fluctuations of SPEC 9.
+  // Curves on the common grid, and the fluctuations of docs/studies.md, study 3.
   bool grid_ok = !curves.empty();
   for (const Curve& c : curves) grid_ok = grid_ok && c.column(choice.grid.column) >= 0;
   if (!curves.empty() && !grid_ok)

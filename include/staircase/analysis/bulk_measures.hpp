@@ -1,5 +1,5 @@
 #pragma once
-// Bulk values of a walled sample (SPEC 1.1): walls order the grains next to them and change density
+// Bulk values of a walled sample (theory 1.1, 9.7): walls order the grains next to them and change density
 // and coordination by terms of order perimeter / area, so the study reports, next to whole-sample
 // values, those of the grains whose centres lie farther than a margin (one largest diameter) from
 // every wall. The bulk solid fraction is the volume of those grains over the volume of the inner

@@ -1,5 +1,5 @@
 #pragma once
-// Coordination, rattlers and sliding contacts (SPEC 4). A contact carries force when its normal
+// Coordination, rattlers and sliding contacts (theory 8.3, 8.4). A contact carries force when its normal
 // force exceeds force_tolerance times the mean normal force of the touching contacts. A grain-wall
 // contact counts once, for its grain: z = (2 N_gg + N_gw) / N. Rattlers are removed again and again
 // until none is left: a grain is a rattler when fewer than 2 force-carrying contacts remain

@@ -1,5 +1,5 @@
 #pragma once
-// Displacement fields between two states of the same grains (issue 6): the displacement of every
+// Displacement fields between two states of the same grains (theory 13.4): the displacement of every
 // grain, its affine part from the deformation of the cell or walls, the non-affine rest, and the
 // spatial correlation of the non-affine part, whose decay length measures how collective the
 // rearrangements are (larger in regime II).

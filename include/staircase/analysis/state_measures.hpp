@@ -1,5 +1,5 @@
 #pragma once
-// The measurements of one state (SPEC 4) gathered in one place, for summary.json and curve.csv.
+// The measurements of one state (theory 8) gathered in one place, for summary.json and curve.csv.
 // Axis 1 (axial) is the last Cartesian axis (y in 2D, z in 3D); the deviator is q = sigma_1 -
 // sigma_3 with sigma_3 the mean lateral stress; p = tr(sigma) / d. On a walled axis the stress
 // is the wall stress (force over face length or area); on a periodic axis it is the Love-Weber
@@ -28,7 +28,7 @@ struct StateMeasures {
 template <int D>
 StateMeasures<D> measure_state(dynamics::System<D>& system, const dynamics::EquilibriumCriterion& criterion);
 
-// Stiffness number of the contact law at pressure P (SPEC 2): K_N / P (2D linear), K_N / (P a)
+// Stiffness number of the contact law at pressure P (theory 9.3): K_N / P (2D linear), K_N / (P a)
 // (3D linear), (E / ((1 - nu^2) P))^(2/3) (Hertz-Mindlin).
 double stiffness_number(const contact::ContactModel& model, int dim, double pressure, double diameter);
 

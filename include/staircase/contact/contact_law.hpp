@@ -2,7 +2,7 @@
 // The contact model of an experiment: one elastic law (chosen once, dispatched outside the contact
 // loop through std::visit, never per contact), Coulomb friction, and normal viscous damping at a
 // fraction zeta of the critical damping computed with the instantaneous stiffness,
-// eta_N = 2 zeta sqrt(m_eff K_N) (SPEC 2.1, 2.2).
+// eta_N = 2 zeta sqrt(m_eff K_N) (theory 4.2).
 #include <stdexcept>
 #include <string>
 #include <variant>

@@ -1,5 +1,5 @@
 #pragma once
-// Simplified Hertz-Mindlin law (SPEC 2.2) for grains of one elastic material:
+// Simplified Hertz-Mindlin law (theory 4.2) for grains of one elastic material:
 //   F_N = (4/3) E* sqrt(R* h) h,   E* = E / (2 (1 - nu^2)),   R* = R_i R_j / (R_i + R_j),
 //   K_N = dF_N/dh = 2 E* sqrt(R* h),   K_T = alpha_T K_N,   alpha_T = 2 (1 - nu) / (2 - nu).
 // For two equal spheres of diameter a this is F_N = (Etilde sqrt(a) / 3) h^(3/2) with

@@ -1,10 +1,10 @@
 #pragma once
-// One contact, one time step: the force law of SPEC 2 applied to the kinematics of the contact
+// One contact, one time step: the force law of theory 4 applied to the kinematics of the contact
 // points. Shared by grain-grain and grain-wall contacts; the caller supplies the normal n (from i to
 // j, or from the grain to the wall), the overlap h, the relative velocity of the contact points
 // v = v_j - v_i - (w_i x l_i n + w_j x l_j n) and the effective radius and mass. The levers are
 // l = R - h/2 for grain pairs (one shared contact point, midway through the overlap: objective
-// under rigid rotation, SPEC 2.3) and l = R for a grain on a (non-rotating) wall.
+// under rigid rotation, theory 4.1) and l = R for a grain on a (non-rotating) wall.
 //
 //   F_N = F_el(h) - eta_N v.n, eta_N = 2 zeta sqrt(m_eff K_N(h)), clipped at zero if asked;
 //   F_T <- transported F_T; F_T <- F_T K_T/K_T,old if K_T dropped (Mindlin rescaling);
@@ -63,7 +63,7 @@ template <int D, class ElasticLaw>
   transport_tangential_force<D>(tangential_force, kin.normal, kin.twist_angle);
   // Mindlin rescaling: when K_T drops, F_T <- F_T K_T / K_T,old, releasing (1 - ratio) of |F_T|^2 / (2 K_T,old).
   // When K_T grows instead, F_T is kept and the stored |F_T|^2 / (2 K_T) drops by
-  // |F_T|^2 (1/K_T,old - 1/K_T) / 2: booked too, or the energy balance of SPEC 4 would not close.
+  // |F_T|^2 (1/K_T,old - 1/K_T) / 2: booked too, or the energy balance of theory 8.6 would not close.
   // (Two reciprocals serve every quotient: divisions dominate the cost of the vectorized loop.)
   const double k_t = spring.tangential_stiffness;
   const double k_old = previous_tangential_stiffness;

@@ -1,5 +1,5 @@
 #pragma once
-// Linear Cundall-Strack normal and tangential springs (SPEC 2.1): F_N = K_N h, tangential stiffness
+// Linear Cundall-Strack normal and tangential springs (theory 4.2): F_N = K_N h, tangential stiffness
 // K_T constant. In 2D the stiffnesses are forces per unit length per unit thickness.
 #include "staircase/contact/normal_response.hpp"
 

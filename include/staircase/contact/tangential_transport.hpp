@@ -1,5 +1,5 @@
 #pragma once
-// Objective transport of the tangential force between steps (SPEC 2.3): the stored force is projected
+// Objective transport of the tangential force between steps (theory 4.3): the stored force is projected
 // onto the new tangent plane with its magnitude kept (this follows the rotation of the normal), then
 // turned about the normal by the mean spin of the pair (3D only; in 2D the spin is normal to the
 // plane and has no component along n). A rigid rotation of a loaded pair thus leaves |F_T| and its

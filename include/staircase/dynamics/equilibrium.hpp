@@ -1,5 +1,5 @@
 #pragma once
-// The equilibrium criterion of SPEC 4, one object used by every test: each grain's net force below
+// The equilibrium criterion of theory 8.5, one object used by every test: each grain's net force below
 // tol P a^(d-1), net torque below tol P a^d, each stress-driven axis within tol P of its target,
 // and optionally the kinetic energy per grain below a bound. P is the reference pressure and a the
 // largest grain diameter. Defaults: tol = 1e-5 (2D study) or 1e-4 (3D).

@@ -22,7 +22,7 @@ void compute_forces(System<D>& system, double gap_closure);
 template <int D>
 void evaluate_forces(System<D>& system);
 
-// Love-Weber stress (SPEC 4): (1/V) [sum over contacts F (x) l + sum over grains m dv (x) dv], with the
+// Love-Weber stress (theory 8.1): (1/V) [sum over contacts F (x) l + sum over grains m dv (x) dv], with the
 // lever from a grain's centre to the wall plane for grain-wall contacts (so that in equilibrium it
 // equals the wall stresses). Compression positive. Uses the forces of the last step.
 template <int D>

@@ -1,6 +1,6 @@
 #pragma once
 // Velocity Verlet (kick-drift-kick) for grain translations and rotations and for the stress-driven
-// diagonal components of the cell (walls or periodic box), SPEC 6. Forces of step n+1 use the
+// diagonal components of the cell (walls or periodic box), theory 3, 5. Forces of step n+1 use the
 // half-step velocities, so the tangential spring increment -K_T v_t dt is the exact relative
 // displacement of the drift. In a periodic cell grains are carried by the mean flow (x <- F x + dt v
 // with F the affine map of the cell over the step) and their fluctuating velocities obey the SLLOD

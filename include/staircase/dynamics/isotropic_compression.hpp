@@ -1,6 +1,6 @@
 #pragma once
 // Isotropic compression to a target pressure, the loading program that turns a gas into a packing
-// (SPEC 5). Stage 1 shrinks every axis at a constant strain rate until the mean stress on the
+// (theory 9.1). Stage 1 shrinks every axis at a constant strain rate until the mean stress on the
 // axes has stayed above the target for a whole check interval with at least d contacts per grain
 // (a jammed packing, not a gas); stage 2 drives every axis towards the target stress (walls or cell with
 // their own mass and damping) and relaxes the packing, by FIRE or by the plain damped dynamics,
@@ -56,7 +56,7 @@ using StageObserver = std::function<void(System<D>&, std::string_view stage, con
 template <int D>
 StageOutcome compress_isotropically(System<D>& system, const CompressionDef& def, const StageObserver<D>& observer = {});
 
-// Sets the friction coefficient with every tangential spring unloaded (SPEC 5) and re-evaluates the forces.
+// Sets the friction coefficient with every tangential spring unloaded (theory 9.4) and re-evaluates the forces.
 template <int D>
 void set_friction_unloaded(System<D>& system, double friction);
 

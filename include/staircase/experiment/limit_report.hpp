@@ -1,5 +1,5 @@
 #pragma once
-// The outputs of test.kind = "yield" (limit analysis, SPEC 8): the summary.json entries and the
+// The outputs of test.kind = "yield" (limit analysis, theory 12): the summary.json entries and the
 // per-contact file limit_forces.csv of the LP optimum; with test.limit_check, the kinematic LP's
 // entries and the collapse mechanism limit_mechanism.csv.
 #include <filesystem>

@@ -1,7 +1,7 @@
 #pragma once
 // The static experiments, which compute equilibrium states from the stiffness matrix of the contact
 // network instead of integrating the dynamics: test.kind = "sem" (the 2D biaxial loading path to
-// q1, SPEC 7.3) and "moduli" (elastic moduli by static condensation, SPEC 7.4). Same outputs as the
+// q1, theory 10.3) and "moduli" (elastic moduli by static condensation, theory 10.4). Same outputs as the
 // other kinds: summary.json, curve.csv (sem), final.sample.
 #include <filesystem>
 

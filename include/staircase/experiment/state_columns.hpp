@@ -1,5 +1,5 @@
 #pragma once
-// The micromechanical state variables of a loading path as curve.csv columns (issue 6), computed
+// The micromechanical state variables of a loading path as curve.csv columns (theory 13), computed
 // from the state of each recorded row and a reference taken at the start of the test:
 //   indeterminacy, mechanisms      h and k of the current network (sem/indeterminacy.hpp), when enabled
 //   boundary_work                  work of the walls / cell on the sample since the start [energy]
@@ -61,7 +61,7 @@ class StateColumns {
   Vec<D> stress_previous_ = Vec<D>::Zero(), strain_previous_ = Vec<D>::Zero();
 };
 
-// summary.json: "indeterminacy" and "mechanisms" of the state (h and k, SPEC 4), and
+// summary.json: "indeterminacy" and "mechanisms" of the state (h and k, theory 13.1), and
 // "indeterminacy_seconds", the time they took.
 template <int D>
 void add_indeterminacy(nlohmann::json& summary, const dynamics::System<D>& system);

@@ -1,5 +1,5 @@
 #pragma once
-// The part of summary.json that describes a state (SPEC 4 measurements, the contact model, the
+// The part of summary.json that describes a state (theory 8 measurements, the contact model, the
 // energy ledger, the run's counters), shared by every kind of experiment; each kind adds its keys.
 #include <nlohmann/json.hpp>
 

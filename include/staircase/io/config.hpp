@@ -54,7 +54,7 @@ class Config {
   void validate() const;
 };
 
-// The experiment that `staircase run` runs when no file is given (README's first command).
+// The experiment that `staircase run` runs when no file is given (docs/cli.md, "The embedded default").
 const std::string& embedded_default_experiment();
 
 }  // namespace staircase::io

@@ -8,7 +8,7 @@
 // order of the file. Bad input throws InputError naming the line and what was expected.
 //
 // Masses. 3D: m = rho pi d^3 / 6. 2D (System<2>): the density is read as a mass per unit area and
-// m = rho pi r^2 per unit thickness, the convention of SPEC 1.1 and of LAMMPS's "set density/disc";
+// m = rho pi r^2 per unit thickness, the convention of theory 1.1 and of LAMMPS's "set density/disc";
 // note that LAMMPS itself, unless told density/disc, gives 2D spheres the mass of a 3D sphere.
 //
 // Writing uses %.17g (every double round-trips exactly) and writes positions as stored with image

@@ -1,6 +1,6 @@
 #pragma once
 // Sample files: the complete state of a System<D>, so that a prepared packing can be reused by many
-// tests and a run can be continued bit for bit (SPEC 5: "each prepared sample is saved"). The format
+// tests and a run can be continued bit for bit (theory 9.8). The format
 // (docs/formats.md, "Sample file") is line-oriented text: a version line, then one keyed line per
 // scalar field and one line per grain, pair and wall contact, every double as a C99 hexadecimal float
 // ("%a": exact, and locale independent when read back with std::from_chars), and a final FNV-1a 64

@@ -11,7 +11,7 @@ namespace staircase::io {
 template <int D>
 dynamics::System<D> build_system(const Config& config);
 
-// Contact model of the experiment (SPEC 2 defaults per dimension).
+// Contact model of the experiment (theory 1.1, 1.2 defaults per dimension).
 contact::ContactModel contact_model_from(const Config& config);
 
 // Overlap at which the law's elastic force equals P a^(d-1): the typical deflection of a contact
@@ -25,7 +25,7 @@ double reference_overlap(const contact::ContactModel& model, int dim, double pre
 template <int D>
 void set_boundary_inertia(dynamics::System<D>& system, double mass_factor, double damping_ratio, double pressure);
 
-// Mean grain mass, the m of the inertial number (SPEC 3).
+// Mean grain mass, the m of the inertial number (theory 9.2).
 template <int D>
 double mean_grain_mass(const dynamics::System<D>& system);
 

@@ -1,5 +1,5 @@
 #pragma once
-// Stress-increment-controlled (SIC) test (SPEC 6): the lateral axes held at the stress P, the axial
+// Stress-increment-controlled (SIC) test (theory 9.8): the lateral axes held at the stress P, the axial
 // axis (the last one) at P + q with q raised by steps dq; after each step the packing relaxes until
 // the equilibrium criterion holds, and that equilibrium state is a point of the curve. A step that
 // cannot reach equilibrium within its budget ends the test (this is how the peak is found, and the

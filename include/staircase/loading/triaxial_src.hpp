@@ -1,5 +1,5 @@
 #pragma once
-// Strain-rate-controlled (SRC) test (SPEC 6): the axial axis (the last one) shortens at a constant
+// Strain-rate-controlled (SRC) test (theory 9.8): the axial axis (the last one) shortens at a constant
 // rate, the lateral axes are held at the stress P by their own dynamics (walls or periodic cell, with
 // their mass and damping). A row is recorded every `record_interval` of axial strain. Unloading: at
 // each of the given axial strains the rate is reversed until the strain has decreased by a given

@@ -1,5 +1,5 @@
 #pragma once
-// Preparation protocols (SPEC 5): the routes from a granular gas to a packing in equilibrium under
+// Preparation protocols (theory 9.4): the routes from a granular gas to a packing in equilibrium under
 // an isotropic pressure P, and the quasistatic change of a packing's pressure.
 //
 //  - frictionless (2D study): frictionless compression to P; then friction set to the test value

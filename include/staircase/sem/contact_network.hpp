@@ -1,10 +1,10 @@
 #pragma once
-// The contact network of the static elastoplastic method (SPEC 7): the force-carrying contacts of a
+// The contact network of the static elastoplastic method (theory 10): the force-carrying contacts of a
 // packing, rattlers removed, each with its status, its forces and the degrees of freedom it couples.
 // Built from a dynamics::System and written back to it, so that every SEM state can be measured,
 // checked for equilibrium and saved by the same code as a DEM state.
 //
-// Kinematics (SPEC 7.1, generalized to d = 2 and 3 and to walls and periodic cells): the relative
+// Kinematics (theory 10.1, generalized to d = 2 and 3 and to walls and periodic cells): the relative
 // displacement of the contact points is a linear form of the degrees of freedom,
 //   du = sum_k c_k U_k,
 // with one vector coefficient c_k per degree of freedom the contact touches (ContactTerms). The

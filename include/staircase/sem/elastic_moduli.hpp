@@ -1,5 +1,5 @@
 #pragma once
-// Elastic moduli of a packing from the stiffness matrix of its contact network (SPEC 7.4): every
+// Elastic moduli of a packing from the stiffness matrix of its contact network (theory 10.4): every
 // contact sticking (frictionless ones keep only their normal spring), geometric and load terms
 // dropped, rattlers removed. With the boundary DOFs e (strains of a periodic cell, or the
 // displacements of the walls) and the grain DOFs u, static condensation gives the stiffness the

@@ -1,5 +1,5 @@
 #pragma once
-// The energy ledger of the SEM path (issue 6; SPEC 4: work of the external load = elastic energy
+// The energy ledger of the SEM path (theory 13.5: work of the external load = elastic energy
 // change + frictional dissipation, statics having no kinetic energy and no dashpots).
 //
 // The path is a chain of moves: the linear step of a segment, U -> U + du, with the wall loads

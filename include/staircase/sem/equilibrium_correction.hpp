@@ -1,6 +1,6 @@
 #pragma once
-// Equilibrium restored after each linear step of the SEM path (SPEC 7.3: the path is a sequence of
-// equilibrium states; issue 6: its energy balance at round-off). docs/theory.md 13.5.
+// Equilibrium restored after each linear step of the SEM path (theory 10.3: the path is a sequence of
+// equilibrium states; its energy balance at round-off). docs/theory.md 13.5.1.
 //
 // A linear step U -> U + K^-1 dF_ext dq is exact only for the tangent of its start: on the updated
 // geometry (the normals turned, the levers changed) and with the tangent the solver holds (its

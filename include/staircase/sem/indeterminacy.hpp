@@ -1,5 +1,5 @@
 #pragma once
-// Degree of force indeterminacy h and number of mechanisms k of a contact network (SPEC 4):
+// Degree of force indeterminacy h and number of mechanisms k of a contact network (theory 13.1):
 //   h = N_f - rank(H),  k = N_dof - rank(H),  so that h - k = N_f - N_dof (Maxwell-Calladine).
 // H is the equilibrium matrix, the transpose of the kinematic map du = sum_k c_k U_k of
 // sem::contact_terms: one row per degree of freedom (grain force and moment balances, the normal
@@ -17,7 +17,7 @@
 //  - frictionless contacts only (mu = 0 for grains and walls): the grain rotations, which no force
 //    can load.
 // Strain-controlled walls and cell axes are fixed: their reactions are free, so the actual force
-// state of a fixed periodic cell is itself a self-stress (h >= 1 there). Rattlers (SPEC 4 rule,
+// state of a fixed periodic cell is itself a self-stress (h >= 1 there). Rattlers (theory 8.3 rule,
 // applied again to the contacts that are not open) are removed.
 #include <cstddef>
 

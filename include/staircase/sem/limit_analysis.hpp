@@ -1,5 +1,5 @@
 #pragma once
-// Limit analysis of a contact network (SPEC 8): the largest deviator q_u for which contact forces
+// Limit analysis of a contact network (theory 12): the largest deviator q_u for which contact forces
 // exist on the current network that balance the load (statically admissible) and satisfy F_N >= 0,
 // |F_T| <= mu F_N (plastically admissible). The geometry is frozen (rigid grains, small
 // displacements), so this is a linear program, solved by COIN-OR Clp.

@@ -1,5 +1,5 @@
 #pragma once
-// The loading path of a 2D walled sample by the static elastoplastic method (SPEC 7.3): the
+// The loading path of a 2D walled sample by the static elastoplastic method (theory 10.3): the
 // lateral stress held at P, the deviator q raised (or lowered) through a continuous sequence of
 // equilibrium states of the contact network, without dynamics. Between two events the response is
 // linear, dU = K(status)^-1 b dq, so the path is followed from event to event: a sticking contact

@@ -1,5 +1,5 @@
 #pragma once
-// The stiffness matrix of the contact network, K = -d f_int / dU, so that dF_ext = K dU (SPEC 7.2),
+// The stiffness matrix of the contact network, K = -d f_int / dU, so that dF_ext = K dU (theory 10.2),
 // assembled from each contact's status, and the generalized forces that go with it.
 //
 // Per contact, with du = sum_k c_k U_k (ContactTerms), the frame Q = (n, t) and the incremental

@@ -11,7 +11,7 @@
 // factorization. On the supernodal factors (SparseRhsSolve: every network with one BTF block, that
 // is every connected one) Z is not formed: the implicit form below keeps the two sparse halves of
 // each column instead, which saves a backward pass over U per rank at the price of one per solve
-// (at 4900 disks the solves took 1.2 instead of 1.6 to 2.4 s to q/P = 0.48, session 9). Without
+// (at 4900 disks the solves took 1.2 instead of 1.6 to 2.4 s to q/P = 0.48). Without
 // them (KLU found several blocks) Z is formed by klu_solve. The caller decides when to refactorize
 // (rank() too large, or K0 too old).
 #include <chrono>

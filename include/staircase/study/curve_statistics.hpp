@@ -1,5 +1,5 @@
 #pragma once
-// Sample-to-sample statistics of the curves of an ensemble (SPEC 9, the macroscopic limit): each
+// Sample-to-sample statistics of the curves of an ensemble (docs/studies.md study 3, the macroscopic limit): each
 // sample's curve.csv is resampled on a common grid of one of its columns (eps_1, or q_over_p for a
 // stress-controlled test) by linear interpolation, then every numeric column gets its mean, sample
 // standard deviation and count at each grid point.
@@ -74,7 +74,7 @@ CurveStatistics curve_statistics(const std::vector<Curve>& curves, const std::st
 std::string format_curve_statistics_csv(const CurveStatistics& statistics);
 
 // The sample-to-sample standard deviation of q/P and of eps_v, averaged over the grid points of
-// 0 <= eps_1 <= eps_1_max (step eps_1_max / intervals) that at least two samples reach (SPEC 9).
+// 0 <= eps_1 <= eps_1_max (step eps_1_max / intervals) that at least two samples reach (docs/studies.md, study 3).
 struct Fluctuations {
   double eps_1_max = 0.02;
   int intervals = 200;

@@ -1,6 +1,6 @@
 #pragma once
 // y = A x^b fitted by least squares on log y = log A + b log x, for the decay of the sample-to-sample
-// fluctuations with the number of grains N (SPEC 9; b = -1/2 for independent regions).
+// fluctuations with the number of grains N (docs/studies.md, study 3; b = -1/2 for independent regions).
 #include <vector>
 
 namespace staircase::study {

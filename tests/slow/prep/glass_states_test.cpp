@@ -1,4 +1,4 @@
-// The point of the 3D preparation routes (SPEC 5, issue 3): states A and C of the same beads at the
+// The point of the 3D preparation routes (theory 9.4): states A and C of the same beads at the
 // same pressure reach nearly the same solid fraction with clearly different coordinations, and D is
 // looser. About 3 minutes on 2 cores (1000 beads each), hence the `slow` label.
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 // (4000 glass beads, mu = 0.3): SuiteSparseQR with several fill-reducing orderings, and for
 // comparison the supernodal Cholesky of the Gram matrix H H^T. Measurements, not assertions (the
 // rank is checked by the unit and validation tests); ORDERINGS=64g picks some (6 METIS, 4 CHOLMOD,
-// 5 AMD, 8 best, g Gram). Measured (README, Micromechanical state variables): the dense kernels of
+// 5 AMD, 8 best, g Gram). Measured (docs/performance.md, State variables): the dense kernels of
 // the fronts dominate, so the BLAS matters more than the ordering.
 #include <gtest/gtest.h>
 
@@ -45,7 +45,7 @@ TEST(Indeterminacy3dTiming, Orderings) {
     const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     std::printf("ordering %d: rank %lld, h = %lld, %.2f s (processor %.2f s)\n", ordering, rank,
                 h.transpose.rows() - rank, seconds, cpu);
-    EXPECT_EQ(h.transpose.rows() - rank, 11193);  // the count of README
+    EXPECT_EQ(h.transpose.rows() - rank, 11193);  // the count of docs/performance.md
   }
   // The normal-equation form: the supernodal Cholesky of the Gram matrix H H^T (N_dof x N_dof),
   // positive definite when k = 0. Not rank-revealing by itself: timed for comparison.

@@ -1,4 +1,4 @@
-// The associated SEM path against the limit load (the README's table "SEM against q_u"): for 60 and
+// The associated SEM path against the limit load (docs/performance.md, table "SEM against q_u"): for 60 and
 // 150 disks prepared at kappa = 1e5 and 1e6 (same seed), q1 of the associated path over q_u of the
 // initial network. The gap is geometric, so it must shrink as the springs stiffen (measured: from
 // 0.73 % to 0.21 % on 60 disks, 0.74 % to 0.35 % on 150); the non-associated path ends well below.

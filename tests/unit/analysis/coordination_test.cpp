@@ -1,4 +1,4 @@
-// analysis::coordination on hand-built contact networks (SPEC 4): force-carrying contacts above a
+// analysis::coordination on hand-built contact networks (theory 8.3): force-carrying contacts above a
 // tolerance, rattlers discarded again and again until none is left (fewer than 2 force-carrying
 // contacts with friction, fewer than d + 1 without), a grain-wall contact counted once (for its
 // grain), z* the coordination of the remaining grains and z = (1 - x0) z*.

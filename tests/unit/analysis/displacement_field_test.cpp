@@ -1,4 +1,4 @@
-// Displacement fields (issue 6): the affine part of a homogeneous deformation is removed exactly,
+// Displacement fields (theory 13.4): the affine part of a homogeneous deformation is removed exactly,
 // walls and periodic cells alike (the correlation length: tests/validation/analysis).
 #include <gtest/gtest.h>
 

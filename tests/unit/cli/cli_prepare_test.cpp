@@ -1,4 +1,4 @@
-// Preparation through the binary (issue 3): inputs a preparation cannot start from are refused
+// Preparation through the binary (theory 9.4): inputs a preparation cannot start from are refused
 // with exit 2 and nothing written; a prepared sample brought to another pressure and back ends in
 // equilibrium at each target.
 #include "cli_harness.hpp"

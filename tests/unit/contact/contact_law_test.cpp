@@ -1,4 +1,4 @@
-// The contact laws of SPEC 2 against their closed forms: the elastic normal force, its tangent
+// The contact laws of theory 4.2 against their closed forms: the elastic normal force, its tangent
 // stiffness (checked as a derivative by central finite differences), the tangential stiffness ratio,
 // the stored energy (whose derivative must be the force); and one contact step of resolve_contact:
 // viscous damping at a fraction of the instantaneous critical damping, clipping, Coulomb sliding,
@@ -28,7 +28,7 @@ const contact::HertzMindlin kGlass{70e9, 0.3};
 }  // namespace
 
 TEST(HertzMindlin, NormalForceScalesWithOverlapToThreeHalves) {
-  // F_N = (4/3) E* sqrt(R*) h^(3/2), E* = E / (2 (1 - nu^2)) (SPEC 2.2).
+  // F_N = (4/3) E* sqrt(R*) h^(3/2), E* = E / (2 (1 - nu^2)) (theory 4.2).
   const double r_star = 0.5e-3, h = 1e-6;
   const double e_star = 70e9 / (2.0 * (1.0 - 0.09));
   const double f = kGlass.normal(h, r_star).elastic_force;
@@ -45,7 +45,7 @@ TEST(HertzMindlin, NormalStiffnessIsDerivativeOfForce) {
     const double k_n = kGlass.normal(h, r_star).normal_stiffness;
     const double fd = derivative([&](double x) { return kGlass.normal(x, r_star).elastic_force; }, h);
     EXPECT_NEAR(k_n / fd, 1.0, 1e-9) << "h = " << h;
-    // K_N = (Etilde sqrt(a) / 2) h^(1/2) for equal spheres (SPEC 2.2).
+    // K_N = (Etilde sqrt(a) / 2) h^(1/2) for equal spheres (theory 4.2).
     EXPECT_NEAR(k_n / (70e9 / 0.91 * std::sqrt(4.0 * r_star) / 2.0 * std::sqrt(h)), 1.0, 1e-14);
   }
 }
@@ -106,7 +106,7 @@ Step one_step(const Law& law, double overlap, const Vec<3>& relative_velocity, c
 }  // namespace
 
 TEST(ResolveContact, ViscousForceIsFractionOfInstantaneousCriticalDamping) {
-  // F_N = F_el - eta v_n, eta = 2 zeta sqrt(m_eff K_N(h)) (SPEC 2.2), with K_N at the current overlap.
+  // F_N = F_el - eta v_n, eta = 2 zeta sqrt(m_eff K_N(h)) (theory 4.2), with K_N at the current overlap.
   const double h = 1e-6, m = 2e-3, r = 0.5e-3, zeta = 0.3, v_n = -0.1;  // approaching: v_n < 0
   const auto spring = kGlass.normal(h, r);
   const Step s = one_step(kGlass, h, Vec<3>(v_n, 0, 0), Vec<3>::Zero(), 0.0, 0.0, zeta, true, 1e-8, m, r);
@@ -171,7 +171,7 @@ TEST(ResolveContact, MindlinRescalingScalesTangentialForceWhenStiffnessDrops) {
 
 TEST(ResolveContact, StiffeningKeepsTangentialForceAndBooksTheEnergyItHides) {
   // Loading: K_T grows, F_T is kept; |F_T|^2 / (2 K_T) drops by |F_T|^2 (1/K_T,old - 1/K_T) / 2, which
-  // the ledger books (energy balance of SPEC 4).
+  // the ledger books (energy balance of theory 8.6).
   const double r = 0.5e-3, h_old = 1e-6, h_new = 2e-6;
   const double kt_old = kGlass.normal(h_old, r).tangential_stiffness;
   const double kt_new = kGlass.normal(h_new, r).tangential_stiffness;
@@ -186,7 +186,7 @@ TEST(ResolveContact, StiffeningKeepsTangentialForceAndBooksTheEnergyItHides) {
 }
 
 TEST(TangentialTransport, ProjectionKeepsMagnitudeAndTwistRotatesAboutNormal) {
-  // Tilted normal: F_T is projected on the new tangent plane with its magnitude kept (SPEC 2.3).
+  // Tilted normal: F_T is projected on the new tangent plane with its magnitude kept (theory 4.3).
   KVec<3> ft = Vec<3>(0.0, 1.0, 0.0);
   const Vec<3> n = Vec<3>(0.1, 1.0, 0.0).normalized();
   contact::transport_tangential_force<3>(ft, KVec<3>(n), 0.0);

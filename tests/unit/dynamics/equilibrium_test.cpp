@@ -1,4 +1,4 @@
-// dynamics::check_equilibrium (SPEC 4): each grain's net force below tol P a^(d-1), net torque below
+// dynamics::check_equilibrium (theory 8.5): each grain's net force below tol P a^(d-1), net torque below
 // tol P a^d, stress-driven axes within tol P of their targets, and the kinetic energy per grain
 // (in units of P a^d) below its bound; the report gives each measure in those units.
 #include <gtest/gtest.h>

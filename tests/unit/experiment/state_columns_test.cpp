@@ -1,4 +1,4 @@
-// Fabric and contact bookkeeping of the state columns (issue 6) on hand-built configurations:
+// Fabric and contact bookkeeping of the state columns (theory 13.2) on hand-built configurations:
 // the triangular lattice is isotropic (F = I/2), a vertical column of disks between walls has all
 // its contacts along the axis (F_yy = 1, a = 2), the simple cubic lattice has F = I/3; a contact
 // that stops carrying force is counted as opened.

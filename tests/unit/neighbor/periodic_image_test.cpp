@@ -1,4 +1,4 @@
-// Periodic images (SPEC 1.2): a pair that touches across a face, an edge or a corner of the cell is
+// Periodic images (theory 6): a pair that touches across a face, an edge or a corner of the cell is
 // found by the neighbour list with the image of j nearest to i, l = x_j - x_i + H image, and feels
 // exactly the force of the same pair placed inside the cell with the same branch vector: same normal
 // and tangential forces, torques, damping (relative velocity including the affine term L l of a

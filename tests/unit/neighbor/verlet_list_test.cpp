@@ -1,6 +1,6 @@
 // neighbor::VerletList: the candidate list is complete (every pair with a gap below the skin, with
 // the nearest image), sorted by (i, j), keeps each surviving pair's history across rebuilds, honours
-// freeze() (no contact creation, SPEC 6), and asks for a rebuild once a grain has moved by more than
+// freeze() (no contact creation, theory 6), and asks for a rebuild once a grain has moved by more than
 // half the skin.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Force indeterminacy h and mechanisms k (SPEC 4) on hand-built networks with counts worked out
+// Force indeterminacy h and mechanisms k (theory 13.1) on hand-built networks with counts worked out
 // by hand, and on random networks against a dense rank-revealing decomposition of the same H.
 #include <gtest/gtest.h>
 

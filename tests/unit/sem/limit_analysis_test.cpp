@@ -1,4 +1,4 @@
-// Limit analysis (SPEC 8, 10) on hand-solvable networks: the LP's q_u against closed forms that
+// Limit analysis (theory 12; docs/validation.md 6.1) on hand-solvable networks: the LP's q_u against closed forms that
 // follow from the friction angle, to 1e-8 relative. Every grain touches with the same small overlap
 // e, so the geometry (normals, levers R - h/2) is exactly the one the derivations use.
 #include <gtest/gtest.h>

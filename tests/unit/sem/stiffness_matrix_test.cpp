@@ -1,4 +1,4 @@
-// The stiffness matrix of SPEC 7.2 against central finite differences of the internal forces of a
+// The stiffness matrix of theory 10.2 against central finite differences of the internal forces of a
 // two-grain system (unequal radii, non-zero F_N and F_T), for each status; the force function here
 // is written independently of the assembly, from the contact law and the geometry alone.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The correlation length of the non-affine displacement field (issue 6) recovered from a synthetic
+// The correlation length of the non-affine displacement field (theory 13.4) recovered from a synthetic
 // field whose correlation is known in closed form.
 #include <gtest/gtest.h>
 

@@ -1,11 +1,11 @@
 // Energy conservation of a frictionless, undamped granular gas in a periodic cell: with conservative
-// contact forces (SPEC 2.1 with zeta = 0 and mu = 0, or SPEC 2.2) the total energy
+// contact forces (theory 4.2: linear with zeta = 0 and mu = 0, or Hertz) the total energy
 //   E = sum (m v^2 / 2 + I w^2 / 2) + sum over contacts of the stored elastic energy
 // is a constant of the motion. Velocity Verlet is symplectic for these forces: E fluctuates by
 // O((omega_0 dt)^2) of the energy held in the contacts at any moment. Each contact opening or
 // closing inside a step adds a small error of either sign (larger for the linear spring, whose
 // stiffness jumps at h = 0, than for Hertz, whose force is smooth there), so E wanders slowly. The
-// energy ledger (SPEC 4, energy balance) must book no dissipation and no boundary work.
+// energy ledger (theory 8.6, energy balance) must book no dissipation and no boundary work.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -32,7 +32,7 @@ struct GasRun {
   int grains;
 };
 
-// Runs the gas; with `ledger`, the dissipation booked so far is added to E (energy balance of SPEC 4),
+// Runs the gas; with `ledger`, the dissipation booked so far is added to E (energy balance of theory 8.6),
 // otherwise the ledger must stay empty.
 GasRun run_gas(const contact::ContactModel& model, double typical_overlap, double duration, std::uint64_t seed,
                bool ledger = false, double steps_per_period = 50.0) {

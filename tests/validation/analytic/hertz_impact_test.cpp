@@ -1,4 +1,4 @@
-// SPEC 10, Hertz impacts of two spheres under the simplified Hertz-Mindlin law of SPEC 2.2,
+// docs/validation.md 1.2, 1.3, Hertz impacts of two spheres under the Hertz-Mindlin law of theory 4.2,
 //   F_N = (4/3) E* sqrt(R*) h^(3/2),  E* = E / (2 (1 - nu^2)),  R* = R_i R_j / (R_i + R_j).
 // Elastic impact at relative speed v (m* the reduced mass):
 //   delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5),  F_max = (4/3) E* sqrt(R*) delta_max^(3/2),
@@ -80,7 +80,7 @@ constexpr double kStepsPerContact = 10000.0;
 }  // namespace
 
 TEST(HertzMindlin, ElasticImpactOfGlassSpheresMatchesHertzTheory) {
-  // SPEC 10: E = 48 GPa, nu = 0.20, rho = 2800 kg/m^3, R = 10 mm, v = 20 m/s:
+  // docs/validation.md 1.2: E = 48 GPa, nu = 0.20, rho = 2800 kg/m^3, R = 10 mm, v = 20 m/s:
   // delta_max = 274.11 um, F_max = 10.697 kN, t_c = 40.34 us.
   const HertzImpact r = hertz_impact(48e9, 0.20, 2800.0, 0.010, 20.0, 0.0, true, 2000.0);
   report("delta_max [m]", r.max_overlap, 274.11e-6);
@@ -116,7 +116,7 @@ TEST(HertzMindlin, DampedRestitutionDoesNotDependOnImpactVelocity) {
 }
 
 TEST(HertzMindlin, UnclippedDampedRestitutionIsExpOfMinusPiBetaOverRoot) {
-  // e = exp(-pi beta / sqrt(1 - beta^2)), beta = zeta sqrt(6/5) (SPEC 10). A direct RK4 integration
+  // e = exp(-pi beta / sqrt(1 - beta^2)), beta = zeta sqrt(6/5) (docs/validation.md 1.3). A direct RK4 integration
   // of the equation agrees with this formula to 1e-6 for every zeta below, so the 0.3% tolerance
   // is the time-discretisation budget only.
   for (double zeta : kZeta) {

@@ -1,8 +1,8 @@
-// SPEC 10, linear spring-dashpot normal impact. Two equal grains collide head-on; the relative
-// overlap obeys m* h'' + eta h' + K_N h = 0 with eta = 2 zeta sqrt(m* K_N) (SPEC 2.1), so that
+// docs/validation.md 1.1, linear spring-dashpot normal impact. Two equal grains collide head-on; the relative
+// overlap obeys m* h'' + eta h' + K_N h = 0 with eta = 2 zeta sqrt(m* K_N) (theory 4.2), so that
 //   unclipped (the force may turn attractive, the contact ends at h = 0):
 //     e = exp(-pi zeta / sqrt(1 - zeta^2)),   t_c = pi / (omega_0 sqrt(1 - zeta^2)),  omega_0^2 = K_N / m*;
-//   clipped (total normal force >= 0): e from the tabulated values of SPEC 10.
+//   clipped (total normal force >= 0): e from the tabulated values of docs/validation.md 1.1.
 // The energy ledger's viscous dissipation must equal the kinetic energy lost, (1 - e^2) m* v^2 / 2.
 #include <gtest/gtest.h>
 
@@ -28,9 +28,9 @@ void report(const std::string& what, double measured, double expected) {
 }
 
 constexpr std::array<double, 6> kZeta = {0.05, 0.1, 0.2, 0.3, 0.5, 0.7};
-// SPEC 10: restitution with the total normal force clipped at zero.
+// docs/validation.md 1.1: restitution with the total normal force clipped at zero.
 constexpr std::array<double, 6> kClipped = {0.85876, 0.74408, 0.57174, 0.45098, 0.29844, 0.21028};
-// SPEC 10: unclipped restitution; equal to exp(-pi zeta / sqrt(1 - zeta^2)) to the digits shown.
+// docs/validation.md 1.1: unclipped restitution; equal to exp(-pi zeta / sqrt(1 - zeta^2)) to the digits shown.
 constexpr std::array<double, 6> kUnclipped = {0.85447, 0.72925, 0.52662, 0.37233, 0.16303, 0.04599};
 
 constexpr double kStepsPerPeriod = 20000.0;

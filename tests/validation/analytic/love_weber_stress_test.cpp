@@ -1,4 +1,4 @@
-// SPEC 4, Love-Weber stress sigma = (1/V) [sum_contacts F (x) l + sum_grains m dv (x) dv] of lattices
+// theory 8.1, Love-Weber stress sigma = (1/V) [sum_contacts F (x) l + sum_grains m dv (x) dv] of lattices
 // whose contact forces are known in closed form. Equal grains of radius R on a square (simple cubic)
 // lattice of spacing 2R - h in a periodic cell: every grain has 2d contacts of normal force F_N(h);
 // each contact along axis k contributes F_N (2R - h) to V sigma_kk and the cell volume per grain is
@@ -68,7 +68,7 @@ TEST(LoveWeber, CompressedSimpleCubicLatticeGivesNormalForceOverSpacingSquared) 
     } else {
       const double young = 1e6, poisson = 0.3;
       model.elastic = contact::HertzMindlin{young, poisson};
-      // F_N = (4/3) E* sqrt(R*) h^(3/2), E* = E / (2 (1 - nu^2)), R* = R/2 (SPEC 2.2).
+      // F_N = (4/3) E* sqrt(R*) h^(3/2), E* = E / (2 (1 - nu^2)), R* = R/2 (theory 4.2).
       f_n = 4.0 / 3.0 * young / (2.0 * (1.0 - poisson * poisson)) * std::sqrt(0.5 * radius) * std::pow(overlap, 1.5);
     }
     scenarios::SquareLatticeDef def;

@@ -1,4 +1,4 @@
-// SPEC 2.3: the tangential force is carried along with the contact, so that a rigid-body rotation of
+// theory 4.3: the tangential force is carried along with the contact, so that a rigid-body rotation of
 // a loaded pair in contact leaves |F_T|, F_N and the orientation of F_T relative to the pair
 // unchanged: after a rotation Q of the pair, F_T = Q F_T(0) and F_N = F_N(0).
 //

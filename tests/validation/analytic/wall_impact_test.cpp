@@ -1,4 +1,4 @@
-// SPEC 10, impacts of a grain on a flat frictional wall (the fixed wall of a walled axis, SPEC 1.1).
+// docs/validation.md 1.4-1.5, impacts of a grain on a flat frictional wall (the fixed wall of a walled axis, theory 3).
 //
 // Sign conventions. n_w is the wall's unit normal pointing into the cell (towards the grain), t the
 // direction of the incoming tangential velocity, v_n > 0 the approach speed and v_t > 0 the

@@ -1,4 +1,4 @@
-// DEM loading tests (SPEC 6, issue 4) on a small prepared 2D sample: every SIC state is an
+// DEM loading tests (theory 9.8) on a small prepared 2D sample: every SIC state is an
 // equilibrium state with the lateral stress at P; the SRC lateral stress stays close to P; an
 // unloading branch is stiffer than the loading just before it; NCC and full runs coincide at very
 // small strains.
@@ -174,7 +174,7 @@ TEST(SrcTriaxial, NccAndFullCoincideAtVerySmallStrains) {
   for (std::size_t k = 0; k < full.size(); ++k) EXPECT_NEAR(full[k].q, ncc[k].q, 1e-3 * (1.0 + std::abs(full[k].q))) << k;
 }
 
-// Quasistatic limit (SPEC 3): halving the inertial number changes the deviator by little up to a
+// Quasistatic limit (theory 9.2): halving the inertial number changes the deviator by little up to a
 // small strain: within 0.02 P at each recorded strain up to 2e-3 for I about 7e-5 and 3.5e-5
 // (measured 0.012 P). At I = 7e-4 and 3.5e-4 the curves differ by 0.4 P: a wall moving at
 // v = epsdot L into a packing of kappa = 1e4 adds a stress of order rho c v = I sqrt(kappa) L / a P.

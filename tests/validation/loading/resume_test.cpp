@@ -1,4 +1,4 @@
-// A loading test killed mid-way (SIGKILL, issue 4) and resumed with `staircase run --resume` gives
+// A loading test killed mid-way (SIGKILL) and resumed with `staircase run --resume` gives
 // the same curve.csv, byte for byte, as the same run without interruption (one thread). The runs
 // are child processes of the staircase binary; the kill comes once a checkpoint has appeared.
 #include <gtest/gtest.h>

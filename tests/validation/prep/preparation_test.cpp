@@ -1,4 +1,4 @@
-// Preparation (SPEC 5, issue 3) checked against physical facts: a frictionless packing at large
+// Preparation (theory 9.4) checked against physical facts: a frictionless packing at large
 // stiffness is isostatic; the saved state really is in equilibrium when reloaded; a seed gives the
 // same sample bit for bit; a spent budget is reported, not accepted; a pressure change ends in
 // equilibrium at the new target; a loose frictionless stage of state A still ends in a well
@@ -95,7 +95,7 @@ TEST(Preparation, SavedSampleIsInEquilibriumWhenReloaded) {
   double tangential = 0.0;
   for (const auto& component : reloaded.pairs.history.tangential_force)
     for (double f : component) tangential += std::abs(f);
-  EXPECT_EQ(tangential, 0.0);  // with every spring unloaded (SPEC 5)
+  EXPECT_EQ(tangential, 0.0);  // with every spring unloaded (theory 9.4)
 }
 
 // One thread: the same seed gives the same sample, bit for bit; another seed another sample.

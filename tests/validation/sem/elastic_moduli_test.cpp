@@ -1,4 +1,4 @@
-// Elastic moduli by static condensation of the stiffness matrix (SPEC 7.4) against closed forms:
+// Elastic moduli by static condensation of the stiffness matrix (theory 10.4) against closed forms:
 // the triangular lattice of equal disks, B = (sqrt 3/2) K_N and G = (sqrt 3/4)(K_N + K_T) (2D), and
 // the simple cubic lattice of equal spheres, C11 = K_N / a, C12 = 0, C44 = K_T / (2 a) (3D).
 #include <gtest/gtest.h>

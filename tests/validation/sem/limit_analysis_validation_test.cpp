@@ -1,4 +1,4 @@
-// Limit analysis (SPEC 8) on prepared samples: the optimum's forces checked independently of the LP
+// Limit analysis (theory 12) on prepared samples: the optimum's forces checked independently of the LP
 // (grain by grain, from the positions alone), q_u against friction, the SEM path against q_u
 // (associated rule: it ends at the limit load of its geometry; non-associated: clearly below), and
 // the 3D pyramid bounds.
@@ -125,10 +125,10 @@ sem::SemOutcome path_to_failure(dynamics::System<2>& sample, sem::SlidingRule ru
   return sem::follow_path(sample, def, {});
 }
 
-// SPEC 8: with the associated rule the SEM path fails at q_u. On this sample (60 disks, kappa 1e5)
+// theory 12: with the associated rule the SEM path fails at q_u. On this sample (60 disks, kappa 1e5)
 // it ends at q1 = 0.9927 q_u (measured): the gap is geometric. The LP on the geometry where the path
 // ended (same contacts, grains moved by the path) gives q1 to 4e-5 (measured), and the gap shrinks
-// with the strains, like 1 / kappa (README: 0.2 % at kappa = 1e6). With the non-associated rule
+// with the strains, like 1 / kappa (docs/performance.md: 0.2 % at kappa = 1e6). With the non-associated rule
 // the path ends well below (measured 0.843 q_u): the lower-bound theorem holds, the limit is not
 // reached.
 TEST(LimitAnalysisSem, AssociatedPathEndsAtTheLimitLoadOfItsGeometry) {
@@ -151,7 +151,7 @@ TEST(LimitAnalysisSem, AssociatedPathEndsAtTheLimitLoadOfItsGeometry) {
   EXPECT_LT(na.q1, a.q1);
 }
 
-// SPEC 8 again, on a sample where the associated path used to stop at half of q_u (0.505 q_u): a
+// theory 12 again, on a sample where the associated path used to stop at half of q_u (0.505 q_u): a
 // contact closing at the apex of its cone found no consistent status (open and closing, sticking
 // outside the cone, sliding and dilating open again) and the path ended with a cascade of events.
 // With the apex treated as the vertex of a standard material (open iff du lies in the dual cone,

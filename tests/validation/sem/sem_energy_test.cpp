@@ -1,4 +1,4 @@
-// The energy balance of the SEM path (issue 6, SPEC 4): the work of the wall loads equals the change
+// The energy balance of the SEM path (theory 13.5): the work of the wall loads equals the change
 // of the elastic energy of the contact springs plus the frictional dissipation of the sliding
 // contacts (docs/theory.md 13.5). With the equilibrium corrections every state of the
 // path is an equilibrium state and each step is booked from one to the next: the residual is the

@@ -1,4 +1,4 @@
-// The SEM loading path (SPEC 7.3) against the SIC DEM test of the same sample (SPEC 9: they agree
+// The SEM loading path (theory 10.3) against the SIC DEM test of the same sample (docs/studies.md, study 1: they agree
 // in regime I), the 1/kappa scaling of its strains, and the properties every SEM state must have:
 // lateral stress P, no out-of-balance force beyond the tolerance, Coulomb respected.
 #include <gtest/gtest.h>

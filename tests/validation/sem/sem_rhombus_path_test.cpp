@@ -1,4 +1,4 @@
-// A network whose whole SEM path is known by hand (SPEC 7.3): the symmetric rhombus of four disks
+// A network whose whole SEM path is known by hand (theory 10.3): the symmetric rhombus of four disks
 // L, R (on the lateral walls), T, B (on the axial walls), each touching its two neighbours along
 // branch vectors at a = 45 degrees; frictionless walls, grain friction mu = tan(phi), linear springs.
 //
@@ -125,7 +125,7 @@ TEST(SemRhombusPath, EventLoadAndStatusesFollowFromStaticsAndSprings) {
       ASSERT_FALSE(outcome.reached_max_q) << outcome.reason;
       EXPECT_GT(records, 3u);
       // The one event: the four contacts reach the cone together at q1. The path finds it with the
-      // rates of the last solved response, reused across record cuts (SPEC 7.3: between events the
+      // rates of the last solved response, reused across record cuts (theory 10.3: between events the
       // response is linear); their drift with the geometry, of relative order P / K_N per unit q,
       // shifts the event by about (P / K_N) record_dq: measured 1e-8 to 4e-8 with record_dq = 1e-3,
       // ten times more with 1e-2. A first-order error of the model (1e-5) is far outside.

@@ -1,4 +1,4 @@
-// Micromechanical state variables (issue 6) on prepared packings: a frictionless packing at large
+// Micromechanical state variables (theory 13) on prepared packings: a frictionless packing at large
 // stiffness has neither self-stresses nor mechanisms beyond the few contacts of finite stiffness;
 // along a SIC test the energy ledger balances the work of the walls.
 #include <gtest/gtest.h>
