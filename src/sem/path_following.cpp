@@ -443,7 +443,7 @@ class PathFollower {
 
   // How far the status of contact c is from consistent with the response (dn_, dt_) per unit dq:
   // 0 when it is consistent (to rounding), else the violation in units of the rounding allowed, with
-  // the status (and slide sign) the response asks for in want, want_sign (SPEC 7.2).
+  // the status (and slide sign) the response asks for in want, want_sign (theory 10.3, 10.3.1).
   //
   // Away from the apex: a sliding contact goes on sliding iff s dF_T^trial >= mu dF_N^trial, a
   // sticking contact on the cone slides iff its trial increment points out of it; an open contact
@@ -962,7 +962,7 @@ class PathFollower {
     return false;
   }
 
-  // Solves for the response to a unit dq with statuses made consistent with it (SPEC 7.2, 7.3).
+  // Solves for the response to a unit dq with statuses made consistent with it (theory 10.3).
   bool consistent_response(double direction, Eigen::VectorXd& u, std::string& failure) {
     std::vector<int> flipped(net_.size(), 0);
     bool guard_enumerated = false;  // the grains without a sticking contact were enumerated once
@@ -1460,7 +1460,7 @@ class PathFollower {
     }
   }
 
-  // At a reversal of the load every sliding contact sticks (SPEC 7.3).
+  // At a reversal of the load every sliding contact sticks (theory 10.3).
   void reverse() {
     for (std::size_t c = 0; c < net_.size(); ++c)
       if (net_.status[c] == ContactStatus::sliding && net_.friction[c] > 0.0) net_.status[c] = ContactStatus::sticking;
