@@ -1591,7 +1591,7 @@ class PathFollower {
         }
       bool wedged = false;
       // A grain that the status iteration took out again at once (the network's response with it opens
-      // its contacts) is tried again one record interval later: each try costs a factorization.
+      // its contacts) is tried again one record interval later: each try costs status iterations.
       if (std::abs(q_ - failed_rejoin_q_[grain]) < def_.record_dq) anchored.clear();
       for (std::size_t a = 0; a < anchored.size() && !wedged; ++a)
         for (std::size_t b = a + 1; b < anchored.size() && !wedged; ++b) {
