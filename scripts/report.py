@@ -32,7 +32,7 @@ LABELS = {"q_over_p": "q / P", "eps_v": "eps_v", "eps_1": "eps_1", "sliding_frac
 
 
 def atomic_write(path, data, mode="w"):
-    tmp = f"{path}.tmp.{os.getpid()}"
+    tmp = f"{path}.staircase-tmp-{os.getpid()}"
     with open(tmp, mode) as f:
         f.write(data)
         f.flush()
@@ -254,7 +254,7 @@ def clip_to(xs, ys, top, held=False):
 
 def save(fig, out_dir, name):
     path = os.path.join(out_dir, f"{name}.png")
-    tmp = f"{path}.tmp.{os.getpid()}"
+    tmp = f"{path}.staircase-tmp-{os.getpid()}"
     fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
     plt.close(fig)
     os.replace(tmp, path)

@@ -12,6 +12,8 @@ namespace staircase::io {
 namespace {
 
 constexpr std::size_t kBufferLimit = 1 << 20;
+// The mark of our temporaries: the clean-up removes nothing a user could have named.
+constexpr std::string_view kTemporaryMark = ".staircase-tmp-";
 
 [[noreturn]] void fail(int error, const std::string& what) {
   throw std::system_error(error, std::generic_category(), what);
@@ -29,7 +31,7 @@ void sync_folder(const std::filesystem::path& folder) noexcept {
 
 AtomicFileWriter::AtomicFileWriter(std::filesystem::path target) : target_(std::move(target)) {
   temporary_ = target_;
-  temporary_ += ".tmp." + std::to_string(::getpid());
+  temporary_ += std::string(kTemporaryMark) + std::to_string(::getpid());
   fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) fail(errno, "cannot create '" + temporary_.string() + "' to write '" + target_.string() + "'");
 }
@@ -94,9 +96,9 @@ int remove_stale_temporaries(const std::filesystem::path& folder) {
        it.increment(ec)) {
     if (!it->is_regular_file(ec)) continue;
     const std::string name = it->path().filename().string();
-    const auto mark = name.rfind(".tmp.");
-    if (mark == std::string::npos) continue;
-    const std::string pid_text = name.substr(mark + 5);
+    const auto mark = name.rfind(kTemporaryMark);
+    if (mark == std::string::npos || mark == 0) continue;
+    const std::string pid_text = name.substr(mark + kTemporaryMark.size());
     if (pid_text.empty() || pid_text.size() > 9 || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
     const long pid = std::stol(pid_text);
     if (pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM)) continue;  // its writer lives

@@ -1,6 +1,6 @@
 #pragma once
 // Every file we write appears whole or not at all: a run killed while writing (or a full disk) must
-// never leave a half-written sample that a later run would load. Content goes to "<path>.tmp.<pid>"
+// never leave a half-written sample that a later run would load. Content goes to "<path>.staircase-tmp-<pid>"
 // in the target's folder (same file system, so the rename is atomic), is flushed and fsync'ed, and
 // only then renamed over the target. If anything throws before commit(), the temporary is removed
 // and the target is untouched. Errors of the machine throw std::system_error naming the path.
@@ -38,9 +38,10 @@ class AtomicFileWriter {
 // Writes content to path through an AtomicFileWriter.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);
 
-// Removes, anywhere under folder, the temporaries ("NAME.tmp.PID") of writers whose process no
-// longer exists: a run killed while writing leaves one behind, and a rerun in the same folder
-// must not keep it. Temporaries of live processes are left alone. Returns how many were removed.
+// Removes, anywhere under folder, the temporaries ("NAME.staircase-tmp-PID", a name only
+// AtomicFileWriter and the report script make) of writers whose process no longer exists: a run
+// killed while writing leaves one behind, and a rerun in the same folder must not keep it.
+// Temporaries of live processes and every other file are left alone. Returns how many were removed.
 int remove_stale_temporaries(const std::filesystem::path& folder);
 
 }  // namespace staircase::io

@@ -75,7 +75,7 @@ TEST_F(CliStudies, ReportOfAHandMadeFolderHasPagesFiguresAndTables) {
   // Readable offline: no external style sheet, script or address.
   for (const char* external : {"http://", "https://", "<script", "<link"})
     EXPECT_EQ(page.find(external), std::string::npos) << external;
-  for (const auto& e : fs::directory_iterator(root)) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos);
+  for (const auto& e : fs::directory_iterator(root)) EXPECT_EQ(e.path().string().find(".staircase-tmp-"), std::string::npos);
 }
 
 TEST_F(CliStudies, ReportOfAFolderWithoutResultsIsBadInput) {

@@ -33,14 +33,17 @@ std::size_t entries(const std::filesystem::path& folder) {
 TEST(AtomicFile, StaleTemporariesOfDeadWritersAreRemovedAndLiveOnesKept) {
   io::testing::TempFolder folder;
   std::filesystem::create_directories(folder / "sub");
-  const auto dead = folder / "sub" / "summary.json.tmp.999999999";  // above any pid_max
-  const auto live = folder / ("curve.csv.tmp." + std::to_string(::getpid()));
+  const auto dead = folder / "sub" / "summary.json.staircase-tmp-999999999";  // above any pid_max
+  const auto live = folder / ("curve.csv.staircase-tmp-" + std::to_string(::getpid()));
   const auto other = folder / "notes.tmp.txt";
-  for (const auto& p : {dead, live, other}) std::ofstream(p) << "x";
+  // A user's file with a name like a temporary of other tools, its "pid" dead: not ours, kept.
+  const auto users = folder / "sub" / "draft.tmp.999999999";
+  for (const auto& p : {dead, live, other, users}) std::ofstream(p) << "x";
   EXPECT_EQ(io::remove_stale_temporaries(folder.path()), 1);
   EXPECT_FALSE(std::filesystem::exists(dead));
   EXPECT_TRUE(std::filesystem::exists(live));
   EXPECT_TRUE(std::filesystem::exists(other));
+  EXPECT_TRUE(std::filesystem::exists(users));
   EXPECT_EQ(io::remove_stale_temporaries(folder / "missing"), 0);
 }
 
@@ -67,7 +70,7 @@ TEST(AtomicFile, ExceptionBeforeCommitLeavesTargetUntouchedAndRemovesTemporary) 
     io::AtomicFileWriter w(dir / "a.txt");
     temporary = w.temporary();
     EXPECT_EQ(temporary.parent_path(), dir.path());
-    EXPECT_NE(temporary.filename().string().find("a.txt.tmp."), std::string::npos);
+    EXPECT_NE(temporary.filename().string().find("a.txt.staircase-tmp-"), std::string::npos);
     w.write(std::string(2 << 20, 'y'));
     EXPECT_TRUE(std::filesystem::exists(temporary));
     throw std::runtime_error("simulated failure while writing");
