@@ -3,16 +3,25 @@ project(staircase VERSION 0.1.0 LANGUAGES CXX)
 
 option(STAIRCASE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(STAIRCASE_NATIVE "Optimize for the build machine's CPU (-march=native); off for portable binaries" OFF)
-option(STAIRCASE_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(STAIRCASE_BUILD_CLI "Build the staircase command-line tool" ON)
+option(STAIRCASE_BUILD_TESTS "Build the GoogleTest suite (needs the CLI)" ${PROJECT_IS_TOP_LEVEL})
 option(STAIRCASE_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ${PROJECT_IS_TOP_LEVEL})
-
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+if(STAIRCASE_BUILD_TESTS AND NOT STAIRCASE_BUILD_CLI)
+  message(FATAL_ERROR "STAIRCASE_BUILD_TESTS needs STAIRCASE_BUILD_CLI (the tests run the executable)")
 endif()
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# A parent project keeps its own build type and language level: the library asks for C++20 on its
+# target (target_compile_features), which is what a consumer inherits.
+if(PROJECT_IS_TOP_LEVEL)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
+  set(CMAKE_CXX_STANDARD 20)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+endif()
+include(GNUInstallDirs)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -54,7 +63,13 @@ if(STAIRCASE_SANITIZE)
 endif()
 
 add_subdirectory(src)
-add_subdirectory(apps/staircase)
+# The test scenes (lattices, gases, probes) of the tests and benchmarks: not part of the library.
+add_library(staircase_scenarios INTERFACE)
+target_include_directories(staircase_scenarios INTERFACE ${PROJECT_SOURCE_DIR}/scenarios)
+if(STAIRCASE_BUILD_CLI)
+  add_subdirectory(apps/staircase)
+endif()
+include(cmake/install.cmake)
 
 if(STAIRCASE_BUILD_TESTS)
   enable_testing()

@@ -2,7 +2,7 @@ file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cp
 foreach(src ${BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE staircase staircase_options benchmark::benchmark_main)
+  target_link_libraries(${name} PRIVATE staircase staircase_options staircase_scenarios benchmark::benchmark_main)
 endforeach()
 
 # The SEM solver candidates: SuiteSparse's UMFPACK (and KLU) through Eigen's wrappers.

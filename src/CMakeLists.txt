@@ -4,7 +4,8 @@ add_library(staircase ${STAIRCASE_SOURCES})
 add_library(staircase::staircase ALIAS staircase)
 target_include_directories(staircase PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/scenarios>)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(staircase PUBLIC cxx_std_20)
 target_link_libraries(staircase
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPLUSPLUS
   PUBLIC staircase_suitesparse

@@ -8,7 +8,7 @@ function(staircase_test_suite name label)
     return()
   endif()
   add_executable(${name} ${files})
-  target_link_libraries(${name} PRIVATE staircase staircase_options GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE staircase staircase_options staircase_scenarios GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE STAIRCASE_CLI_PATH="$<TARGET_FILE:staircase_cli>"
                                              STAIRCASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} staircase_cli)
@@ -18,3 +18,8 @@ endfunction()
 staircase_test_suite(staircase_unit_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 staircase_test_suite(staircase_validation_tests validation ${CMAKE_CURRENT_SOURCE_DIR}/validation/*_test.cpp)
 staircase_test_suite(staircase_slow_tests slow ${CMAKE_CURRENT_SOURCE_DIR}/slow/*_test.cpp)
+
+# The installed library from an outside project (find_package), and the installed CLI.
+add_test(NAME Install.FindPackageBuildsAndRunsAConsumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install-test)
+set_tests_properties(Install.FindPackageBuildsAndRunsAConsumer PROPERTIES LABELS validation TIMEOUT 300)
