@@ -7,26 +7,40 @@
 namespace staircase::sem {
 namespace {
 
-// Variables of the tableau: w_0..w_{m-1}, z_0..z_{m-1}, then z0.
+// Variables of the tableau: w_0..w_{m-1}, z_0..z_{m-1}, then z0. The tableau is kept condensed:
+// the columns of the m + 1 non-basic variables only (a basic variable's column is a unit vector),
+// which halves the memory each pivot streams through. Its arithmetic is that of the full tableau,
+// operation for operation.
 class Tableau {
  public:
   Tableau(const Eigen::MatrixXd& m, const Eigen::VectorXd& q) : n_(static_cast<int>(q.size())) {
-    t_ = Eigen::MatrixXd::Zero(n_, 2 * n_ + 1);
-    t_.leftCols(n_).setIdentity();
-    t_.middleCols(n_, n_) = -m;
-    t_.col(2 * n_).setConstant(-1.0);
+    t_.resize(n_, n_ + 1);
+    t_.leftCols(n_) = -m;
+    t_.col(n_).setConstant(-1.0);
     rhs_ = q;
     basic_.resize(n_);
+    column_of_.assign(2 * n_ + 1, -1);
+    variable_of_.resize(n_ + 1);
     for (int i = 0; i < n_; ++i) basic_[i] = i;
+    for (int k = 0; k <= n_; ++k) {
+      column_of_[n_ + k] = k;
+      variable_of_[k] = n_ + k;
+    }
   }
 
   int artificial() const { return 2 * n_; }
   int complement(int variable) const { return variable < n_ ? variable + n_ : variable - n_; }
 
-  // The row whose basic variable leaves when `column` enters, by the lexicographic minimum ratio
+  // The entry of row i in the column of a variable of the full tableau.
+  double entry(int i, int variable) const {
+    const int c = column_of_[variable];
+    return c >= 0 ? t_(i, c) : (basic_[i] == variable ? 1.0 : 0.0);
+  }
+
+  // The row whose basic variable leaves when `variable` enters, by the lexicographic minimum ratio
   // (-1: no positive entry, a ray).
-  int leaving_row(int column, double tolerance) const {
-    const Eigen::VectorXd a = t_.col(column);
+  int leaving_row(int variable, double tolerance) const {
+    const Eigen::VectorXd a = t_.col(column_of_[variable]);
     const double scale = a.cwiseAbs().maxCoeff();
     if (!(scale > 0.0)) return -1;
     std::vector<int> rows;
@@ -49,7 +63,7 @@ class Tableau {
       double smallest = 0.0;
       std::vector<int> kept;
       for (int i : rows) {
-        const double v = t_(i, k) / a[i];
+        const double v = entry(i, k) / a[i];
         if (kept.empty() || v < smallest - 1e-14) {
           kept.assign(1, i);
           smallest = v;
@@ -62,32 +76,40 @@ class Tableau {
     return rows.front();
   }
 
-  // Pivots `column` into the basis at `row`; returns the variable that left. Rows are contiguous
-  // (row-major): each elimination is one streaming pass over a row.
-  int pivot(int row, int column) {
-    const double p = t_(row, column);
+  // Pivots `variable` into the basis at `row`; returns the variable that left, whose column takes
+  // the entering one's place. Rows are contiguous (row-major): each elimination is one streaming
+  // pass over a row.
+  int pivot(int row, int variable) {
+    const int c = column_of_[variable];
+    const double p = t_(row, c);
+    t_(row, c) = 1.0;  // the leaving variable's unit entry, divided below like the rest of the row
     t_.row(row) /= p;
     rhs_[row] /= p;
     const auto pivot_row = t_.row(row);
     for (int i = 0; i < n_; ++i) {
       if (i == row) continue;
-      const double f = t_(i, column);
+      const double f = t_(i, c);
       if (f == 0.0) continue;
+      t_(i, c) = 0.0;  // the leaving variable's entry in a row that is not its own
       t_.row(i) -= f * pivot_row;
       rhs_[i] -= f * rhs_[row];
     }
     const int left = basic_[row];
-    basic_[row] = column;
+    basic_[row] = variable;
+    column_of_[variable] = -1;
+    column_of_[left] = c;
+    variable_of_[c] = left;
     return left;
   }
 
-  // The z part of the ray along which `column` enters with no positive entry to stop it: the
+  // The z part of the ray along which `variable` enters with no positive entry to stop it: the
   // entering variable grows by 1, each basic variable by -(its entry).
-  Eigen::VectorXd ray(int column) const {
+  Eigen::VectorXd ray(int variable) const {
     Eigen::VectorXd z = Eigen::VectorXd::Zero(n_);
-    if (column >= n_ && column < 2 * n_) z[column - n_] = 1.0;
+    if (variable >= n_ && variable < 2 * n_) z[variable - n_] = 1.0;
+    const int c = column_of_[variable];
     for (int i = 0; i < n_; ++i)
-      if (basic_[i] >= n_ && basic_[i] < 2 * n_) z[basic_[i] - n_] = std::max(0.0, -t_(i, column));
+      if (basic_[i] >= n_ && basic_[i] < 2 * n_) z[basic_[i] - n_] = std::max(0.0, -t_(i, c));
     return z;
   }
 
@@ -101,9 +123,11 @@ class Tableau {
 
  private:
   int n_;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> t_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> t_;  // n x (n + 1)
   Eigen::VectorXd rhs_;
-  std::vector<int> basic_;
+  std::vector<int> basic_;        // the basic variable of each row
+  std::vector<int> column_of_;    // each variable's column in t_, -1 while basic
+  std::vector<int> variable_of_;  // each column's variable
 };
 
 }  // namespace

@@ -14,7 +14,8 @@
 // positive) there is exactly one solution and Lemke finds it. In general the method may end on a ray
 // although a solution exists; callers that need a decision for such M report the ray as what it is.
 //
-// Dense: the tableau has m rows and 2m + 2 columns; each pivot costs O(m^2).
+// Dense: the tableau has m rows and the m + 1 columns of the non-basic variables (those of the basic
+// ones are unit vectors); each pivot costs O(m^2).
 #include <string>
 
 #include <Eigen/Core>
