@@ -86,13 +86,17 @@ class Tableau {
     t_.row(row) /= p;
     rhs_[row] /= p;
     const auto pivot_row = t_.row(row);
+    const double pivot_rhs = rhs_[row];
+    // Rows are independent: threads change no bit of the result. Below a few hundred rows the
+    // pivot is too short to share.
+#pragma omp parallel for schedule(static) if (n_ >= 512)
     for (int i = 0; i < n_; ++i) {
       if (i == row) continue;
       const double f = t_(i, c);
       if (f == 0.0) continue;
       t_(i, c) = 0.0;  // the leaving variable's entry in a row that is not its own
       t_.row(i) -= f * pivot_row;
-      rhs_[i] -= f * rhs_[row];
+      rhs_[i] -= f * pivot_rhs;
     }
     const int left = basic_[row];
     basic_[row] = variable;

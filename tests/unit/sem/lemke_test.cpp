@@ -1,5 +1,7 @@
 #include "staircase/sem/lemke.hpp"
 
+#include <omp.h>
+
 #include <random>
 #include <vector>
 
@@ -121,6 +123,30 @@ TEST(Lemke, ReturnsZeroWhenQIsNonNegative) {
   EXPECT_EQ(r.status, LcpStatus::solved);
   EXPECT_EQ(r.pivots, 0);
   EXPECT_EQ(r.z.norm(), 0.0);
+}
+
+// Large enough for the pivots to be shared among threads: the same pivots and solution, to the bit,
+// on one thread and on two, and a complementary solution.
+TEST(Lemke, ThreadsChangeNoBitOfTheSolution) {
+  const int n = 600;
+  std::mt19937_64 random(11);
+  std::normal_distribution<double> normal;
+  Eigen::MatrixXd a(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) a(i, j) = normal(random) / n;
+  const Eigen::MatrixXd m = a * a.transpose() + Eigen::MatrixXd::Identity(n, n);
+  Eigen::VectorXd q(n);
+  for (int i = 0; i < n; ++i) q[i] = normal(random);
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const LcpResult one = solve_lcp_lemke(m, q);
+  omp_set_num_threads(2);
+  const LcpResult two = solve_lcp_lemke(m, q);
+  omp_set_num_threads(threads);
+  expect_complementary(m, q, one);
+  EXPECT_GT(one.pivots, n / 4);
+  EXPECT_EQ(one.pivots, two.pivots);
+  EXPECT_TRUE(one.z == two.z);
 }
 
 }  // namespace
