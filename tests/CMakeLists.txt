@@ -1,7 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One executable per label; files are found by folder so that adding a test is adding a file.
+# One executable per label, each label saying what its tests cost: unit (milliseconds to seconds,
+# no process started), cli (end-to-end runs of the executable), validation (closed-form and
+# physical checks, minutes in all), slow (longer checks, not in the README's test command). Files
+# are found by folder so that adding a test is adding a file.
 function(staircase_test_suite name label)
   file(GLOB_RECURSE files CONFIGURE_DEPENDS ${ARGN})
   if(NOT files)
@@ -16,6 +19,7 @@ function(staircase_test_suite name label)
 endfunction()
 
 staircase_test_suite(staircase_unit_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
+staircase_test_suite(staircase_cli_tests cli ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cpp)
 staircase_test_suite(staircase_validation_tests validation ${CMAKE_CURRENT_SOURCE_DIR}/validation/*_test.cpp)
 staircase_test_suite(staircase_slow_tests slow ${CMAKE_CURRENT_SOURCE_DIR}/slow/*_test.cpp)
 

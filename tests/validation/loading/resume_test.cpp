@@ -18,7 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../../unit/cli/cli_harness.hpp"
+#include "../../cli/cli_harness.hpp"
 
 namespace staircase::cli::testing {
 namespace {

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <string>
 
-#include "../../unit/cli/cli_harness.hpp"
+#include "../../cli/cli_harness.hpp"
 #include "staircase/study/curve_statistics.hpp"
 
 namespace staircase::cli::testing {

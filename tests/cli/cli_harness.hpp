@@ -15,7 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../io/temp_folder.hpp"
+#include "../unit/io/temp_folder.hpp"
 
 namespace staircase::cli::testing {
 
