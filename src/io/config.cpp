@@ -213,6 +213,20 @@ void Config::validate() const {
     throw InputError(fmt::format("key 'sample.diameter_ratio' = {} must not exceed 1", real("sample.diameter_ratio")));
   const double nu = real("contact.poisson_ratio");
   if (!(nu > -1.0 && nu < 0.5)) throw InputError(fmt::format("key 'contact.poisson_ratio' = {} must lie in (-1, 0.5)", nu));
+  if (text("test.kind") == "biaxial_sic") {
+    // The program's length in double: an integer count overflows for a tiny dq (and gave an empty
+    // program reported complete), and a huge one is built in memory before the first increment.
+    const double dq = real("test.dq_over_p");
+    double increments = real("test.max_q_over_p") / dq;
+    const std::string& unload = text("test.unload_at");
+    if (!unload.empty())
+      increments += 2.0 * static_cast<double>(1 + std::count(unload.begin(), unload.end(), ',')) *
+                    std::min(std::max(1.0, real("test.unload_by") / dq), increments);
+    if (!(increments <= kMaxSicIncrements))
+      throw InputError(fmt::format("key 'test.dq_over_p' = {:.3g} makes {:.3g} load increments up to test.max_q_over_p "
+                                   "(with the unloading branches), more than the {:.0f} a SIC test may take",
+                                   dq, increments, kMaxSicIncrements));
+  }
   const double gas = real("sample.gas_fraction");
   const double limit = d == 2 ? 0.7 : 0.45;
   if (gas >= limit)

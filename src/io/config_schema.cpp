@@ -113,7 +113,8 @@ const std::vector<KeyInfo>& config_schema() {
        "triaxial_src: their damping during the test, as boundary.damping_ratio (the lateral stress lags P by "
        "about this damping times the lateral strain rate)", {}, false, true},
       {"test.dq_over_p", T::real, "-", 1.0e-3, 1.0e-3,
-       "biaxial_sic: deviator increment dq / P; sem: interval of q / P between rows of curve.csv", {}, true},
+       "biaxial_sic: deviator increment dq / P (at most 1e6 increments up to test.max_q_over_p, unloading branches "
+       "included); sem: interval of q / P between rows of curve.csv", {}, true},
       {"test.max_q_over_p", T::real, "-", 1.0, 1.0, "biaxial_sic, sem: the test ends when q / P reaches this", {}, true},
       {"test.sic_max_axial_strain", T::real, "-", 0.0, 0.0,
        "biaxial_sic: the test also ends, complete, at the first equilibrium state whose axial strain reaches this "

@@ -11,6 +11,7 @@ namespace staircase::loading {
 
 std::vector<std::pair<double, bool>> sic_load_program(const SicDef& def) {
   if (!(def.dq > 0.0) || !(def.max_q > 0.0)) throw std::invalid_argument("SIC: dq and max_q must be > 0");
+  if (!(def.max_q / def.dq < 1e9)) throw std::invalid_argument(fmt::format("SIC: max_q / dq = {:.3g} increments", def.max_q / def.dq));
   // Integer multiples of dq, so that no rounding accumulates along the path.
   std::vector<std::pair<double, bool>> program;
   long long level = 0;
@@ -21,7 +22,9 @@ std::vector<std::pair<double, bool>> sic_load_program(const SicDef& def) {
     program.emplace_back(std::min(static_cast<double>(level) * def.dq, def.max_q), false);
     if (next_unload < def.unload_at.size() && static_cast<double>(level) * def.dq >= def.unload_at[next_unload] - 1e-12 * def.dq) {
       ++next_unload;
-      const long long down = std::max(1LL, static_cast<long long>(std::llround(def.unload_by / def.dq)));
+      // In double first: an unload_by beyond any level (down to q = 0) must not overflow.
+      const double down_levels = std::min(def.unload_by / def.dq, static_cast<double>(level));
+      const long long down = std::max(1LL, static_cast<long long>(std::llround(down_levels)));
       const long long bottom = level - std::min(down, level);
       for (long long l = level - 1; l >= bottom; --l) program.emplace_back(static_cast<double>(l) * def.dq, true);
       for (long long l = bottom + 1; l < level; ++l) program.emplace_back(static_cast<double>(l) * def.dq, false);

@@ -51,6 +51,17 @@ TEST_F(CliConfigErrors, NumberForAStringAndForABoolean) {
   EXPECT_BAD_INPUT(run("", {"output.vtk=1"}), *this / "out", "'output.vtk'", "must be true or false");
 }
 
+// A dq so small that the program would overflow an integer count (it ran as an empty program,
+// reported complete) or fill the memory: refused before the preparation.
+TEST_F(CliConfigErrors, SicProgramLongerThanAnyTestCanTake) {
+  EXPECT_BAD_INPUT(run("", {"test.kind=biaxial_sic", "test.dq_over_p=1e-20"}), *this / "out", "'test.dq_over_p'",
+                   "load increments", "more than the 1000000");
+  EXPECT_BAD_INPUT(run("", {"test.kind=biaxial_sic", "test.dq_over_p=1e-9"}), *this / "out", "'test.dq_over_p'");
+  EXPECT_BAD_INPUT(run("", {"test.kind=biaxial_sic", "test.dq_over_p=1.5e-6", "test.unload_at=0.2,0.4,0.6",
+                            "test.unload_by=0.1"}),
+                   *this / "out", "'test.dq_over_p'", "unloading branches");
+}
+
 TEST_F(CliConfigErrors, NegativePressure) {
   EXPECT_BAD_INPUT(run("", {"test.kind=measure", "sample.pressure=-1"}), *this / "out", "'sample.pressure'", "-1",
                    "must be positive");

@@ -29,6 +29,10 @@ struct KeyInfo {
 
 const std::vector<KeyInfo>& config_schema();
 
+// Plausibility limits of the experiment keys (Config::validate, docs/config.md): a test that would
+// go past them is refused before any work.
+inline constexpr double kMaxSicIncrements = 1.0e6;  // load increments of a biaxial_sic program
+
 class Config {
  public:
   // Parses TOML text (origin names the file in messages), then applies "section.key=value"
