@@ -32,6 +32,7 @@ TEST(SemQ1Large, EndsWhereSicDemMeetsItsFirstStairOn3025Disks) {
   def.max_q = 2.0;
   def.record_dq = 0.01;
   def.gap_pairs = 0.01;
+  def.wedged_rattlers = true;  // the CLI's defaults (test.sem_gap_pairs, test.sem_wedged_rattlers)
   auto s = sample;
   const auto path = sem::follow_path(s, def, [](dynamics::System<2>&, const sem::SemPoint&) {});
   ASSERT_FALSE(path.reached_max_q) << path.reason;
