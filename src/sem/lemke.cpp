@@ -1,5 +1,7 @@
 #include "staircase/sem/lemke.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -13,7 +15,8 @@ namespace {
 // operation for operation.
 class Tableau {
  public:
-  Tableau(const Eigen::MatrixXd& m, const Eigen::VectorXd& q) : n_(static_cast<int>(q.size())) {
+  Tableau(const Eigen::MatrixXd& m, const Eigen::VectorXd& q, int threads)
+      : n_(static_cast<int>(q.size())), threads_(threads > 0 ? threads : omp_get_max_threads()) {
     t_.resize(n_, n_ + 1);
     t_.leftCols(n_) = -m;
     t_.col(n_).setConstant(-1.0);
@@ -89,7 +92,7 @@ class Tableau {
     const double pivot_rhs = rhs_[row];
     // Rows are independent: threads change no bit of the result. Below a few hundred rows the
     // pivot is too short to share.
-#pragma omp parallel for schedule(static) if (n_ >= 512)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n_ >= 512 && threads_ > 1)
     for (int i = 0; i < n_; ++i) {
       if (i == row) continue;
       const double f = t_(i, c);
@@ -127,6 +130,7 @@ class Tableau {
 
  private:
   int n_;
+  int threads_;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> t_;  // n x (n + 1)
   Eigen::VectorXd rhs_;
   std::vector<int> basic_;        // the basic variable of each row
@@ -160,7 +164,7 @@ LcpResult solve_lcp_lemke(const Eigen::MatrixXd& m, const Eigen::VectorXd& q, co
   const Eigen::MatrixXd scaled = s.asDiagonal() * m * s.asDiagonal();
   const Eigen::VectorXd scaled_q = s.cwiseProduct(q);
 
-  Tableau t(scaled, scaled_q);
+  Tableau t(scaled, scaled_q, options.threads);
   const int max_pivots = options.max_pivots > 0 ? options.max_pivots : 50 * n + 100;
   // First pivot: z0 enters at the row of the most negative q, the smallest z0 that makes every w >= 0.
   int row = 0;

@@ -899,7 +899,9 @@ class PathFollower {
     geometry(0);
     const RateLcp lcp = assemble_rate_lcp(net_, geometry_cache_, variables, base,
                                           [&](const Eigen::VectorXd& r) { return solver_.solve(r); });
-    const LcpResult solution = solve_lcp_lemke(lcp.m, lcp.q);
+    LcpOptions lcp_options;
+    lcp_options.threads = serial_.saved();  // the caller's threads: the path itself runs on one
+    const LcpResult solution = solve_lcp_lemke(lcp.m, lcp.q, lcp_options);
     if (solution.status != LcpStatus::solved) {
       if (solution.status == LcpStatus::ray) {
         // The ray's multipliers: lambda >= 0 on the contacts it makes slide or open, along which the

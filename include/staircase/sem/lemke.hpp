@@ -38,6 +38,7 @@ struct LcpResult {
 struct LcpOptions {
   int max_pivots = 0;             // 0: 50 m + 100
   double pivot_tolerance = 1e-11; // entries below this (relative to the column's largest) are no pivot
+  int threads = 0;                // threads of a pivot's row eliminations (0: OpenMP's current maximum)
 };
 
 // The covering vector is d = 1 after a scaling of the rows and columns of M to unit diagonal where
