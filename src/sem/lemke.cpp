@@ -23,12 +23,8 @@ class Tableau {
     rhs_ = q;
     basic_.resize(n_);
     column_of_.assign(2 * n_ + 1, -1);
-    variable_of_.resize(n_ + 1);
     for (int i = 0; i < n_; ++i) basic_[i] = i;
-    for (int k = 0; k <= n_; ++k) {
-      column_of_[n_ + k] = k;
-      variable_of_[k] = n_ + k;
-    }
+    for (int k = 0; k <= n_; ++k) column_of_[n_ + k] = k;
   }
 
   int artificial() const { return 2 * n_; }
@@ -105,7 +101,6 @@ class Tableau {
     basic_[row] = variable;
     column_of_[variable] = -1;
     column_of_[left] = c;
-    variable_of_[c] = left;
     return left;
   }
 
@@ -135,7 +130,6 @@ class Tableau {
   Eigen::VectorXd rhs_;
   std::vector<int> basic_;        // the basic variable of each row
   std::vector<int> column_of_;    // each variable's column in t_, -1 while basic
-  std::vector<int> variable_of_;  // each column's variable
 };
 
 }  // namespace
