@@ -3,14 +3,39 @@
 // some samples failed.
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "staircase/dynamics/state_guard.hpp"
 #include "staircase/io/errors.hpp"
+
+namespace {
+
+// Option values at least `lo` (above it when `strict`). CLI11's own range checks print the largest
+// double as the bound; these say the bound in words.
+CLI::Validator at_least(double lo, bool strict) {
+  const std::string words = strict ? (lo == 0.0 ? "positive" : "above " + std::to_string(lo))
+                                   : (lo == 0.0 ? "zero or more" : "at least " + std::to_string(lo));
+  return CLI::Validator(
+      [lo, strict, words](std::string& text) -> std::string {
+        double v = 0.0;
+        try {
+          v = std::stod(text);
+        } catch (const std::exception&) {
+          return std::string();  // not a number: the option's own conversion says so
+        }
+        return (strict ? v > lo : v >= lo) ? std::string() : "value " + text + " must be " + words;
+      },
+      words);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace staircase;
+  const CLI::Validator positive = at_least(0.0, true), non_negative = at_least(0.0, false);
   CLI::App app{"staircase: quasistatic deformation of granular packings (DEM and static methods)"};
   app.require_subcommand(1);
 
@@ -30,9 +55,9 @@ int main(int argc, char** argv) {
   auto* dem_cmd = bench_cmd->add_subcommand("dem", "time the DEM force loop and integrator on a sample");
   bench_cmd->require_subcommand(1);
   dem_cmd->add_option("--sample", bench.sample, "sample (.sample) or LAMMPS data file")->required();
-  dem_cmd->add_option("--steps", bench.steps, "time steps to time")->capture_default_str();
-  dem_cmd->add_option("--threads", bench.threads, "OpenMP threads (0: default)");
-  dem_cmd->add_option("--dt", bench.time_step, "time step (0: from the experiment defaults)");
+  dem_cmd->add_option("--steps", bench.steps, "time steps to time")->check(positive)->capture_default_str();
+  dem_cmd->add_option("--threads", bench.threads, "OpenMP threads (0: default)")->check(non_negative);
+  dem_cmd->add_option("--dt", bench.time_step, "time step (0: from the experiment defaults)")->check(non_negative);
   dem_cmd->add_option("--set", bench.sets, "override an experiment key (contact law, damping, skin ...)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
@@ -47,26 +72,32 @@ int main(int argc, char** argv) {
   displacements_cmd->add_option("from", moved.from, "the earlier state (.sample)")->required();
   displacements_cmd->add_option("to", moved.to, "the later state (.sample)")->required();
   displacements_cmd->add_option("--out", moved.out, "result folder")->capture_default_str();
-  displacements_cmd->add_option("--bin", moved.bin_width, "bin width of C(r) [length] (0: half the mean diameter)");
-  displacements_cmd->add_option("--max-r", moved.max_distance, "largest distance of C(r) [length] (0: half the cell)");
+  displacements_cmd->add_option("--bin", moved.bin_width, "bin width of C(r) [length] (0: half the mean diameter)")
+      ->check(non_negative);
+  displacements_cmd->add_option("--max-r", moved.max_distance, "largest distance of C(r) [length] (0: half the cell)")
+      ->check(non_negative);
   // Ensembles and their statistics (docs/usage.md "Ensembles and statistics", docs/cli.md).
   cli::EnsembleArgs ensemble;
-  auto add_statistics_options = [](CLI::App* cmd, cli::StatisticsArgs& a) {
+  auto add_statistics_options = [&](CLI::App* cmd, cli::StatisticsArgs& a) {
     cmd->add_option("--grid", a.grid, "column of curve.csv the curves are resampled on (eps_1, q_over_p ...)")
         ->capture_default_str();
     cmd->add_option("--grid-from", a.grid_from, "first grid value (default: the smallest first value of the curves)");
     cmd->add_option("--grid-to", a.grid_to, "last grid value (default: the largest value the curves reach)");
-    cmd->add_option("--grid-step", a.grid_step, "grid step (0: 200 intervals)")->capture_default_str();
+    cmd->add_option("--grid-step", a.grid_step, "grid step (0: 200 intervals)")
+        ->check(non_negative)
+        ->capture_default_str();
     cmd->add_option("--fluctuation-max", a.fluctuation_max,
                     "fluctuations.json: standard deviations averaged over 0 <= eps_1 <= this")
+        ->check(positive)
         ->capture_default_str();
   };
   auto* ensemble_cmd = app.add_subcommand("ensemble", "prepare and test K samples of one experiment (seeds from sample.seed), "
                                                       "in parallel processes and under mpirun; statistics at the end");
   ensemble_cmd->add_option("experiment", ensemble.experiment, "experiment file (TOML; the embedded default if none)");
-  ensemble_cmd->add_option("--samples", ensemble.samples, "number of samples K")->required();
+  ensemble_cmd->add_option("--samples", ensemble.samples, "number of samples K")->check(positive)->required();
   ensemble_cmd->add_option("--out", ensemble.out, "ensemble folder")->required();
   ensemble_cmd->add_option("--jobs", ensemble.jobs, "samples run at once on this machine (0: its cores; 1 per rank under mpirun)")
+      ->check(non_negative)
       ->capture_default_str();
   ensemble_cmd->add_option("--set", ensemble.sets, "override a key of every sample: --set section.key=value (repeatable)")
       ->expected(1)
@@ -90,7 +121,9 @@ int main(int argc, char** argv) {
   reproduce_cmd->add_option("--scale", reproduce.scale, "smoke (seconds, tests), quick (minutes), paper (the study's sizes)")
       ->capture_default_str();
   reproduce_cmd->add_option("--out", reproduce.out, "results folder (default results/SCALE)");
-  reproduce_cmd->add_option("--jobs", reproduce.jobs, "samples at once (0: the cores)")->capture_default_str();
+  reproduce_cmd->add_option("--jobs", reproduce.jobs, "samples at once (0: the cores)")
+      ->check(non_negative)
+      ->capture_default_str();
   reproduce_cmd->add_option("--plan", reproduce.plan, "plan file (default: studies/reproduce.toml of the source tree)");
   reproduce_cmd->add_flag("--list", reproduce.list, "print the staircase ensemble commands of the scale, run nothing");
 
@@ -116,6 +149,9 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "staircase: error: %s\n", e.what());
     return 2;
+  } catch (const dynamics::StateBlowUp& e) {
+    std::fprintf(stderr, "staircase: the run ended: %s\n", e.what());
+    return 3;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "staircase: internal error: %s\n", e.what());
     return 1;

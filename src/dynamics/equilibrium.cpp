@@ -4,8 +4,11 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
+#include "staircase/dynamics/state_guard.hpp"
 
 namespace staircase::dynamics {
 
@@ -18,14 +21,23 @@ EquilibriumReport check_equilibrium(System<D>& s, const EquilibriumCriterion& c)
   const double torque_unit = force_unit * a;
   EquilibriumReport r;
   for (std::size_t g = 0; g < p.size(); ++g) {
-    r.max_force = std::max(r.max_force, p.force(g).norm() / force_unit);
-    r.max_torque = std::max(r.max_torque, p.net_torque(g).norm() / torque_unit);
+    const double force = p.force(g).norm() / force_unit, torque = p.net_torque(g).norm() / torque_unit;
+    // std::max would pass a NaN over: the watchdog stops the run on it instead.
+    if (!std::isfinite(force) || !std::isfinite(torque))
+      report_blown_grain(s, static_cast<std::uint32_t>(g), std::isfinite(force) ? "a torque that is not finite"
+                                                                               : "a force that is not finite");
+    r.max_force = std::max(r.max_force, force);
+    r.max_torque = std::max(r.max_torque, torque);
   }
   const Vec<D> sigma = axis_stress(s);
+  r.kinetic_energy = grain_kinetic_energy(s);
+  if (!sigma.allFinite() || !std::isfinite(r.kinetic_energy))
+    throw StateBlowUp(fmt::format("the state blew up at step {}: {} is not finite", s.steps,
+                                  sigma.allFinite() ? "the kinetic energy" : "the stress on the boundaries"),
+                      s.steps);
   for (int k = 0; k < D; ++k)
     if (s.cell.driver[k].control == geometry::AxisControl::stress)
       r.stress_error = std::max(r.stress_error, std::abs(sigma[k] - s.cell.driver[k].target_stress) / c.reference_pressure);
-  r.kinetic_energy = grain_kinetic_energy(s);
   const double ke_per_grain = p.size() ? r.kinetic_energy / static_cast<double>(p.size()) / (torque_unit) : 0.0;
   r.satisfied = r.max_force < c.tolerance && r.max_torque < c.tolerance && r.stress_error < c.tolerance &&
                 ke_per_grain < c.kinetic_energy_per_grain;

@@ -5,7 +5,10 @@
 #include <limits>
 #include <numbers>
 
+#include <fmt/format.h>
+
 #include "staircase/dynamics/forces.hpp"
+#include "staircase/dynamics/state_guard.hpp"
 
 namespace staircase::dynamics {
 namespace {
@@ -180,7 +183,16 @@ void step(System<D>& s) {
   s.time += dt;
   ++s.steps;
 
-  const double closure = s.neighbors.update(s.particles, cell, s.pairs, s.wall_contacts);
+  guard_cell(s);
+  double closure = 0.0;
+  try {
+    closure = s.neighbors.update(s.particles, cell, s.pairs, s.wall_contacts);
+  } catch (const neighbor::RunawayMotion& e) {
+    report_blown_grain(s, e.grain,
+                       std::isfinite(e.moved)
+                           ? fmt::format("moved by {:.4g} since the last neighbour build, more than the cell", e.moved)
+                           : std::string("a position that is not finite"));
+  }
   compute_forces(s, closure);
   const Vec<D> stress_after = stress_on_axes<D>(s, need);
 
@@ -211,7 +223,7 @@ double shortest_contact_period(const System<D>& s, double overlap) {
   std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(take), order.end(),
                     [&](std::size_t a, std::size_t b) { return p.mass[a] < p.mass[b]; });
   const std::size_t a = order[0], b = order[take - 1];
-  const double m_eff = take == 2 ? p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]) : p.mass[a];
+  const double m_eff = take == 2 ? p.mass[a] * (p.mass[b] / (p.mass[a] + p.mass[b])) : p.mass[a];  // no m^2 overflow
   const double r_eff = take == 2 ? p.radius[a] * p.radius[b] / (p.radius[a] + p.radius[b]) : p.radius[a];
   const double k_n =
       std::visit([&](const auto& law) { return law.normal(overlap, r_eff).normal_stiffness; }, s.contact.elastic);

@@ -184,7 +184,7 @@ RelaxationOutcome relax_by_cell_steps(System<D>& s, const CompressionDef& def, c
     relax.fire = def.fire;
     relax.criterion = criterion;
     relax.criterion.tolerance = inner;
-    relax.max_steps = std::max(def.check_interval, budget - (s.steps - first_step));
+    relax.max_steps = std::max(1LL, budget - (s.steps - first_step));
     relax.check_interval = def.check_interval;
     const RelaxationOutcome relaxed = relax_to_equilibrium<D>(s, relax, observer);
     out.steps = s.steps - first_step;
@@ -336,7 +336,8 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
     double mean_stress_sum = 0.0;
     const double volume_before = s.cell.volume();
     const double time_before = s.time;
-    for (long long k = 0; k < def.check_interval; ++k) {
+    const long long chunk = std::clamp(def.max_steps - (s.steps - first_step), 1LL, def.check_interval);
+    for (long long k = 0; k < chunk; ++k) {
       step(s);
       const Vec<D> sigma = contact_stress_on_axes(s);
       smoothed += kServoSmoothing * (sigma - smoothed);
@@ -346,7 +347,7 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
     }
     const double volume_rate = std::abs(std::log(s.cell.volume() / volume_before)) / (s.time - time_before);
     if (contacts_per_grain(s) >= D &&
-        mean_stress_sum >= kHandOver * def.pressure * static_cast<double>(def.check_interval) &&
+        mean_stress_sum >= kHandOver * def.pressure * static_cast<double>(chunk) &&
         volume_rate <= kSettledRate * D * def.strain_rate) {
       // Hand over to stress control at the current wall velocity: no jolt. The driven wall's
       // kinetic energy becomes the boundary's own: booked as work of the driver.
@@ -367,7 +368,7 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
   // Stage 2: relaxation at the target pressure, with what is left of the budget.
   if (def.pressure_control == PressureControl::cell_steps) {
     const RelaxationOutcome relaxed = relax_by_cell_steps<D>(
-        s, def, criterion, std::max(def.check_interval, def.max_steps - out.steps),
+        s, def, criterion, std::max(1LL, def.max_steps - out.steps),
         [&](System<D>& sys, const EquilibriumReport& r) {
           if (observer) observer(sys, "cell_steps", r);
         });
@@ -386,7 +387,7 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
   relax.method = def.relaxation;
   relax.fire = def.fire;
   relax.criterion = criterion;
-  relax.max_steps = std::max(def.check_interval, def.max_steps - out.steps);
+  relax.max_steps = std::max(1LL, def.max_steps - out.steps);
   relax.check_interval = def.check_interval;
   const RelaxationOutcome relaxed = relax_to_equilibrium<D>(s, relax, [&](System<D>& sys, const EquilibriumReport& r) {
     if (observer) observer(sys, "stress_driven", r);

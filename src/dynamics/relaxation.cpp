@@ -25,7 +25,9 @@ RelaxationOutcome relax_to_equilibrium(System<D>& s, const RelaxationDef& def, c
   FireRelaxation<D> fire(s, def.fire);
   const long long first_step = s.steps;
   while (true) {
-    for (long long k = 0; k < def.check_interval; ++k) {
+    // The last check comes at the budget exactly, however long the check interval.
+    const long long chunk = std::clamp(def.max_steps - (s.steps - first_step), 1LL, def.check_interval);
+    for (long long k = 0; k < chunk; ++k) {
       if (def.method == Relaxation::fire) fire.step();
       else step(s);
       if (k % kKineticSamplingSteps == 0) out.peak_kinetic_energy = std::max(out.peak_kinetic_energy, grain_kinetic_energy(s));

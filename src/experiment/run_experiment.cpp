@@ -16,6 +16,7 @@
 #include "staircase/analysis/state_measures.hpp"
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
+#include "staircase/dynamics/state_guard.hpp"
 #include "staircase/experiment/checkpoint.hpp"
 #include "staircase/experiment/convergence_estimate.hpp"
 #include "staircase/experiment/curve_table.hpp"
@@ -82,6 +83,15 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
       throw io::InputError(fmt::format("test.kind = \"set_pressure\": the sample carries no pressure (mean stress {:.3g}): "
                                        "it must be a packing, e.g. one saved by test.kind = \"compress\"", pressure_before));
   }
+  if (kind == "triaxial_src" && c.real("test.strain_rate") > 0.0) {
+    // The inertial number of a rate given directly, checked as test.inertial_number is.
+    const double rate = c.real("test.strain_rate"), m = io::mean_grain_mass(s), a = io::largest_diameter(s);
+    const double inertial = rate / (D == 2 ? std::sqrt(c.real("sample.pressure") / m)
+                                           : std::sqrt(a * c.real("sample.pressure") / m));
+    if (!(inertial <= io::kMaxTestInertialNumber))
+      throw io::InputError(fmt::format("key 'test.strain_rate' = {:.3g} is an inertial number of {:.3g}, beyond the {} "
+                                       "of a quasistatic test", rate, inertial, io::kMaxTestInertialNumber));
+  }
   prepare_output(c, out, resume != nullptr);
   const double pressure = c.real("sample.pressure");
   dynamics::EquilibriumCriterion criterion;
@@ -109,228 +119,245 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
   nlohmann::json summary_extra = nlohmann::json::object();
   s.cell.h_start = s.cell.h;
 
-  if (kind == "measure") {
-    dynamics::prepare(s);
-    snapshot(s);
-  } else if (kind == "compress" || kind == "set_pressure") {
-    has_curve = true;
-    const prep::ProtocolDef& def = *protocol;
-    ConvergenceEstimate estimate;
-    const auto observer = [&](dynamics::System<D>& sys, std::string_view stage, const dynamics::EquilibriumReport& r) {
-      curve.add(sys, analysis::measure_state(sys, criterion), std::string(stage));
-      curve.flush_if_stale();
-      const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-      progress.update(progress_text(sys, std::string(stage), r, criterion.tolerance, 0, 0, seconds, &estimate));
-      if (vtk_interval > 0 && sys.steps >= next_vtk) {
-        snapshot(sys);
-        next_vtk += vtk_interval;
-      }
-    };
-    dynamics::prepare(s);
-    snapshot(s);
-    prep::ProtocolOutcome outcome;
-    if (kind == "compress") {
-      outcome = prep::run_protocol<D>(s, def, observer);
-      state = std::string(prep::to_string(def.state));
-    } else {
-      outcome = prep::change_pressure<D>(s, pressure_before, def, observer);
-    }
-    // The state as saved: friction set, boundaries at rest.
-    curve.add(s, analysis::measure_state(s, criterion), "final");
-    complete = outcome.converged;
-    reason = outcome.reason;
-  } else if (loading_test) {
-    has_curve = true;
-    nlohmann::json preparation;
-    if (resume) {
-      preparation = resume->preparation;  // done before the checkpoint, and prepared.sample saved then
-    } else if (protocol) {
-      // A generated gas: prepare the sample first (its stages are not rows of the test's curve).
-      // Its progress shows as "preparation:STAGE" (the rows are not recorded).
-      ConvergenceEstimate preparation_estimate;
-      const auto show = [&](dynamics::System<D>& sys, std::string_view stage, const dynamics::EquilibriumReport& r) {
-        const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-        progress.update(progress_text(sys, "preparation:" + std::string(stage), r, criterion.tolerance, 0, 0, seconds,
-                                      &preparation_estimate));
-      };
-      const PreparationRecord prepared = prepare_for_test<D>(c, s, *protocol, out, show);
-      preparation = prepared.summary;
-      if (!prepared.converged) {
-        complete = false;
-        reason = prepared.reason;
-      }
-    }
-    if (complete) {
-      if (resume) {
-        // The state of the checkpoint, its frozen contact set, its rows and snapshots.
-        s = io::parse_sample<D>(resume->sample, (out / kCheckpointFileName).string());
-        if (resume->frozen) s.neighbors.freeze_on(resume->frozen_pairs, resume->frozen_walls);
-        io::resume(s);
-        curve.restore(resume->curve);
-        if (vtk) vtk.emplace(out / "vtk", "snapshots", resume->vtk_times);
-        next_vtk = resume->next_vtk;
-        last_vtk_step = resume->last_vtk_step;
-        summary_extra["resumed_from_step"] = resume->steps;
-        state_columns.restore(resume->runner.at("state_columns"));
-      } else {
-        // The test: strains from here, its own damping, and NCC if asked.
-        s.cell.h_start = s.cell.h;
-        s.contact.damping_ratio = c.real("test.damping");
-        s.energy = {};
-        dynamics::prepare(s);
-        if (c.boolean("test.ncc")) {
-          s.neighbors.freeze(s.pairs, s.wall_contacts);
-          dynamics::prepare(s);  // the rebuild that drops every other candidate
-        }
-        state_columns.start(s);
-        snapshot(s);
-      }
-      // Checkpoints (output.checkpoint_interval): at the first checkpoint point (end of a SIC
-      // increment, SRC row) once that many steps have passed since the last one; deterministic, so
-      // that a resumed run takes the same checkpoints (each rebuilds the neighbour list) as the
-      // run it continues.
-      const long long checkpoint_interval = c.integer("output.checkpoint_interval");
-      long long last_checkpoint = resume ? resume->steps : s.steps;
-      const auto maybe_checkpoint = [&](dynamics::System<D>& sys, nlohmann::json runner) {
-        if (checkpoint_interval <= 0 || sys.steps - last_checkpoint < checkpoint_interval) return;
-        Checkpoint point;
-        point.test = kind;
-        point.config = c.resolved_toml();
-        point.steps = sys.steps;
-        point.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-        point.runner = std::move(runner);
-        point.runner["state_columns"] = state_columns.save();
-        point.frozen = sys.neighbors.frozen();
-        if (point.frozen) {
-          point.frozen_pairs = sys.neighbors.frozen_pairs();
-          point.frozen_walls = sys.neighbors.frozen_walls();
-        }
-        if (vtk) point.vtk_times = vtk->times();
-        point.next_vtk = next_vtk;
-        point.last_vtk_step = last_vtk_step;
-        point.preparation = preparation;
-        point.curve = curve.text();
-        sys.neighbors.rebuild(sys.particles, sys.cell, sys.pairs, sys.wall_contacts);  // as io::checkpoint
-        point.sample = io::format_sample(sys);
-        curve.flush();  // the rows on disk at least those of the checkpoint
-        write_checkpoint(out, point);
-        last_checkpoint = sys.steps;
-      };
-      const auto record = [&](dynamics::System<D>& sys, const std::string& stage, const RowHistory& history,
-                              double shown) {
-        const auto m = analysis::measure_state(sys, criterion);
-        curve.add(sys, m, stage, history, state_columns.values(sys, m));
+  // A state that blows up ends the run at once: its rows so far and the reason are kept, nothing
+  // measured on the blown state is written.
+  std::optional<dynamics::StateBlowUp> blown;
+  try {
+    if (kind == "measure") {
+      dynamics::prepare(s);
+      snapshot(s);
+    } else if (kind == "compress" || kind == "set_pressure") {
+      has_curve = true;
+      const prep::ProtocolDef& def = *protocol;
+      ConvergenceEstimate estimate;
+      const auto observer = [&](dynamics::System<D>& sys, std::string_view stage, const dynamics::EquilibriumReport& r) {
+        curve.add(sys, analysis::measure_state(sys, criterion), std::string(stage));
         curve.flush_if_stale();
         const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-        progress.update(fmt::format("{} | {}", progress_text(sys, stage, m.equilibrium, criterion.tolerance, 0, 0, seconds),
-                                    kind == "biaxial_sic" ? fmt::format("q/P {:.4f}", shown) : fmt::format("eps_1 {:.5f}", shown)));
+        progress.update(progress_text(sys, std::string(stage), r, criterion.tolerance, 0, 0, seconds, &estimate));
         if (vtk_interval > 0 && sys.steps >= next_vtk) {
           snapshot(sys);
           next_vtk += vtk_interval;
         }
       };
-      if (kind == "biaxial_sic") {
-        loading::SicDef def;
-        def.pressure = pressure;
-        def.dq = c.real("test.dq_over_p") * pressure;
-        def.max_q = c.real("test.max_q_over_p") * pressure;
-        def.max_axial_strain = c.real("test.sic_max_axial_strain");
-        for (double u : unload_at) def.unload_at.push_back(u * pressure);
-        def.unload_by = c.real("test.unload_by") * pressure;
-        def.relaxation.method = c.text("test.relaxation") == "fire" ? dynamics::Relaxation::fire : dynamics::Relaxation::dynamics;
-        def.relaxation.fire.max_time_step_factor = c.real("test.fire_time_step_factor");
-        def.relaxation.criterion = criterion;
-        def.relaxation.max_steps = c.integer("test.max_steps");
-        def.relaxation.check_interval = c.integer("test.check_interval");
-        loading::SicProgress sic_resume;
-        if (resume) sic_resume.increment = resume->runner.at("increment").get<int>();
-        const auto outcome = loading::run_sic_test<D>(
-            s, def, [&](dynamics::System<D>& sys, const loading::SicPoint& point, const dynamics::EquilibriumReport&) {
-              record(sys, point.unloading ? "unloading" : "loading", {point.peak_kinetic_energy, point.relaxation_steps},
-                     point.q / pressure);
-            },
-            {},
-            [&](dynamics::System<D>& sys, const loading::SicProgress& at) {
-              maybe_checkpoint(sys, {{"increment", at.increment}});
-            },
-            resume ? &sic_resume : nullptr);
-        complete = outcome.complete;
-        reason = outcome.reason;
-        summary_extra["increments"] = outcome.increments;
-        summary_extra["last_equilibrium_q_over_p"] = outcome.last_equilibrium_q / pressure;
-        // Where regime I ends in the DEM: the arbiter of the SEM's q1 on the same sample.
-        const auto stair = analysis::first_stair_of_curve(curve.text(), c.real("test.stair_ratio"));
-        summary_extra["first_stair_q_over_p"] = stair.found ? nlohmann::json(stair.q) : nlohmann::json(nullptr);
-        summary_extra["before_first_stair_q_over_p"] = stair.found ? nlohmann::json(stair.q_before) : nlohmann::json(nullptr);
-        summary_extra["first_stair_step_ratio"] =
-            stair.found ? nlohmann::json(stair.strain_step / stair.typical_step) : nlohmann::json(nullptr);
+      dynamics::prepare(s);
+      snapshot(s);
+      prep::ProtocolOutcome outcome;
+      if (kind == "compress") {
+        outcome = prep::run_protocol<D>(s, def, observer);
+        state = std::string(prep::to_string(def.state));
       } else {
-        loading::SrcDef def;
-        def.pressure = pressure;
-        def.strain_rate = c.real("test.strain_rate");
-        if (def.strain_rate == 0.0) {
-          const double m = io::mean_grain_mass(s);
-          const double a = io::largest_diameter(s);
-          def.strain_rate = c.real("test.inertial_number") * (D == 2 ? std::sqrt(pressure / m) : std::sqrt(a * pressure / m));
+        outcome = prep::change_pressure<D>(s, pressure_before, def, observer);
+      }
+      // The state as saved: friction set, boundaries at rest.
+      curve.add(s, analysis::measure_state(s, criterion), "final");
+      complete = outcome.converged;
+      reason = outcome.reason;
+    } else if (loading_test) {
+      has_curve = true;
+      nlohmann::json preparation;
+      if (resume) {
+        preparation = resume->preparation;  // done before the checkpoint, and prepared.sample saved then
+      } else if (protocol) {
+        // A generated gas: prepare the sample first (its stages are not rows of the test's curve).
+        // Its progress shows as "preparation:STAGE" (the rows are not recorded).
+        ConvergenceEstimate preparation_estimate;
+        const auto show = [&](dynamics::System<D>& sys, std::string_view stage, const dynamics::EquilibriumReport& r) {
+          const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+          progress.update(progress_text(sys, "preparation:" + std::string(stage), r, criterion.tolerance, 0, 0, seconds,
+                                        &preparation_estimate));
+        };
+        const PreparationRecord prepared = prepare_for_test<D>(c, s, *protocol, out, show);
+        preparation = prepared.summary;
+        if (!prepared.converged) {
+          complete = false;
+          reason = prepared.reason;
         }
-        def.max_axial_strain = c.real("test.max_axial_strain");
-        def.record_interval = c.real("test.record_interval");
-        def.unload_at = unload_at;
-        def.unload_by = c.real("test.unload_by");
-        def.criterion = criterion;
-        loading::SrcProgress src_resume;
-        if (resume) {  // the boundary inertia is the checkpoint's
-          src_resume.last_recorded = parse_exact_double(resume->runner.at("last_recorded"), "runner.last_recorded");
-          src_resume.next_unload = resume->runner.at("next_unload").get<std::size_t>();
-          src_resume.unloading = resume->runner.at("unloading").get<bool>();
-          src_resume.reverse_at = parse_exact_double(resume->runner.at("reverse_at"), "runner.reverse_at");
+      }
+      if (complete) {
+        if (resume) {
+          // The state of the checkpoint, its frozen contact set, its rows and snapshots.
+          s = io::parse_sample<D>(resume->sample, (out / kCheckpointFileName).string());
+          if (resume->frozen) s.neighbors.freeze_on(resume->frozen_pairs, resume->frozen_walls);
+          io::resume(s);
+          curve.restore(resume->curve);
+          if (vtk) vtk.emplace(out / "vtk", "snapshots", resume->vtk_times);
+          next_vtk = resume->next_vtk;
+          last_vtk_step = resume->last_vtk_step;
+          summary_extra["resumed_from_step"] = resume->steps;
+          state_columns.restore(resume->runner.at("state_columns"));
         } else {
-          io::set_boundary_inertia(s, c.real("test.boundary_mass_factor"), c.real("test.boundary_damping_ratio"), pressure);
+          // The test: strains from here, its own damping, and NCC if asked.
+          s.cell.h_start = s.cell.h;
+          s.contact.damping_ratio = c.real("test.damping");
+          s.energy = {};
+          dynamics::prepare(s);
+          if (c.boolean("test.ncc")) {
+            s.neighbors.freeze(s.pairs, s.wall_contacts);
+            dynamics::prepare(s);  // the rebuild that drops every other candidate
+          }
+          state_columns.start(s);
+          snapshot(s);
         }
-        const auto outcome = loading::run_src_test<D>(
-            s, def,
-            [&](dynamics::System<D>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
-              record(sys, point.unloading ? "unloading" : "loading", {point.peak_kinetic_energy, point.steps},
-                     point.axial_strain);
-            },
-            [&](dynamics::System<D>& sys, const loading::SrcProgress& at) {
-              maybe_checkpoint(sys, {{"last_recorded", exact_double(at.last_recorded)},
-                                     {"next_unload", at.next_unload},
-                                     {"unloading", at.unloading},
-                                     {"reverse_at", exact_double(at.reverse_at)}});
-            },
-            resume ? &src_resume : nullptr);
-        complete = outcome.complete;
-        reason = outcome.reason;
-        summary_extra["strain_rate"] = def.strain_rate;
+        // Checkpoints (output.checkpoint_interval): at the first checkpoint point (end of a SIC
+        // increment, SRC row) once that many steps have passed since the last one; deterministic, so
+        // that a resumed run takes the same checkpoints (each rebuilds the neighbour list) as the
+        // run it continues.
+        const long long checkpoint_interval = c.integer("output.checkpoint_interval");
+        long long last_checkpoint = resume ? resume->steps : s.steps;
+        const auto maybe_checkpoint = [&](dynamics::System<D>& sys, nlohmann::json runner) {
+          if (checkpoint_interval <= 0 || sys.steps - last_checkpoint < checkpoint_interval) return;
+          Checkpoint point;
+          point.test = kind;
+          point.config = c.resolved_toml();
+          point.steps = sys.steps;
+          point.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+          point.runner = std::move(runner);
+          point.runner["state_columns"] = state_columns.save();
+          point.frozen = sys.neighbors.frozen();
+          if (point.frozen) {
+            point.frozen_pairs = sys.neighbors.frozen_pairs();
+            point.frozen_walls = sys.neighbors.frozen_walls();
+          }
+          if (vtk) point.vtk_times = vtk->times();
+          point.next_vtk = next_vtk;
+          point.last_vtk_step = last_vtk_step;
+          point.preparation = preparation;
+          point.curve = curve.text();
+          sys.neighbors.rebuild(sys.particles, sys.cell, sys.pairs, sys.wall_contacts);  // as io::checkpoint
+          point.sample = io::format_sample(sys);
+          curve.flush();  // the rows on disk at least those of the checkpoint
+          write_checkpoint(out, point);
+          last_checkpoint = sys.steps;
+        };
+        const auto record = [&](dynamics::System<D>& sys, const std::string& stage, const RowHistory& history,
+                                double shown) {
+          const auto m = analysis::measure_state(sys, criterion);
+          curve.add(sys, m, stage, history, state_columns.values(sys, m));
+          curve.flush_if_stale();
+          const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+          progress.update(fmt::format("{} | {}", progress_text(sys, stage, m.equilibrium, criterion.tolerance, 0, 0, seconds),
+                                      kind == "biaxial_sic" ? fmt::format("q/P {:.4f}", shown) : fmt::format("eps_1 {:.5f}", shown)));
+          if (vtk_interval > 0 && sys.steps >= next_vtk) {
+            snapshot(sys);
+            next_vtk += vtk_interval;
+          }
+        };
+        if (kind == "biaxial_sic") {
+          loading::SicDef def;
+          def.pressure = pressure;
+          def.dq = c.real("test.dq_over_p") * pressure;
+          def.max_q = c.real("test.max_q_over_p") * pressure;
+          def.max_axial_strain = c.real("test.sic_max_axial_strain");
+          for (double u : unload_at) def.unload_at.push_back(u * pressure);
+          def.unload_by = c.real("test.unload_by") * pressure;
+          def.relaxation.method = c.text("test.relaxation") == "fire" ? dynamics::Relaxation::fire : dynamics::Relaxation::dynamics;
+          def.relaxation.fire.max_time_step_factor = c.real("test.fire_time_step_factor");
+          def.relaxation.criterion = criterion;
+          def.relaxation.max_steps = c.integer("test.max_steps");
+          def.relaxation.check_interval = c.integer("test.check_interval");
+          loading::SicProgress sic_resume;
+          if (resume) sic_resume.increment = resume->runner.at("increment").get<int>();
+          const auto outcome = loading::run_sic_test<D>(
+              s, def, [&](dynamics::System<D>& sys, const loading::SicPoint& point, const dynamics::EquilibriumReport&) {
+                record(sys, point.unloading ? "unloading" : "loading", {point.peak_kinetic_energy, point.relaxation_steps},
+                       point.q / pressure);
+              },
+              {},
+              [&](dynamics::System<D>& sys, const loading::SicProgress& at) {
+                maybe_checkpoint(sys, {{"increment", at.increment}});
+              },
+              resume ? &sic_resume : nullptr);
+          complete = outcome.complete;
+          reason = outcome.reason;
+          summary_extra["increments"] = outcome.increments;
+          summary_extra["last_equilibrium_q_over_p"] = outcome.last_equilibrium_q / pressure;
+          // Where regime I ends in the DEM: the arbiter of the SEM's q1 on the same sample.
+          const auto stair = analysis::first_stair_of_curve(curve.text(), c.real("test.stair_ratio"));
+          summary_extra["first_stair_q_over_p"] = stair.found ? nlohmann::json(stair.q) : nlohmann::json(nullptr);
+          summary_extra["before_first_stair_q_over_p"] = stair.found ? nlohmann::json(stair.q_before) : nlohmann::json(nullptr);
+          summary_extra["first_stair_step_ratio"] =
+              stair.found ? nlohmann::json(stair.strain_step / stair.typical_step) : nlohmann::json(nullptr);
+        } else {
+          loading::SrcDef def;
+          def.pressure = pressure;
+          def.strain_rate = c.real("test.strain_rate");
+          if (def.strain_rate == 0.0) {
+            const double m = io::mean_grain_mass(s);
+            const double a = io::largest_diameter(s);
+            def.strain_rate = c.real("test.inertial_number") * (D == 2 ? std::sqrt(pressure / m) : std::sqrt(a * pressure / m));
+          }
+          def.max_axial_strain = c.real("test.max_axial_strain");
+          def.record_interval = c.real("test.record_interval");
+          def.unload_at = unload_at;
+          def.unload_by = c.real("test.unload_by");
+          def.criterion = criterion;
+          loading::SrcProgress src_resume;
+          if (resume) {  // the boundary inertia is the checkpoint's
+            src_resume.last_recorded = parse_exact_double(resume->runner.at("last_recorded"), "runner.last_recorded");
+            src_resume.next_unload = resume->runner.at("next_unload").get<std::size_t>();
+            src_resume.unloading = resume->runner.at("unloading").get<bool>();
+            src_resume.reverse_at = parse_exact_double(resume->runner.at("reverse_at"), "runner.reverse_at");
+          } else {
+            io::set_boundary_inertia(s, c.real("test.boundary_mass_factor"), c.real("test.boundary_damping_ratio"), pressure);
+          }
+          const auto outcome = loading::run_src_test<D>(
+              s, def,
+              [&](dynamics::System<D>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
+                record(sys, point.unloading ? "unloading" : "loading", {point.peak_kinetic_energy, point.steps},
+                       point.axial_strain);
+              },
+              [&](dynamics::System<D>& sys, const loading::SrcProgress& at) {
+                maybe_checkpoint(sys, {{"last_recorded", exact_double(at.last_recorded)},
+                                       {"next_unload", at.next_unload},
+                                       {"unloading", at.unloading},
+                                       {"reverse_at", exact_double(at.reverse_at)}});
+              },
+              resume ? &src_resume : nullptr);
+          complete = outcome.complete;
+          reason = outcome.reason;
+          summary_extra["strain_rate"] = def.strain_rate;
+        }
       }
-    }
-    if (!preparation.is_null()) summary_extra["preparation"] = preparation;
-  } else if (kind == "run") {
-    has_curve = true;
-    for (int k = 0; k < D; ++k) {
-      s.cell.driver[k].control = geometry::AxisControl::strain_rate;
-      s.cell.driver[k].strain_rate = 0.0;
-    }
-    dynamics::prepare(s);
-    snapshot(s);
-    const long long total = c.integer("test.steps");
-    const long long every = c.integer("test.check_interval");
-    curve.add(s, analysis::measure_state(s, criterion), "run");
-    for (long long k = 1; k <= total; ++k) {
-      dynamics::step(s);
-      if (k % every == 0 || k == total) {
-        const auto m = analysis::measure_state(s, criterion);
-        curve.add(s, m, "run");
-        curve.flush_if_stale();
-        const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-        progress.update(progress_text(s, "run", m.equilibrium, criterion.tolerance, total, k, seconds));
+      if (!preparation.is_null()) summary_extra["preparation"] = preparation;
+    } else if (kind == "run") {
+      has_curve = true;
+      for (int k = 0; k < D; ++k) {
+        s.cell.driver[k].control = geometry::AxisControl::strain_rate;
+        s.cell.driver[k].strain_rate = 0.0;
       }
-      if (vtk_interval > 0 && k % vtk_interval == 0) snapshot(s);
+      dynamics::prepare(s);
+      snapshot(s);
+      const long long total = c.integer("test.steps");
+      const long long every = c.integer("test.check_interval");
+      curve.add(s, analysis::measure_state(s, criterion), "run");
+      for (long long k = 1; k <= total; ++k) {
+        dynamics::step(s);
+        if (k % every == 0 || k == total) {
+          const auto m = analysis::measure_state(s, criterion);
+          curve.add(s, m, "run");
+          curve.flush_if_stale();
+          const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+          progress.update(progress_text(s, "run", m.equilibrium, criterion.tolerance, total, k, seconds));
+        }
+        if (vtk_interval > 0 && k % vtk_interval == 0) snapshot(s);
+      }
+      reason = "steps done";
     }
-    reason = "steps done";
+  } catch (const dynamics::StateBlowUp& e) {
+    blown = e;
   }
   progress.finish();
+  if (blown) {
+    if (has_curve) curve.flush();
+    nlohmann::json summary = {{"test", kind}, {"complete", false}, {"reason", blown->what()},
+                              {"blown_up_at_step", blown->step()}};
+    summary["wall_seconds"] = std::chrono::duration<double>(Clock::now() - start).count();
+    io::write_json_file(out / "summary.json", summary);
+    std::error_code ec;
+    std::filesystem::remove(checkpoint_path(out), ec);  // it would blow up again
+    return kRunIncomplete;
+  }
 
   const auto measures = analysis::measure_state(s, criterion);
   snapshot(s);

@@ -1,7 +1,10 @@
 #include "staircase/io/config.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -116,10 +119,20 @@ void check_range(const KeyInfo& info, const ConfigValue& v, const std::string& w
     return;
   } else return;
   if (!std::isfinite(x)) throw InputError(fmt::format("{}: key '{}' = {} must be finite", where, info.key, x));
+  if (std::holds_alternative<double>(v) && x != 0.0 && !(std::abs(x) >= kMinRealMagnitude && std::abs(x) <= kMaxRealMagnitude))
+    throw InputError(fmt::format("{}: key '{}' = {} lies outside the magnitudes [{:g}, {:g}] of a physical quantity in "
+                                 "any unit system (products of such values overflow)",
+                                 where, info.key, show(v), kMinRealMagnitude, kMaxRealMagnitude));
   if (info.positive && !(x > 0.0))
     throw InputError(fmt::format("{}: key '{}' = {} must be positive", where, info.key, show(v)));
   if (info.non_negative && !(x >= 0.0))
     throw InputError(fmt::format("{}: key '{}' = {} must not be negative", where, info.key, show(v)));
+}
+
+// 0 where the system does not say.
+double physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
 }
 
 }  // namespace
@@ -173,6 +186,10 @@ Config Config::parse(const std::string& toml_text, const std::string& origin, co
 }
 
 Config Config::from_file(const std::string& path, const std::vector<std::string>& overrides) {
+  // A folder opens as an empty stream on Linux: it would run the defaults.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(fmt::format("{}: is a folder, not an experiment file", path));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot open the experiment file", path));
   std::ostringstream text;
@@ -227,7 +244,24 @@ void Config::validate() const {
                                    "(with the unloading branches), more than the {:.0f} a SIC test may take",
                                    dq, increments, kMaxSicIncrements));
   }
+  if (const double inertial = real("test.inertial_number"); inertial > kMaxTestInertialNumber)
+    throw InputError(fmt::format("key 'test.inertial_number' = {:.3g} exceeds {}: a triaxial_src test that fast is a "
+                                 "dense flow, not a quasistatic test", inertial, kMaxTestInertialNumber));
+  if (const double inertial = real("sample.compression_inertial_number"); inertial > kMaxCompressionInertialNumber)
+    throw InputError(fmt::format("key 'sample.compression_inertial_number' = {:.3g} exceeds {}: the walls would "
+                                 "move faster than the grains can follow", inertial, kMaxCompressionInertialNumber));
+  if (text("sample.from").empty()) {
+    const auto n = static_cast<double>(integer("sample.n"));
+    const double memory = physical_memory_bytes();
+    if (n > kMaxGrains || (memory > 0.0 && n * kBytesPerGrain > memory))
+      throw InputError(fmt::format("key 'sample.n' = {}: more grains than this build runs ({:.0e} at most, and about {} "
+                                   "bytes each against the {:.3g} GB of this machine)",
+                                   integer("sample.n"), kMaxGrains, kBytesPerGrain, memory / 1e9));
+  }
   const double gas = real("sample.gas_fraction");
+  if (gas < kMinGasFraction)
+    throw InputError(fmt::format("key 'sample.gas_fraction' = {:.3g} is below {}: a gas that dilute takes a volume "
+                                 "strain of {:.0f} to compress", gas, kMinGasFraction, std::log(0.8 / gas)));
   const double limit = d == 2 ? 0.7 : 0.45;
   if (gas >= limit)
     throw InputError(fmt::format("key 'sample.gas_fraction' = {} is too dense for random placement without overlap "

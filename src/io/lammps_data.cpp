@@ -57,6 +57,7 @@ bool is_lammps_section(std::string_view content) {
 
 struct Header {
   std::int64_t atoms = -1;
+  std::size_t atoms_line = 0;
   std::int64_t atom_types = -1;
   std::array<bool, 3> box_given{};
   Vec<3> lo = Vec<3>(-0.5, -0.5, -0.5);  // LAMMPS defaults
@@ -85,6 +86,7 @@ void read_header_line(std::string_view content, LineReader& r, Header& h) {
   if (keyword == "atoms") {
     expect_numbers(1);
     h.atoms = values.integer("atom count", 0, std::numeric_limits<std::uint32_t>::max());
+    h.atoms_line = r.line_number();
   } else if (keyword == "atom types") {
     expect_numbers(1);
     h.atom_types = values.integer("atom type count", 1, std::numeric_limits<int>::max());
@@ -156,6 +158,12 @@ LammpsData parse_lammps_data(std::string_view text, const std::string& source) {
   if (!h.box_given[0] || !h.box_given[1])
     r.fail_at(header_end, "the header has no 'xlo xhi' or 'ylo yhi' line: expected the box bounds");
 
+  // An Atoms line of atom_style sphere holds seven fields: 14 characters at least. A count the file
+  // cannot hold (a typo, a truncated file) is refused before the arrays are allocated.
+  constexpr std::size_t kShortestAtomLine = 14;
+  if (static_cast<std::size_t>(h.atoms) > text.size() / kShortestAtomLine)
+    r.fail_at(h.atoms_line, fmt::format("the header announces {} atoms, more than a file of {} bytes can hold", h.atoms,
+                                      text.size()));
   LammpsData data;
   const auto n = static_cast<std::size_t>(h.atoms);
   data.atom_types = static_cast<int>(h.atom_types);

@@ -146,7 +146,8 @@ struct Counts {
 std::string_view verified_body(std::string_view text, const std::string& source) {
   LineReader first(text, source);
   std::string_view line;
-  if (!first.next(line)) first.fail_at(1, "empty file: expected the first line 'staircase-sample 1'");
+  if (!first.next(line))
+    first.fail_at(1, fmt::format("empty file: expected the first line '{} {}'", kMagic, kSampleFormatVersion));
   {
     Fields f(line, first);
     if (f.peek() != kMagic) first.fail(fmt::format("not a staircase sample: expected the first line '{} {}', found '{}'",
@@ -329,6 +330,13 @@ dynamics::System<D> parse_sample(std::string_view text, const std::string& sourc
     f.keyword("wall_contacts");
     n.wall_contacts = static_cast<std::size_t>(f.integer("wall contact count", 0, kMaxIndex));
     f.expect_end("'counts particles <N> pairs <M> wall_contacts <W>'");
+    // Every row takes two characters at least: counts that the file cannot hold (a typo, a
+    // truncated file) are refused before the arrays are allocated.
+    const double rows = static_cast<double>(n.particles) + static_cast<double>(n.pairs) +
+                        static_cast<double>(n.wall_contacts);
+    if (2.0 * rows > static_cast<double>(body.size()))
+      in.fail(fmt::format("the counts line announces {} rows, more than a file of {} bytes can hold", rows,
+                          body.size()));
   }
   s.time = in.real_line("time");
   s.time_step = in.real_line("time_step");

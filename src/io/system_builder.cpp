@@ -56,7 +56,39 @@ double largest_diameter(const dynamics::System<D>& s) {
 
 namespace {
 
-// Mass and damping of each mobile wall or cell component (theory 3: their own equations of motion).
+// Masses, inertias, boundary inertia and the contact law's deflection at P, before anything is
+// integrated: a density or a stiffness that overflows, or a law so soft that grains pass through
+// one another at P, would only show later as a NaN state.
+template <int D>
+void check_plausible_scales(const Config& c, const dynamics::System<D>& s) {
+  const auto& p = s.particles;
+  double total_mass = 0.0, total_inertia = 0.0;
+  for (std::size_t g = 0; g < p.size(); ++g) {
+    total_mass += p.mass[g];
+    total_inertia += p.inertia[g];
+  }
+  if (!(std::isfinite(total_mass) && total_mass > 0.0 && std::isfinite(total_inertia) && total_inertia > 0.0))
+    throw InputError(fmt::format("key 'sample.density' = {:.3g}: the grain masses (total {:.3g}) or moments of inertia "
+                                 "(total {:.3g}) are not finite positive numbers",
+                                 c.real("sample.density"), total_mass, total_inertia));
+  for (int a = 0; a < D; ++a)
+    if (!(std::isfinite(s.cell.driver[a].mass) && std::isfinite(s.cell.driver[a].damping)))
+      throw InputError(fmt::format("key 'boundary.mass_factor' = {:.3g}: the boundary mass {:.3g} or damping {:.3g} is "
+                                   "not finite", c.real("boundary.mass_factor"), s.cell.driver[a].mass,
+                                   s.cell.driver[a].damping));
+  const double a = largest_diameter(s);
+  const double overlap = reference_overlap(s.contact, D, c.real("sample.pressure"), a);
+  if (!(overlap <= kMaxReferenceOverlap * a)) {
+    const bool linear = c.text("contact.law") == "linear";
+    const std::string key = !linear ? "contact.young_modulus"
+                            : c.real("contact.normal_stiffness") > 0.0 ? "contact.normal_stiffness"
+                                                                        : "contact.kappa";
+    throw InputError(fmt::format("key '{}' = {:.3g}: the contact law is too soft for sample.pressure = {:.3g}: a "
+                                 "contact carrying P a^(d-1) would be deflected by {:.3g} a (at most {} a)",
+                                 key, c.real(key), c.real("sample.pressure"), overlap / a, kMaxReferenceOverlap));
+  }
+}
+
 }  // namespace
 
 template <int D>
@@ -82,12 +114,27 @@ dynamics::System<D> build_system(const Config& c) {
   // The state as a whole (grains inside the walls, cell wide enough...), before anything uses it.
   validate_system(s, from.empty() ? std::string("the generated sample") : fmt::format("sample.from = \"{}\"", from));
   set_boundary_inertia(s, c.real("boundary.mass_factor"), c.real("boundary.damping_ratio"), pressure);
-  s.time_step = c.real("integration.time_step");
-  if (s.time_step == 0.0) {
-    // Non-linear laws stiffen with overlap: take the period at three typical deflections.
-    const double h = 3.0 * reference_overlap(s.contact, D, pressure, largest_diameter(s));
-    s.time_step = c.real("integration.time_step_fraction") * dynamics::shortest_contact_period(s, h);
-  }
+  check_plausible_scales(c, s);
+  // Non-linear laws stiffen with overlap: take the period at three typical deflections.
+  const double period =
+      dynamics::shortest_contact_period(s, 3.0 * reference_overlap(s.contact, D, pressure, largest_diameter(s)));
+  if (!(std::isfinite(period) && period > 0.0))
+    throw InputError(fmt::format("key 'sample.density' = {:.3g}: with this contact law the shortest contact period is "
+                                 "{:.3g}, not a finite positive time", c.real("sample.density"), period));
+  const bool given = c.real("integration.time_step") > 0.0;
+  s.time_step = given ? c.real("integration.time_step") : c.real("integration.time_step_fraction") * period;
+  const std::string step_key = given ? "integration.time_step" : "integration.time_step_fraction";
+  if (!(s.time_step <= kMaxTimeStepFraction * period))
+    throw InputError(fmt::format("key '{}' = {:.3g}: the time step {:.3g} is {:.3g} of the shortest contact period "
+                                 "{:.3g}, beyond the {} that the integration stays stable at",
+                                 step_key, c.real(step_key), s.time_step, s.time_step / period, period,
+                                 kMaxTimeStepFraction));
+  const double fire_factor = c.real("test.fire_time_step_factor");
+  if (!(fire_factor * s.time_step <= kMaxFireTimeStepFraction * period))
+    throw InputError(fmt::format("key 'test.fire_time_step_factor' = {:.3g}: FIRE's longest step would be {:.3g} of the "
+                                 "shortest contact period, beyond {} (with {} = {:.3g})",
+                                 fire_factor, fire_factor * s.time_step / period, kMaxFireTimeStepFraction, step_key,
+                                 c.real(step_key)));
   return s;
 }
 

@@ -133,6 +133,9 @@ bool parse_integer(std::string_view token, std::int64_t& value) {
 namespace staircase::io::detail {
 
 std::string read_text_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(fmt::format("{}: is a folder, not a file", path.string()));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot open the file: {}", path.string(), std::strerror(errno)));
   std::ostringstream content;

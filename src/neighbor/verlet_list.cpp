@@ -28,6 +28,8 @@ typename VerletList<D>::Motion VerletList<D>::motion(const geometry::Particles<D
   }
   const Mat<D> f = periodic_affine_map(cell, h_at_build_, cell.h);
   const double max_move = largest_move(particles, f);
+  m.max_move = max_move;
+  m.measured = true;
   // A gap changes by at most the two grains' own moves plus the affine change of the branch vector.
   m.closure = 2.0 * max_move + (f - Mat<D>::Identity()).norm() * (2.0 * largest_radius_ + skin);
   double wall_move = 0.0;
@@ -40,8 +42,9 @@ typename VerletList<D>::Motion VerletList<D>::motion(const geometry::Particles<D
 template <int D>
 double VerletList<D>::largest_move(const geometry::Particles<D>& particles, const Mat<D>& f) const {
   double max_move2 = 0.0;
+  bool finite = true;  // a max passes NaN over: a grain whose position is NaN is flagged apart
   const std::size_t n = particles.size();
-#pragma omp parallel for schedule(static) reduction(max : max_move2) if (n >= 1024)
+#pragma omp parallel for schedule(static) reduction(max : max_move2) reduction(&& : finite) if (n >= 1024)
   for (std::size_t k = 0; k < n; ++k) {
     double move2 = 0.0;
     for (int a = 0; a < D; ++a) {
@@ -51,8 +54,30 @@ double VerletList<D>::largest_move(const geometry::Particles<D>& particles, cons
       move2 += dx * dx;
     }
     max_move2 = std::max(max_move2, move2);
+    finite = finite && std::isfinite(move2);
   }
-  return std::sqrt(max_move2);
+  return finite ? std::sqrt(max_move2) : std::numeric_limits<double>::infinity();
+}
+
+template <int D>
+std::uint32_t VerletList<D>::farthest_grain(const geometry::Particles<D>& particles, const Mat<D>& f) const {
+  std::uint32_t worst = 0;
+  double worst_move2 = -1.0;
+  for (std::size_t k = 0; k < particles.size(); ++k) {
+    double move2 = 0.0;
+    for (int a = 0; a < D; ++a) {
+      double affine = 0.0;
+      for (int b = 0; b < D; ++b) affine += f(a, b) * x_at_build_[b][k];
+      const double dx = particles.x[a][k] - affine;
+      move2 += dx * dx;
+    }
+    if (!std::isfinite(move2)) return static_cast<std::uint32_t>(k);
+    if (move2 > worst_move2) {
+      worst_move2 = move2;
+      worst = static_cast<std::uint32_t>(k);
+    }
+  }
+  return worst;
 }
 
 template <int D>
@@ -67,6 +92,14 @@ template <int D>
 double VerletList<D>::update(geometry::Particles<D>& particles, const geometry::Cell<D>& cell, PairList<D>& pairs,
                              WallContactList<D>& walls) {
   const Motion m = motion(particles, cell);
+  if (m.measured) {
+    // No grain crosses the whole cell between two builds (a build follows any move beyond the
+    // skin): one that did, or whose position is not finite, has blown up.
+    double extent = 0.0;
+    for (int a = 0; a < D; ++a) extent += std::abs(h_at_build_(a, a));
+    if (!(m.max_move <= extent))
+      throw RunawayMotion(farthest_grain(particles, periodic_affine_map(cell, h_at_build_, cell.h)), m.max_move);
+  }
   if (m.rebuild) {
     rebuild(particles, cell, pairs, walls);
     return 0.0;  // grains are where the list was built
@@ -153,16 +186,26 @@ void VerletList<D>::rebuild(geometry::Particles<D>& particles, const geometry::C
   }
 
   // Bins in reduced coordinates; their perpendicular width is at least the cutoff.
-  std::array<int, D> bins{};
+  // A sparse system (a dilute gas, a file with a vast box) would get far more bins than grains:
+  // fewer, wider bins hold the same pairs, so their number is kept within a few per grain.
+  std::array<double, D> wanted{};
+  double wanted_total = 1.0;
   for (int a = 0; a < D; ++a) {
     const double width = 1.0 / h_inv.row(a).norm();  // distance between the two faces normal to s_a
     if (cell.periodic(a) && width < 2.0 * cutoff)
       throw std::invalid_argument("cell: periodic width along axis " + std::to_string(a) +
                                   " must exceed twice the neighbour cutoff (largest diameter + skin)");
-    bins[a] = std::max(1, static_cast<int>(width / cutoff));
+    wanted[a] = std::max(1.0, std::floor(width / cutoff));
+    wanted_total *= wanted[a];
   }
+  const double most_bins = 4.0 * static_cast<double>(n) + 64.0;
+  const double shrink = wanted_total > most_bins ? std::pow(most_bins / wanted_total, 1.0 / D) : 1.0;
+  std::array<int, D> bins{};
   std::size_t total_bins = 1;
-  for (int a = 0; a < D; ++a) total_bins *= static_cast<std::size_t>(bins[a]);
+  for (int a = 0; a < D; ++a) {
+    bins[a] = static_cast<int>(std::clamp(std::floor(wanted[a] * shrink), 1.0, most_bins));
+    total_bins *= static_cast<std::size_t>(bins[a]);
+  }
 
   std::vector<Vec<D>> reduced(n);
   std::vector<std::uint32_t> bin_of(n);

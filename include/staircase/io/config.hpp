@@ -31,7 +31,29 @@ const std::vector<KeyInfo>& config_schema();
 
 // Plausibility limits of the experiment keys (Config::validate, docs/config.md): a test that would
 // go past them is refused before any work.
+// Grains of a generated sample: at most kMaxGrains, and kBytesPerGrain each (state, neighbour
+// list, contacts, SEM tables) within the machine's memory.
+inline constexpr double kMaxGrains = 1.0e8;
+inline constexpr double kBytesPerGrain = 4096.0;
+// Solid fraction of the initial gas: a more dilute one takes a volume strain of several to compress.
+inline constexpr double kMinGasFraction = 0.05;
+// Every non-zero real key lies within these magnitudes.
+inline constexpr double kMinRealMagnitude = 1.0e-100;
+inline constexpr double kMaxRealMagnitude = 1.0e100;
 inline constexpr double kMaxSicIncrements = 1.0e6;  // load increments of a biaxial_sic program
+// The integration time step, as a fraction of the shortest contact period: velocity Verlet loses
+// stability near 1/pi of it for one contact, and a grain with several contacts sooner.
+inline constexpr double kMaxTimeStepFraction = 0.1;
+// The longest FIRE step (test.fire_time_step_factor times the time step), as that fraction.
+inline constexpr double kMaxFireTimeStepFraction = 0.2;
+// Inertial number of a triaxial_src test (test.inertial_number, or that of test.strain_rate):
+// beyond it the test is a dense flow, not a quasistatic one.
+inline constexpr double kMaxTestInertialNumber = 0.1;
+// Inertial number of the preparation's servo compression (sample.compression_inertial_number).
+inline constexpr double kMaxCompressionInertialNumber = 1.0;
+// Contact deflection at the force P a^(d-1), as a fraction of the largest diameter: a softer law
+// (kappa below about 5) lets grains pass through one another.
+inline constexpr double kMaxReferenceOverlap = 0.2;
 
 class Config {
  public:

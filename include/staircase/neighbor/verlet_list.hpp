@@ -6,6 +6,7 @@
 // contact history by pair, and lists pairs in (i, j) order. Optionally (no contact creation, NCC)
 // rebuilds keep only the pairs and wall contacts present when freeze() was called.
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include "staircase/geometry/cell.hpp"
@@ -24,6 +25,17 @@ struct Incidence {
   std::vector<std::uint32_t> offsets;     // size N + 1
   std::vector<std::uint32_t> first_as_i;  // size N: entries [offsets[g], first_as_i[g]) have g as j
   std::vector<std::uint32_t> entries;     // pair index
+};
+
+// A grain that moved farther than the whole cell since the last build, or to a position that is
+// not finite: no list can follow it (a rebuild would bin infinities). update() throws it instead
+// of rebuilding; the integrator turns it into the report of a blown-up state.
+class RunawayMotion : public std::runtime_error {
+ public:
+  RunawayMotion(std::uint32_t grain_index, double distance)
+      : std::runtime_error("a grain ran away from the neighbour list"), grain(grain_index), moved(distance) {}
+  std::uint32_t grain;
+  double moved;  // [length] since the last build (NaN or inf for a non-finite position)
 };
 
 template <int D>
@@ -62,10 +74,13 @@ class VerletList {
   // How far the grains moved since the last build: the gap closure bound and the rebuild verdict.
   struct Motion {
     double closure = 0.0;
+    double max_move = 0.0;  // largest grain move relative to the affine map, since the build
+    bool measured = false;  // false before the first build (nothing to compare with)
     bool rebuild = false;
   };
   Motion motion(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell) const;
   double largest_move(const geometry::Particles<D>& particles, const Mat<D>& affine_map) const;
+  std::uint32_t farthest_grain(const geometry::Particles<D>& particles, const Mat<D>& affine_map) const;
 
   std::array<std::vector<double>, D> x_at_build_;
   Mat<D> h_at_build_ = Mat<D>::Identity();
