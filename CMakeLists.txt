@@ -6,6 +6,7 @@ option(STAIRCASE_NATIVE "Optimize for the build machine's CPU (-march=native); o
 option(STAIRCASE_BUILD_CLI "Build the staircase command-line tool" ON)
 option(STAIRCASE_BUILD_TESTS "Build the GoogleTest suite (needs the CLI)" ${PROJECT_IS_TOP_LEVEL})
 option(STAIRCASE_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(STAIRCASE_FUZZ "Build the libFuzzer targets of the readers (Clang; fuzz/, scripts/run-fuzzers.sh)" OFF)
 if(STAIRCASE_BUILD_TESTS AND NOT STAIRCASE_BUILD_CLI)
   message(FATAL_ERROR "STAIRCASE_BUILD_TESTS needs STAIRCASE_BUILD_CLI (the tests run the executable)")
 endif()
@@ -61,6 +62,15 @@ if(STAIRCASE_SANITIZE)
   target_compile_options(staircase_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(staircase_options INTERFACE -fsanitize=address,undefined)
 endif()
+if(STAIRCASE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "STAIRCASE_FUZZ needs Clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # The library is instrumented for coverage; each fuzz target links libFuzzer's main.
+  target_compile_options(staircase_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                                                     -fno-sanitize-recover=undefined)
+  target_link_options(staircase_options INTERFACE -fsanitize=address,undefined)
+endif()
 
 add_subdirectory(src)
 # The test scenes (lattices, gases, probes) of the tests and benchmarks: not part of the library.
@@ -71,6 +81,9 @@ if(STAIRCASE_BUILD_CLI)
 endif()
 include(cmake/install.cmake)
 
+if(STAIRCASE_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(STAIRCASE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

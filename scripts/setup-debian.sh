@@ -10,6 +10,8 @@ packages=(
   coinor-libclp-dev
   libopenmpi-dev openmpi-bin   # optional: staircase ensemble across machines (mpirun)
 )
+# With --fuzz: Clang with libFuzzer and its OpenMP runtime (scripts/run-fuzzers.sh).
+if [ "${1:-}" = "--fuzz" ]; then packages+=(clang libclang-rt-14-dev libomp-14-dev); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

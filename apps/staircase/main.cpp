@@ -127,6 +127,19 @@ int main(int argc, char** argv) {
   reproduce_cmd->add_option("--plan", reproduce.plan, "plan file (default: studies/reproduce.toml of the source tree)");
   reproduce_cmd->add_flag("--list", reproduce.list, "print the staircase ensemble commands of the scale, run nothing");
 
+  // CLI11 answers a mistyped subcommand with "A subcommand is required": name it and the choices.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || sub->get_name() == argv[1];
+    }
+    if (!known) {
+      std::fprintf(stderr, "staircase: error: unknown subcommand '%s' (one of: %s)\n", argv[1], names.c_str());
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
     run.out_given = out_option->count() > 0;

@@ -63,6 +63,19 @@ void stop_boundaries(System<D>& s) {
   for (int a = 0; a < D; ++a) s.cell.h_dot(a, a) = 0.0;
 }
 
+// Moves every grain along each strain-driven walled axis by the homothety that the coming step
+// applies to the cell (walls at 0 and at L): x_a -> x_a (1 - dt rate_a H0_aa / L_a). The work is
+// booked by the step as that of the walls, as for an affine cell step (strain_affinely).
+template <int D>
+void follow_the_walls(System<D>& s) {
+  for (int a = 0; a < D; ++a) {
+    const auto& drv = s.cell.driver[a];
+    if (!s.cell.walled(a) || drv.control != geometry::AxisControl::strain_rate) continue;
+    const double factor = 1.0 - s.time_step * drv.strain_rate * s.cell.h_start(a, a) / s.cell.h(a, a);
+    for (double& x : s.particles.x[a]) x *= factor;
+  }
+}
+
 // Bounds of the cell-step loop (PressureControl::cell_steps). The grains are relaxed, between cell
 // steps, to a tolerance that follows the stress error (kInnerFraction of it, within
 // [test tolerance, kLooseInner]): a coarse minimum is enough to measure a stress far from the
@@ -331,6 +344,11 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
   // in a periodic cell the affine map loads every contact at once, so the stress answers the rate
   // within the same step, and an unfiltered servo near a stiff packing flips its rate every step
   // (observed: 4000 beads held at 15 % of the target for millions of steps).
+  // With cell steps, the grains follow the walls homothetically while the servo compresses: the
+  // gas is squeezed evenly instead of by the walls alone, whose speed grows with the cell (sqrt(N)
+  // in 2D) and whose pushing heats a dense layer ahead of them, so that its collisions held the
+  // servo near P for a quarter of a million steps on 4900 disks. Periodic axes are affine already.
+  const bool homothetic = def.pressure_control == PressureControl::cell_steps && s.cell.any_walls();
   Vec<D> smoothed = contact_stress_on_axes(s);
   while (strain_driven) {
     double mean_stress_sum = 0.0;
@@ -338,6 +356,7 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
     const double time_before = s.time;
     const long long chunk = std::clamp(def.max_steps - (s.steps - first_step), 1LL, def.check_interval);
     for (long long k = 0; k < chunk; ++k) {
+      if (homothetic) follow_the_walls(s);
       step(s);
       const Vec<D> sigma = contact_stress_on_axes(s);
       smoothed += kServoSmoothing * (sigma - smoothed);

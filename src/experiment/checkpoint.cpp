@@ -82,7 +82,8 @@ Checkpoint read_checkpoint(const std::filesystem::path& dir) {
   const auto path = checkpoint_path(dir);
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec))
-    throw io::InputError(fmt::format("--resume {}: no such folder", dir.string()));
+    throw io::InputError(fmt::format("--resume {}: {}", dir.string(),
+                                     std::filesystem::exists(dir, ec) ? "is a file, not the folder of a run" : "no such folder"));
   if (!std::filesystem::exists(path, ec)) {
     const bool finished = std::filesystem::exists(dir / "summary.json", ec);
     throw io::InputError(fmt::format("--resume {}: no checkpoint ({} is missing){}", dir.string(), path.string(),
@@ -94,11 +95,15 @@ Checkpoint read_checkpoint(const std::filesystem::path& dir) {
   std::ostringstream text;
   text << in.rdbuf();
   if (!in && !in.eof()) throw io::InputError(fmt::format("--resume {}: cannot read {}", dir.string(), path.string()));
+  return parse_checkpoint(text.str(), path.string());
+}
+
+Checkpoint parse_checkpoint(const std::string& text, const std::string& source) {
   Checkpoint c;
   try {
-    const auto j = nlohmann::json::parse(text.str());
-    if (j.value("format", std::string()) != kCheckpointFormat)
-      throw io::InputError(fmt::format("{}: not a checkpoint of this version (expected format \"{}\")", path.string(),
+    const auto j = nlohmann::json::parse(text);
+    if (!j.is_object() || j.value("format", std::string()) != kCheckpointFormat)
+      throw io::InputError(fmt::format("{}: not a checkpoint of this version (expected format \"{}\")", source,
                                        kCheckpointFormat));
     c.test = j.at("test").get<std::string>();
     c.config = j.at("config").get<std::string>();
@@ -115,7 +120,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& dir) {
     c.curve = j.at("curve").get<std::string>();
     c.sample = j.at("sample").get<std::string>();
   } catch (const nlohmann::json::exception& e) {
-    throw io::InputError(fmt::format("{}: not a readable checkpoint: {}", path.string(), e.what()));
+    throw io::InputError(fmt::format("{}: not a readable checkpoint: {}", source, e.what()));
   }
   return c;
 }

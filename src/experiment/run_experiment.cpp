@@ -382,6 +382,8 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
 
 int run_experiment(const io::Config& c, const std::filesystem::path& out, const std::filesystem::path& resume_dir) {
   std::error_code ec;
+  if (!resume_dir.empty() && std::filesystem::exists(resume_dir, ec) && !std::filesystem::is_directory(resume_dir, ec))
+    throw io::InputError(fmt::format("--resume {}: is a file, not the folder of a run", resume_dir.string()));
   if (std::filesystem::exists(out, ec) && !std::filesystem::is_directory(out, ec))
     throw io::InputError(fmt::format("--out {}: exists and is not a folder", out.string()));
   std::optional<Checkpoint> resume;

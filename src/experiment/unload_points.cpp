@@ -26,6 +26,8 @@ std::vector<double> unload_points(const io::Config& c) {
     points.push_back(x);
     begin = end + 1;
   }
+  if (const auto last = text.find_last_not_of(" \t"); last != std::string::npos && text[last] == ',')
+    throw io::InputError(fmt::format("test.unload_at = \"{}\": a comma with no number after it", text));
   if (!points.empty() && !(c.real("test.unload_by") > 0.0))
     throw io::InputError("test.unload_at is set: test.unload_by must be > 0");
   return points;

@@ -96,6 +96,8 @@ void read_header_line(std::string_view content, LineReader& r, Header& h) {
     const double lo = values.real(fmt::format("{}lo", keyword[0]));
     const double hi = values.real(fmt::format("{}hi", keyword[0]));
     if (!(hi > lo)) r.fail(fmt::format("box '{}': expected {}lo < {}hi, found {} {}", keyword, keyword[0], keyword[0], lo, hi));
+    if (h.box_given[static_cast<std::size_t>(axis)])
+      r.fail(fmt::format("a second '{}' line: the box of each axis is given once", keyword));
     h.lo[axis] = lo;
     h.hi[axis] = hi;
     h.box_given[static_cast<std::size_t>(axis)] = true;

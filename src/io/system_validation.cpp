@@ -1,7 +1,10 @@
 #include "staircase/io/system_validation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -23,6 +26,17 @@ void validate_system(const dynamics::System<D>& s, const std::string& source) {
   }
   const auto& p = s.particles;
   const auto grain = [&](std::size_t k) { return fmt::format("grain id {} (row {})", p.id[k], k + 1); };
+  if (p.size() < 2) throw InputError(fmt::format("{}: {} grains: a sample needs at least 2", source, p.size()));
+  {
+    // Ids name the grains in every message and output: each once (a LAMMPS file refuses repeats too).
+    std::vector<std::pair<std::int64_t, std::size_t>> ids(p.size());
+    for (std::size_t k = 0; k < p.size(); ++k) ids[k] = {p.id[k], k};
+    std::sort(ids.begin(), ids.end());
+    for (std::size_t k = 1; k < ids.size(); ++k)
+      if (ids[k].first == ids[k - 1].first)
+        throw InputError(fmt::format("{}: grain id {} appears twice (rows {} and {}): expected each id once", source,
+                                     ids[k].first, ids[k - 1].second + 1, ids[k].second + 1));
+  }
   for (std::size_t k = 0; k < p.size(); ++k) {
     if (!(std::isfinite(p.radius[k]) && p.radius[k] > 0.0))
       throw InputError(fmt::format("{}: {} has radius {}: expected a positive finite length", source, grain(k), p.radius[k]));

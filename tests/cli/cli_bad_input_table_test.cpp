@@ -51,6 +51,17 @@ const std::vector<BadInput> kCases = {
     {"GasTooDiluteToCompress", run_with({"sample.gas_fraction=1e-12"}), 2, {"'sample.gas_fraction'"}},
     {"LammpsHeaderCountBeyondTheFile", run_with({"sample.from=big.data", "sample.dim=3"}), 2,
      {"big.data:3", "400000000 atoms", "bytes"}},
+    // Malformed or empty samples, nonsense accepted before.
+    {"LammpsSecondBoxLine", run_with({"sample.from=box2.data", "sample.dim=3", "test.kind=measure"}), 2,
+     {"box2.data:8", "a second 'xlo xhi' line"}},
+    {"LammpsWithNoAtoms", run_with({"sample.from=none.data", "test.kind=measure"}), 2,
+     {"none.data", "0 grains", "at least 2"}},
+    {"UnloadAtTrailingComma", run_with({"test.kind=biaxial_sic", "test.unload_at=0.2,0.4,"}), 2,
+     {"test.unload_at", "a comma with no number after it"}},
+    {"DiameterBeyondAnyMagnitude", run_with({"sample.diameter=1e-300"}), 2, {"'sample.diameter'"}},
+    {"ResumeAFile", {"run", "--resume", "big.data", "--set", "test.kind=biaxial_sic"}, 2,
+     {"--resume big.data", "is a file, not the folder of a run"}},
+    {"UnknownSubcommand", {"frobnicate"}, 2, {"unknown subcommand 'frobnicate'", "run, bench"}},
     // Folders where files are expected.
     {"FolderAsTheExperiment", {"run", "DIR", "--out", "out"}, 2, {"DIR", "is a folder"}},
     {"FolderAsTheSample", run_with({"sample.from=DIR"}), 2, {"DIR", "is a folder"}},
@@ -77,6 +88,13 @@ TEST_P(CliBadInputTable, EndsWithItsCodeNamingTheCulpritAndWritesNothing) {
   std::string data = read_text(kBeads20);
   data.replace(data.find("20 atoms"), 8, "400000000 atoms");
   write_text(*this / "big.data", data);
+  std::string box = read_text(kBeads20);
+  box.replace(box.find("-1.0 4.0 xlo xhi\n"), 17, "-1.0 4.0 xlo xhi\n-2.0 4.0 xlo xhi\n");
+  write_text(*this / "box2.data", box);
+  std::string none = read_text(kBeads20);
+  none = none.substr(0, none.find("Masses"));
+  none.replace(none.find("20 atoms"), 8, "0 atoms");
+  write_text(*this / "none.data", none);
   const CliResult r = cli(row.args);
   EXPECT_EQ(r.code, row.code) << "stderr: " << r.err << "\nstdout: " << r.out;
   for (const auto& f : row.fragments) EXPECT_NE(r.err.find(f), std::string::npos) << "expected '" << f << "' in: " << r.err;

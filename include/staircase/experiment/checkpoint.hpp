@@ -53,6 +53,8 @@ void write_checkpoint(const std::filesystem::path& dir, const Checkpoint& checkp
 // Reads DIR/checkpoint.json for `--resume DIR`; throws io::InputError when DIR has none (or a
 // finished run, whose checkpoint is removed), or when it is not a checkpoint this build can read.
 Checkpoint read_checkpoint(const std::filesystem::path& dir);
+// The content of a checkpoint file; `source` names it in the messages.
+Checkpoint parse_checkpoint(const std::string& text, const std::string& source);
 
 // Throws io::InputError naming the keys whose values differ between the configuration the checkpoint
 // was made with and `config`. output.progress and integration.threads, which change nothing in the

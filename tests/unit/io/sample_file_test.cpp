@@ -10,6 +10,7 @@
 
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/io/errors.hpp"
+#include "staircase/io/system_validation.hpp"
 #include "temp_folder.hpp"
 
 using namespace staircase;
@@ -283,4 +284,21 @@ TEST(SampleFile, BadValuesUnderAValidChecksumNameTheirLine) {
   const std::size_t counts = bad.find("counts particles ");
   bad.replace(counts, bad.find('\n', counts) - counts, "counts particles 50 pairs -1 wall_contacts 0");
   expect_input_error(seal(bad), {"x.sample:3:", "pair count: expected an integer in [0, 4294967295], found '-1'"});
+}
+
+// A sample file whose ids repeat is read (its checksum may well match) but refused before use: ids
+// name the grains in every message and output. The message names the id and both rows.
+TEST(SampleFile, RepeatedGrainIdIsRefusedNamingBothRows) {
+  auto s = lattice_gas<2>({3, 3}, 1.2, kSeed);
+  s.contact.elastic = contact::LinearSpring{1e3, 500.0};
+  s.particles.id[7] = s.particles.id[2];
+  const auto back = io::parse_sample<2>(io::format_sample(s), "ids.sample");
+  try {
+    io::validate_system(back, "ids.sample");
+    FAIL() << "a repeated id was accepted";
+  } catch (const io::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(fmt::format("grain id {} appears twice (rows 3 and 8)", s.particles.id[2])), std::string::npos)
+        << what;
+  }
 }
