@@ -18,9 +18,14 @@ py=/usr/bin/python3
 echo "| N | seed | pressure_control | steps | wall s | complete | last stage | phi | z* |"
 echo "|---|---|---|---|---|---|---|---|---|"
 for seed in $seeds; do
+  code=0
   "$bin" run "$here/examples/prepare-2d.toml" --out "$out/$seed" --set sample.n="$n" --set sample.seed="$seed" \
     --set sample.pressure_control="$control" --set integration.threads="$threads" --set output.save_sample=false \
-    >/dev/null 2>&1 || true
+    >"$out/log-$seed" 2>&1 || code=$?
+  if [ ! -f "$out/$seed/summary.json" ]; then
+    echo "| $n | $seed | $control | no summary: exit code $code, $(tail -1 "$out/log-$seed") |"
+    continue
+  fi
   "$py" - "$out/$seed" "$n" "$seed" "$control" <<'PY'
 import csv, json, sys
 folder, n, seed, control = sys.argv[1:]
@@ -33,7 +38,10 @@ PY
 done
 "$py" - "$out" $seeds <<'PY'
 import json, statistics, sys
-runs = [json.load(open(f"{sys.argv[1]}/summary-{s}.json")) for s in sys.argv[2:]]
+import os
+runs = [json.load(open(p)) for p in (f"{sys.argv[1]}/summary-{s}.json" for s in sys.argv[2:]) if os.path.exists(p)]
+if not runs:
+    sys.exit("no run finished")
 steps = [r["steps"] for r in runs]
 wall = [r["wall_seconds"] for r in runs]
 print(f"\nsteps: median {statistics.median(steps):.0f}, largest {max(steps)}; wall s: median "

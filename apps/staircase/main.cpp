@@ -13,20 +13,19 @@
 
 namespace {
 
-// Option values at least `lo` (above it when `strict`). CLI11's own range checks print the largest
-// double as the bound; these say the bound in words.
-CLI::Validator at_least(double lo, bool strict) {
-  const std::string words = strict ? (lo == 0.0 ? "positive" : "above " + std::to_string(lo))
-                                   : (lo == 0.0 ? "zero or more" : "at least " + std::to_string(lo));
+// Option values above zero (`strict`) or at least zero. CLI11's own range checks print the largest
+// double as the bound; these say it in words.
+CLI::Validator sign_check(bool strict) {
+  const std::string words = strict ? "positive" : "zero or more";
   return CLI::Validator(
-      [lo, strict, words](std::string& text) -> std::string {
+      [strict, words](std::string& text) -> std::string {
         double v = 0.0;
         try {
           v = std::stod(text);
         } catch (const std::exception&) {
           return std::string();  // not a number: the option's own conversion says so
         }
-        return (strict ? v > lo : v >= lo) ? std::string() : "value " + text + " must be " + words;
+        return (strict ? v > 0.0 : v >= 0.0) ? std::string() : "value " + text + " must be " + words;
       },
       words);
 }
@@ -35,7 +34,7 @@ CLI::Validator at_least(double lo, bool strict) {
 
 int main(int argc, char** argv) {
   using namespace staircase;
-  const CLI::Validator positive = at_least(0.0, true), non_negative = at_least(0.0, false);
+  const CLI::Validator positive = sign_check(true), non_negative = sign_check(false);
   CLI::App app{"staircase: quasistatic deformation of granular packings (DEM and static methods)"};
   app.require_subcommand(1);
 
