@@ -223,7 +223,7 @@ double shortest_contact_period(const System<D>& s, double overlap) {
   std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(take), order.end(),
                     [&](std::size_t a, std::size_t b) { return p.mass[a] < p.mass[b]; });
   const std::size_t a = order[0], b = order[take - 1];
-  const double m_eff = take == 2 ? p.mass[a] * (p.mass[b] / (p.mass[a] + p.mass[b])) : p.mass[a];  // no m^2 overflow
+  const double m_eff = take == 2 ? p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]) : p.mass[a];
   const double r_eff = take == 2 ? p.radius[a] * p.radius[b] / (p.radius[a] + p.radius[b]) : p.radius[a];
   const double k_n =
       std::visit([&](const auto& law) { return law.normal(overlap, r_eff).normal_stiffness; }, s.contact.elastic);
