@@ -40,19 +40,25 @@ typename VerletList<D>::Motion VerletList<D>::motion(const geometry::Particles<D
 }
 
 template <int D>
+double VerletList<D>::squared_move(const geometry::Particles<D>& particles, const Mat<D>& f, std::size_t k) const {
+  double move2 = 0.0;
+  for (int a = 0; a < D; ++a) {
+    double affine = 0.0;
+    for (int b = 0; b < D; ++b) affine += f(a, b) * x_at_build_[b][k];
+    const double dx = particles.x[a][k] - affine;
+    move2 += dx * dx;
+  }
+  return move2;
+}
+
+template <int D>
 double VerletList<D>::largest_move(const geometry::Particles<D>& particles, const Mat<D>& f) const {
   double max_move2 = 0.0;
   bool finite = true;  // a max passes NaN over: a grain whose position is NaN is flagged apart
   const std::size_t n = particles.size();
 #pragma omp parallel for schedule(static) reduction(max : max_move2) reduction(&& : finite) if (n >= 1024)
   for (std::size_t k = 0; k < n; ++k) {
-    double move2 = 0.0;
-    for (int a = 0; a < D; ++a) {
-      double affine = 0.0;
-      for (int b = 0; b < D; ++b) affine += f(a, b) * x_at_build_[b][k];
-      const double dx = particles.x[a][k] - affine;
-      move2 += dx * dx;
-    }
+    const double move2 = squared_move(particles, f, k);
     max_move2 = std::max(max_move2, move2);
     finite = finite && std::isfinite(move2);
   }
@@ -64,13 +70,7 @@ std::uint32_t VerletList<D>::farthest_grain(const geometry::Particles<D>& partic
   std::uint32_t worst = 0;
   double worst_move2 = -1.0;
   for (std::size_t k = 0; k < particles.size(); ++k) {
-    double move2 = 0.0;
-    for (int a = 0; a < D; ++a) {
-      double affine = 0.0;
-      for (int b = 0; b < D; ++b) affine += f(a, b) * x_at_build_[b][k];
-      const double dx = particles.x[a][k] - affine;
-      move2 += dx * dx;
-    }
+    const double move2 = squared_move(particles, f, k);
     if (!std::isfinite(move2)) return static_cast<std::uint32_t>(k);
     if (move2 > worst_move2) {
       worst_move2 = move2;

@@ -79,6 +79,8 @@ class VerletList {
     bool rebuild = false;
   };
   Motion motion(const geometry::Particles<D>& particles, const geometry::Cell<D>& cell) const;
+  // Squared move of grain k since the build, relative to the affine map.
+  double squared_move(const geometry::Particles<D>& particles, const Mat<D>& affine_map, std::size_t k) const;
   double largest_move(const geometry::Particles<D>& particles, const Mat<D>& affine_map) const;
   std::uint32_t farthest_grain(const geometry::Particles<D>& particles, const Mat<D>& affine_map) const;
 
