@@ -31,7 +31,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPLUSPLUS REQUIRED IMPORTED_TARGET tomlplusplus)
-# COIN-OR Clp: the linear program of the limit analysis (sem/limit_analysis.cpp).
+# COIN-OR Clp: the linear program of the limit analysis (limit/limit_analysis.cpp).
 pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 
 # SuiteSparse (Debian libsuitesparse-dev ships no CMake config in bookworm): KLU, the sparse LU of
@@ -55,6 +55,8 @@ add_library(staircase_options INTERFACE)
 # -fno-math-errno -fno-trapping-math: sqrt never sets errno and a select may evaluate both sides, so
 # the branch-free contact loop vectorizes (we never read errno nor trap on floating-point exceptions).
 target_compile_options(staircase_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -fno-math-errno -fno-trapping-math)
+# The internal invariants of core/assert.hpp: on in Debug and RelWithDebInfo (the sanitizer build), off in Release.
+target_compile_definitions(staircase_options INTERFACE $<$<CONFIG:Debug,RelWithDebInfo>:STAIRCASE_ASSERTIONS>)
 if(STAIRCASE_NATIVE)
   target_compile_options(staircase_options INTERFACE -march=native)
 endif()

@@ -12,8 +12,8 @@
 using namespace staircase;
 
 template <int D>
-dynamics::System<D> compressed_lattice(int per_side) {
-  dynamics::System<D> s;
+state::System<D> compressed_lattice(int per_side) {
+  state::System<D> s;
   const double a = 1e-3, spacing = 0.9995 * a;
   s.cell.h = Mat<D>::Identity() * (spacing * per_side);
   s.cell.h_start = s.cell.h;

@@ -1,5 +1,5 @@
 # libFuzzer targets of the readers (STAIRCASE_FUZZ, Clang only): each takes arbitrary bytes, must
-# refuse what is bad with io::InputError (or std::invalid_argument, exit 2 in the CLI) and never
+# refuse what is bad with core::InputError (or std::invalid_argument, exit 2 in the CLI) and never
 # crash, hang or leak. scripts/run-fuzzers.sh builds and runs them on the corpus in fuzz/corpus.
 foreach(target experiment_reader sample_reader lammps_reader checkpoint_reader)
   add_executable(${target}_fuzz ${target}_fuzz.cpp)

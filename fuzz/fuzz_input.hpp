@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 
 namespace staircase::fuzz {
 
@@ -18,7 +18,7 @@ template <class F>
 void refused_or_read(F&& read) {
   try {
     read();
-  } catch (const io::InputError&) {
+  } catch (const core::InputError&) {
   } catch (const std::invalid_argument&) {
   }
 }

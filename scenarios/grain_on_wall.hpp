@@ -5,7 +5,7 @@
 // axis and the given spin. The mobile wall at x_k = H_kk stays still (strain rate 0) and far away.
 #include <stdexcept>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::scenarios {
 
@@ -24,13 +24,13 @@ struct GrainOnWallDef {
 };
 
 template <int D>
-dynamics::System<D> grain_on_wall(const GrainOnWallDef<D>& def, const contact::ContactModel& model, double time_step) {
+state::System<D> grain_on_wall(const GrainOnWallDef<D>& def, const contact::ContactModel& model, double time_step) {
   if (def.wall_axis == def.tangential_axis || def.wall_axis < 0 || def.wall_axis >= D || def.tangential_axis < 0 ||
       def.tangential_axis >= D)
     throw std::invalid_argument("grain_on_wall: wall_axis and tangential_axis must be distinct axes");
   const double gap = def.initial_gap > 0.0 ? def.initial_gap : 0.01 * def.radius;
   const double size = def.cell_size > 0.0 ? def.cell_size : 20.0 * def.radius;
-  dynamics::System<D> s;
+  state::System<D> s;
   s.cell.h = Mat<D>::Identity() * size;
   s.cell.h_start = s.cell.h;
   s.cell.boundary.fill(geometry::AxisBoundary::periodic);

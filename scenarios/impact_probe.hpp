@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "staircase/dynamics/integrator.hpp"
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::scenarios {
 
@@ -24,9 +24,9 @@ struct ImpactRecord {
 };
 
 template <int D>
-ImpactRecord run_impact(dynamics::System<D>& s, const std::function<double(const dynamics::System<D>&)>& overlap,
+ImpactRecord run_impact(state::System<D>& s, const std::function<double(const state::System<D>&)>& overlap,
                         std::int64_t max_steps,
-                        const std::function<void(const dynamics::System<D>&, double)>& on_contact_step = {}) {
+                        const std::function<void(const state::System<D>&, double)>& on_contact_step = {}) {
   dynamics::prepare(s);
   ImpactRecord r;
   double previous = overlap(s);

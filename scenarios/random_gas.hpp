@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::scenarios {
 
@@ -36,7 +36,7 @@ inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng()
 }  // namespace detail
 
 template <int D>
-dynamics::System<D> random_gas_periodic(const RandomGasDef& def, const contact::ContactModel& model) {
+state::System<D> random_gas_periodic(const RandomGasDef& def, const contact::ContactModel& model) {
   if (def.grains < 1) throw std::invalid_argument("random_gas_periodic: grains must be >= 1");
   if (!(def.solid_fraction > 0.0 && def.solid_fraction < 0.5))
     throw std::invalid_argument("random_gas_periodic: solid_fraction must lie in (0, 0.5)");
@@ -48,7 +48,7 @@ dynamics::System<D> random_gas_periodic(const RandomGasDef& def, const contact::
     volume += geometry::Particles<D>::grain_volume(r);
   }
   const double size = std::pow(volume / def.solid_fraction, 1.0 / D);
-  dynamics::System<D> s;
+  state::System<D> s;
   s.cell.h = Mat<D>::Identity() * size;
   s.cell.h_start = s.cell.h;
   s.cell.boundary.fill(geometry::AxisBoundary::periodic);

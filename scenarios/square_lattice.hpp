@@ -6,7 +6,7 @@
 // Love-Weber stress has the closed form sigma_kk = F_N(h) (2R - h) / (2R - h)^d (docs/validation.md 2.2).
 #include <stdexcept>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::scenarios {
 
@@ -20,12 +20,12 @@ struct SquareLatticeDef {
 };
 
 template <int D>
-dynamics::System<D> square_lattice(const SquareLatticeDef& def, const contact::ContactModel& model) {
+state::System<D> square_lattice(const SquareLatticeDef& def, const contact::ContactModel& model) {
   if (def.cells_per_side < (def.walls ? 1 : 3))
     throw std::invalid_argument("square_lattice: cells_per_side must be >= 3 in a periodic cell");
   const double spacing = 2.0 * def.radius - def.overlap;
   const int n = def.cells_per_side;
-  dynamics::System<D> s;
+  state::System<D> s;
   // Walls: first grain centre at R - h from the wall, last at the same distance from the other wall.
   const double first = def.walls ? def.radius - def.overlap : 0.5 * spacing;
   const double size = def.walls ? 2.0 * first + (n - 1) * spacing : n * spacing;

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::scenarios {
 
@@ -18,12 +18,12 @@ struct TriangularLatticeDef {
   double density = 1.0;
 };
 
-inline dynamics::System<2> triangular_lattice(const TriangularLatticeDef& def, const contact::ContactModel& model) {
+inline state::System<2> triangular_lattice(const TriangularLatticeDef& def, const contact::ContactModel& model) {
   if (def.rows % 2 != 0 || def.rows < 4 || def.columns < 3)
     throw std::invalid_argument("triangular_lattice: rows must be even and >= 4, columns >= 3");
   const double spacing = 2.0 * def.radius - def.overlap;
   const double row_height = 0.5 * std::sqrt(3.0) * spacing;
-  dynamics::System<2> s;
+  state::System<2> s;
   s.cell.h = Mat<2>::Zero();
   s.cell.h(0, 0) = def.columns * spacing;
   s.cell.h(1, 1) = def.rows * row_height;

@@ -6,7 +6,7 @@
 // normal n from i to j is +x and the overlap is h = R_i + R_j - (x_j - x_i).
 #include <stdexcept>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::scenarios {
 
@@ -21,13 +21,13 @@ struct TwoGrainCollisionDef {
 };
 
 template <int D>
-dynamics::System<D> two_grain_collision(const TwoGrainCollisionDef& def, const contact::ContactModel& model,
+state::System<D> two_grain_collision(const TwoGrainCollisionDef& def, const contact::ContactModel& model,
                                         double time_step) {
   const double contact_distance = def.radius_i + def.radius_j;
   const double gap = def.initial_gap > 0.0 ? def.initial_gap : 0.01 * contact_distance;
   const double size = def.cell_size > 0.0 ? def.cell_size : 10.0 * contact_distance;
   if (!(def.approach_speed > 0.0)) throw std::invalid_argument("two_grain_collision: approach_speed must be > 0");
-  dynamics::System<D> s;
+  state::System<D> s;
   s.cell.h = Mat<D>::Identity() * size;
   s.cell.h_start = s.cell.h;
   s.cell.boundary.fill(geometry::AxisBoundary::periodic);
@@ -51,7 +51,7 @@ dynamics::System<D> two_grain_collision(const TwoGrainCollisionDef& def, const c
 
 // Overlap of the two grains of a two_grain_collision system (negative when apart).
 template <int D>
-double pair_overlap(const dynamics::System<D>& s, std::size_t i = 0, std::size_t j = 1) {
+double pair_overlap(const state::System<D>& s, std::size_t i = 0, std::size_t j = 1) {
   return s.particles.radius[i] + s.particles.radius[j] - (s.particles.position(j) - s.particles.position(i)).norm();
 }
 

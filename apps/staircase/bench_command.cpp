@@ -33,7 +33,7 @@ std::size_t bytes_of(const V& v) {
 // Bytes held by the state arrays and the contact lists with their per-pair caches (what a bigger
 // packing costs); the force loop's per-pair scratch, (2d + 1) doubles per pair in 3D, comes on top.
 template <int D>
-std::size_t state_bytes(const dynamics::System<D>& s) {
+std::size_t state_bytes(const state::System<D>& s) {
   std::size_t b = 0;
   const auto& p = s.particles;
   for (const auto* group : {&p.x, &p.v, &p.f})
@@ -55,7 +55,7 @@ std::size_t state_bytes(const dynamics::System<D>& s) {
 
 template <int D>
 int bench(const io::Config& config, const BenchArgs& args) {
-  dynamics::System<D> s = io::build_system<D>(config);
+  state::System<D> s = io::build_system<D>(config);
   if (args.time_step > 0.0) s.time_step = args.time_step;
   for (int k = 0; k < D; ++k) {
     s.cell.driver[k].control = geometry::AxisControl::strain_rate;

@@ -13,7 +13,7 @@
 #include "staircase/analysis/displacement_field.hpp"
 #include "staircase/io/atomic_file.hpp"
 #include "staircase/io/displacement_vtk.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/io/json_summary.hpp"
 #include "staircase/io/sample_file.hpp"
 
@@ -28,7 +28,7 @@ int displacements(const DisplacementArgs& args) {
   try {
     field = analysis::displacement_field(from, to);
   } catch (const std::invalid_argument& e) {
-    throw io::InputError(fmt::format("{} and {}: {}", args.from, args.to, e.what()));
+    throw core::InputError(fmt::format("{} and {}: {}", args.from, args.to, e.what()));
   }
   double diameter = 0.0;
   for (double r : to.particles.radius) diameter += 2.0 * r;
@@ -39,7 +39,7 @@ int displacements(const DisplacementArgs& args) {
   const double dr = args.bin_width > 0.0 ? args.bin_width : 0.5 * diameter;
   const double r_max = args.max_distance > 0.0 ? args.max_distance : half_cell;
   if (!(r_max > dr))
-    throw io::InputError(fmt::format("--bin {} must be below --max-r {}", dr, r_max));
+    throw core::InputError(fmt::format("--bin {} must be below --max-r {}", dr, r_max));
   const auto c = analysis::vector_correlation(to, field.non_affine, dr, r_max);
 
   const std::filesystem::path out = args.out;
@@ -74,10 +74,10 @@ int displacements(const DisplacementArgs& args) {
 
 int displacements_command(const DisplacementArgs& args) {
   for (const auto& path : {args.from, args.to})
-    if (!std::filesystem::exists(path)) throw io::InputError(fmt::format("{}: no such sample file", path));
+    if (!std::filesystem::exists(path)) throw core::InputError(fmt::format("{}: no such sample file", path));
   const int d = io::sample_dimension(args.from);
   if (io::sample_dimension(args.to) != d)
-    throw io::InputError(fmt::format("{} is {}D and {} is not", args.from, d, args.to));
+    throw core::InputError(fmt::format("{} is {}D and {} is not", args.from, d, args.to));
   return d == 2 ? displacements<2>(args) : displacements<3>(args);
 }
 

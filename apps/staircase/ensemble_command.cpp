@@ -25,7 +25,7 @@
 #include "staircase/experiment/checkpoint.hpp"
 #include "staircase/io/atomic_file.hpp"
 #include "staircase/io/config.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/io/json_summary.hpp"
 #include "staircase/study/ensemble_folder.hpp"
 #include "staircase/study/sample_seed.hpp"
@@ -63,7 +63,7 @@ void check_same_configuration(const fs::path& dir, const std::string& resolved) 
   if (!fs::exists(path, ec)) return;
   const std::string differences = experiment::config_differences(read_text(path), resolved, "ensemble");
   if (!differences.empty())
-    throw io::InputError(fmt::format("--out {}: holds an ensemble of another configuration ({}): {}; give the same "
+    throw core::InputError(fmt::format("--out {}: holds an ensemble of another configuration ({}): {}; give the same "
                                      "experiment and --set options to extend or resume it, or another --out",
                                      dir.string(), path.string(), differences));
 }
@@ -118,10 +118,10 @@ class Ensemble {
   int run() {
     // Every rank reads and checks the same command line; rank 0 alone writes the ensemble's files.
     const io::Config config = load_config(args_);
-    if (args_.samples < 1) throw io::InputError(fmt::format("--samples {}: expected at least 1", args_.samples));
+    if (args_.samples < 1) throw core::InputError(fmt::format("--samples {}: expected at least 1", args_.samples));
     from_pattern_ = config.text("sample.from");
     if (!from_pattern_.empty() && from_pattern_.find(kSamplePlaceholder) == std::string::npos)
-      throw io::InputError(fmt::format("sample.from = \"{}\": an ensemble generates its samples from seeds; every sample "
+      throw core::InputError(fmt::format("sample.from = \"{}\": an ensemble generates its samples from seeds; every sample "
                                        "would start from the same file (leave sample.from empty, or put {} in it for "
                                        "the sample's index, e.g. ens/samples/{}/final.sample)",
                                        from_pattern_, kSamplePlaceholder, kSamplePlaceholder));
@@ -136,7 +136,7 @@ class Ensemble {
     if (farm_.rank() == 0) {
       try {
         prepare(config);
-      } catch (const io::InputError& e) {
+      } catch (const core::InputError& e) {
         error = e.what();
         go = 2;
       } catch (const std::exception& e) {  // the machine (a folder that cannot be written): the other ranks stop too
@@ -145,7 +145,7 @@ class Ensemble {
       }
     }
     if (farm_.broadcast(go) != 0) {
-      if (go == 2 && !error.empty()) throw io::InputError(error);
+      if (go == 2 && !error.empty()) throw core::InputError(error);
       if (!error.empty()) throw std::runtime_error(error);
       return go;
     }
@@ -154,7 +154,7 @@ class Ensemble {
     if (farm_.rank() == 0) {
       try {
         code = conclude();
-      } catch (const io::InputError& e) {  // e.g. a --grid column the curves lack: the samples are kept
+      } catch (const core::InputError& e) {  // e.g. a --grid column the curves lack: the samples are kept
         std::fprintf(stderr, "staircase: error: statistics: %s\n", e.what());
         code = 2;
       } catch (const std::exception& e) {
@@ -169,7 +169,7 @@ class Ensemble {
   void prepare(const io::Config& config) {
     std::error_code ec;
     if (fs::exists(dir_, ec) && !fs::is_directory(dir_, ec))
-      throw io::InputError(fmt::format("--out {}: exists and is not a folder", dir_.string()));
+      throw core::InputError(fmt::format("--out {}: exists and is not a folder", dir_.string()));
     const std::string resolved = config.resolved_toml();
     check_same_configuration(dir_, resolved);
     fs::create_directories(dir_ / "samples");

@@ -9,7 +9,7 @@
 
 #include "commands.hpp"
 #include "staircase/dynamics/state_guard.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 
 namespace {
 
@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
     if (*scaling_cmd) return cli::scaling_command(scaling);
     if (*report_cmd) return cli::report_command(report);
     if (*reproduce_cmd) return cli::reproduce_command(reproduce);
-  } catch (const io::InputError& e) {
+  } catch (const core::InputError& e) {
     std::fprintf(stderr, "staircase: error: %s\n", e.what());
     return 2;
   } catch (const std::invalid_argument& e) {

@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "study_files.hpp"
 
 namespace staircase::cli {
@@ -14,14 +14,14 @@ namespace staircase::cli {
 namespace fs = std::filesystem;
 
 int report_command(const ReportArgs& args) {
-  if (!fs::is_directory(args.dir)) throw io::InputError(fmt::format("report: {} is not a folder", args.dir));
+  if (!fs::is_directory(args.dir)) throw core::InputError(fmt::format("report: {} is not a folder", args.dir));
   const char* env = std::getenv("STAIRCASE_PYTHON");
   const std::string python = env && *env ? env : "/usr/bin/python3";
   if (!fs::exists(python))
-    throw io::InputError(fmt::format("report: {} is missing (install the Debian package python3-matplotlib: "
+    throw core::InputError(fmt::format("report: {} is missing (install the Debian package python3-matplotlib: "
                                      "scripts/setup-debian.sh)", python));
   if (run_program(python, {python, "-c", "import matplotlib"}, true) != 0)
-    throw io::InputError(fmt::format("report: {} cannot import matplotlib (install the Debian package "
+    throw core::InputError(fmt::format("report: {} cannot import matplotlib (install the Debian package "
                                      "python3-matplotlib: scripts/setup-debian.sh)", python));
   const fs::path script = find_project_file("scripts/report.py");
   return run_program(python, {python, script.string(), args.dir});

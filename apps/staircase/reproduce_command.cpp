@@ -16,7 +16,7 @@
 #include <toml++/toml.h>
 
 #include "commands.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/io/json_summary.hpp"
 #include "study_files.hpp"
 
@@ -43,10 +43,10 @@ std::vector<std::string> strings(const toml::node* node, const std::string& wher
   std::vector<std::string> out;
   if (!node) return out;
   const auto* array = node->as_array();
-  if (!array) throw io::InputError(fmt::format("{}: not an array of strings", where));
+  if (!array) throw core::InputError(fmt::format("{}: not an array of strings", where));
   for (const auto& e : *array) {
     const auto s = e.value<std::string>();
-    if (!s) throw io::InputError(fmt::format("{}: not an array of strings", where));
+    if (!s) throw core::InputError(fmt::format("{}: not an array of strings", where));
     out.push_back(*s);
   }
   return out;
@@ -54,7 +54,7 @@ std::vector<std::string> strings(const toml::node* node, const std::string& wher
 
 std::string text(const toml::table& t, const char* key, const std::string& where, bool required = true) {
   const auto v = t[key].value<std::string>();
-  if (!v && required) throw io::InputError(fmt::format("{}: missing string key {}", where, key));
+  if (!v && required) throw core::InputError(fmt::format("{}: missing string key {}", where, key));
   return v.value_or("");
 }
 
@@ -69,18 +69,18 @@ Plan read_plan(const fs::path& path, const std::string& scale) {
   try {
     doc = toml::parse_file(path.string());
   } catch (const toml::parse_error& e) {
-    throw io::InputError(fmt::format("{}: {}", path.string(), e.description()));
+    throw core::InputError(fmt::format("{}: {}", path.string(), e.description()));
   }
   Plan plan;
   std::ostringstream json_text;
   json_text << toml::json_formatter{doc};
   plan.as_json = nlohmann::json::parse(json_text.str());
   const auto* runs = doc["run"].as_array();
-  if (!runs) throw io::InputError(fmt::format("{}: no [[run]] tables", path.string()));
+  if (!runs) throw core::InputError(fmt::format("{}: no [[run]] tables", path.string()));
   std::vector<std::string> names;
   for (const auto& node : *runs) {
     const auto* t = node.as_table();
-    if (!t) throw io::InputError(fmt::format("{}: [[run]] entries must be tables", path.string()));
+    if (!t) throw core::InputError(fmt::format("{}: [[run]] entries must be tables", path.string()));
     const std::string where = fmt::format("{}: run {}", path.string(), text(*t, "name", path.string()));
     PlannedRun r;
     r.name = text(*t, "name", where);
@@ -90,16 +90,16 @@ Plan read_plan(const fs::path& path, const std::string& scale) {
     r.study = text(*t, "study", where, false);
     r.title = text(*t, "title", where, false);
     r.experiment = (path.parent_path() / text(*t, "experiment", where)).lexically_normal().string();
-    if (!fs::exists(r.experiment)) throw io::InputError(fmt::format("{}: no experiment file {}", where, r.experiment));
+    if (!fs::exists(r.experiment)) throw core::InputError(fmt::format("{}: no experiment file {}", where, r.experiment));
     r.samples = (*at_scale)["samples"].value<long long>().value_or(1);
-    if (r.samples < 1) throw io::InputError(fmt::format("{}.{}: samples must be at least 1", where, scale));
+    if (r.samples < 1) throw core::InputError(fmt::format("{}.{}: samples must be at least 1", where, scale));
     r.sets = strings((*t)["set"].node(), where + ".set");
     for (auto& s : strings((*at_scale)["set"].node(), where + "." + scale + ".set")) r.sets.push_back(s);
     r.statistics = strings((*t)["statistics"].node(), where + ".statistics");
     for (auto& s : strings((*at_scale)["statistics"].node(), where + "." + scale + ".statistics")) r.statistics.push_back(s);
     r.from = text(*t, "from", where, false);
     if (!r.from.empty() && std::find(names.begin(), names.end(), r.from) == names.end())
-      throw io::InputError(fmt::format("{}: from = \"{}\" names no earlier run", where, r.from));
+      throw core::InputError(fmt::format("{}: from = \"{}\" names no earlier run", where, r.from));
     plan.runs.push_back(r);
   }
   if (const auto* scalings = doc["scaling"].as_array()) {
@@ -147,19 +147,19 @@ std::string utc_now() {
 }  // namespace
 
 int reproduce_command(const ReproduceArgs& args) {
-  if (args.scale.empty()) throw io::InputError("reproduce: --scale is empty");
+  if (args.scale.empty()) throw core::InputError("reproduce: --scale is empty");
   // Under mpirun every rank would run the whole plan: the ranks are for the ensembles (--list).
   for (const char* size : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"})
     if (const char* v = std::getenv(size); v && std::atoi(v) > 1)
-      throw io::InputError(fmt::format("reproduce: started under mpirun with {} ranks; run `staircase reproduce --scale {} "
+      throw core::InputError(fmt::format("reproduce: started under mpirun with {} ranks; run `staircase reproduce --scale {} "
                                        "--list` and each printed `staircase ensemble` under mpirun instead, then "
                                        "`staircase reproduce` once more on one machine for the fits and the report",
                                        v, args.scale));
   const fs::path plan_path = args.plan.empty() ? find_project_file("studies/reproduce.toml") : fs::path(args.plan);
-  if (!fs::exists(plan_path)) throw io::InputError(fmt::format("reproduce: no plan file {}", plan_path.string()));
+  if (!fs::exists(plan_path)) throw core::InputError(fmt::format("reproduce: no plan file {}", plan_path.string()));
   const Plan plan = read_plan(plan_path, args.scale);
   if (plan.runs.empty())
-    throw io::InputError(fmt::format("reproduce: {} has no run at scale \"{}\"", plan_path.string(), args.scale));
+    throw core::InputError(fmt::format("reproduce: {} has no run at scale \"{}\"", plan_path.string(), args.scale));
   const fs::path out = fs::absolute(args.out.empty() ? fs::path("results") / args.scale : fs::path(args.out));
 
   if (args.list) {  // the commands, e.g. to run them under mpirun on several machines

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/io/json_summary.hpp"
 #include "staircase/study/power_law_fit.hpp"
 
@@ -32,7 +32,7 @@ int scaling_command(const ScalingArgs& args) {
   for (const auto& dir : args.dirs) {
     const auto path = std::filesystem::path(dir) / "statistics" / "fluctuations.json";
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw io::InputError(fmt::format("{}: no {} (run `staircase ensemble` or `staircase statistics` on it first)",
+    if (!in) throw core::InputError(fmt::format("{}: no {} (run `staircase ensemble` or `staircase statistics` on it first)",
                                               dir, path.string()));
     std::ostringstream text;
     text << in.rdbuf();
@@ -40,11 +40,11 @@ int scaling_command(const ScalingArgs& args) {
     try {
       f = nlohmann::json::parse(text.str());
     } catch (const nlohmann::json::exception& e) {
-      throw io::InputError(fmt::format("{}: not readable: {}", path.string(), e.what()));
+      throw core::InputError(fmt::format("{}: not readable: {}", path.string(), e.what()));
     }
     if (!f.value("n", nlohmann::json()).is_number() || !f.value("std_q_over_p", nlohmann::json()).is_number() ||
         !f.value("std_eps_v", nlohmann::json()).is_number())
-      throw io::InputError(fmt::format("{}: no n, std_q_over_p or std_eps_v (fewer than two samples reach eps_1 > 0?)",
+      throw core::InputError(fmt::format("{}: no n, std_q_over_p or std_eps_v (fewer than two samples reach eps_1 > 0?)",
                                        path.string()));
     n.push_back(f["n"].get<double>());
     q.push_back(f["std_q_over_p"].get<double>());

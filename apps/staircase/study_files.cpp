@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 
 #include "sample_process.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 
 namespace staircase::cli {
 
@@ -34,7 +34,7 @@ fs::path find_project_file(const std::string& relative) {
     if (fs::exists(c, ec)) return fs::weakly_canonical(c);
     tried += (tried.empty() ? "" : ", ") + c.lexically_normal().string();
   }
-  throw io::InputError(fmt::format("cannot find {} of the staircase source tree (looked at: {})", relative, tried));
+  throw core::InputError(fmt::format("cannot find {} of the staircase source tree (looked at: {})", relative, tried));
 }
 
 int run_self(const std::vector<std::string>& argv) { return run_program(self_executable(), argv); }

@@ -9,7 +9,7 @@
 namespace staircase::cli {
 
 // The first of the candidate locations of `relative` (e.g. "scripts/report.py") that exists; throws
-// io::InputError naming every place looked at when none does.
+// core::InputError naming every place looked at when none does.
 std::filesystem::path find_project_file(const std::string& relative);
 
 // Starts this executable with argv (argv[0] is only its name), stdout and stderr inherited (so the

@@ -3,7 +3,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 
 namespace staircase::cli {
 
@@ -36,7 +36,7 @@ bool launched_by_mpi(int* size) {
 std::unique_ptr<TaskFarm> make_task_farm() {
   int size = 1;
   if (launched_by_mpi(&size))
-    throw io::InputError("started by mpirun with " + std::to_string(size) +
+    throw core::InputError("started by mpirun with " + std::to_string(size) +
                          " ranks, but this staircase was built without MPI (install libopenmpi-dev and "
                          "reconfigure), so every rank would run every sample; run it without mpirun");
   return std::make_unique<TaskFarm>();

@@ -52,7 +52,7 @@ class TaskFarm {
 };
 
 // Under mpirun with more than one rank (and MPI support built in): the MPI farm (MPI_Init here,
-// MPI_Finalize at its destruction); otherwise the local queue. Throws io::InputError when started by
+// MPI_Finalize at its destruction); otherwise the local queue. Throws core::InputError when started by
 // mpirun with several ranks in a build without MPI.
 std::unique_ptr<TaskFarm> make_task_farm();
 

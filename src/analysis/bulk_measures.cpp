@@ -3,7 +3,7 @@
 namespace staircase::analysis {
 
 template <int D>
-BulkMeasures bulk_measures(const dynamics::System<D>& s, const Coordination& c, double margin) {
+BulkMeasures bulk_measures(const state::System<D>& s, const Coordination& c, double margin) {
   const auto& p = s.particles;
   BulkMeasures out;
   double region = 1.0;
@@ -28,7 +28,7 @@ BulkMeasures bulk_measures(const dynamics::System<D>& s, const Coordination& c, 
   return out;
 }
 
-template BulkMeasures bulk_measures(const dynamics::System<2>&, const Coordination&, double);
-template BulkMeasures bulk_measures(const dynamics::System<3>&, const Coordination&, double);
+template BulkMeasures bulk_measures(const state::System<2>&, const Coordination&, double);
+template BulkMeasures bulk_measures(const state::System<3>&, const Coordination&, double);
 
 }  // namespace staircase::analysis

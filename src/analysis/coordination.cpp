@@ -3,7 +3,7 @@
 namespace staircase::analysis {
 
 template <int D>
-double force_threshold(const dynamics::System<D>& s, double force_tolerance) {
+double force_threshold(const state::System<D>& s, double force_tolerance) {
   double sum = 0.0;
   std::size_t touching = 0;
   for (const auto* forces : {&s.pairs.history.normal_force, &s.wall_contacts.history.normal_force})
@@ -16,7 +16,7 @@ double force_threshold(const dynamics::System<D>& s, double force_tolerance) {
 }
 
 template <int D>
-Coordination coordination(const dynamics::System<D>& s, double force_tolerance) {
+Coordination coordination(const state::System<D>& s, double force_tolerance) {
   Coordination out;
   const std::size_t n = s.particles.size();
   out.rattler.assign(n, false);
@@ -88,17 +88,17 @@ Coordination coordination(const dynamics::System<D>& s, double force_tolerance) 
 }
 
 template <int D>
-double solid_fraction(const dynamics::System<D>& s) {
+double solid_fraction(const state::System<D>& s) {
   double v = 0.0;
   for (double r : s.particles.radius) v += geometry::Particles<D>::grain_volume(r);
   return v / s.cell.volume();
 }
 
-template double force_threshold(const dynamics::System<2>&, double);
-template double force_threshold(const dynamics::System<3>&, double);
-template Coordination coordination(const dynamics::System<2>&, double);
-template Coordination coordination(const dynamics::System<3>&, double);
-template double solid_fraction(const dynamics::System<2>&);
-template double solid_fraction(const dynamics::System<3>&);
+template double force_threshold(const state::System<2>&, double);
+template double force_threshold(const state::System<3>&, double);
+template Coordination coordination(const state::System<2>&, double);
+template Coordination coordination(const state::System<3>&, double);
+template double solid_fraction(const state::System<2>&);
+template double solid_fraction(const state::System<3>&);
 
 }  // namespace staircase::analysis

@@ -25,7 +25,7 @@ Vec<D> nearest_image(const geometry::Cell<D>& cell, const Mat<D>& h_inverse, Vec
 }  // namespace
 
 template <int D>
-DisplacementField<D> displacement_field(const dynamics::System<D>& from, const dynamics::System<D>& to) {
+DisplacementField<D> displacement_field(const state::System<D>& from, const state::System<D>& to) {
   const auto& p0 = from.particles;
   const auto& p1 = to.particles;
   if (p0.size() != p1.size())
@@ -72,7 +72,7 @@ DisplacementField<D> displacement_field(const dynamics::System<D>& from, const d
 }
 
 template <int D>
-Correlation vector_correlation(const dynamics::System<D>& s, const std::vector<Vec<D>>& u, double dr, double r_max) {
+Correlation vector_correlation(const state::System<D>& s, const std::vector<Vec<D>>& u, double dr, double r_max) {
   const std::size_t n = s.particles.size();
   if (u.size() != n) throw std::invalid_argument("correlation: one vector per grain");
   if (!(dr > 0.0) || !(r_max > dr)) throw std::invalid_argument("correlation: needs 0 < dr < r_max");
@@ -135,9 +135,9 @@ Correlation vector_correlation(const dynamics::System<D>& s, const std::vector<V
 
 template struct DisplacementField<2>;
 template struct DisplacementField<3>;
-template DisplacementField<2> displacement_field(const dynamics::System<2>&, const dynamics::System<2>&);
-template DisplacementField<3> displacement_field(const dynamics::System<3>&, const dynamics::System<3>&);
-template Correlation vector_correlation(const dynamics::System<2>&, const std::vector<Vec<2>>&, double, double);
-template Correlation vector_correlation(const dynamics::System<3>&, const std::vector<Vec<3>>&, double, double);
+template DisplacementField<2> displacement_field(const state::System<2>&, const state::System<2>&);
+template DisplacementField<3> displacement_field(const state::System<3>&, const state::System<3>&);
+template Correlation vector_correlation(const state::System<2>&, const std::vector<Vec<2>>&, double, double);
+template Correlation vector_correlation(const state::System<3>&, const std::vector<Vec<3>>&, double, double);
 
 }  // namespace staircase::analysis

@@ -6,9 +6,16 @@
 
 namespace staircase::analysis {
 
-FirstStair first_stair(const std::vector<double>& q, const std::vector<double>& eps_1, double ratio, int window) {
+FirstStair first_stair(const std::vector<double>& q_rows, const std::vector<double>& eps_1_rows, double ratio, int window,
+                       std::optional<UnfinishedIncrement> unfinished) {
   FirstStair stair;
-  const std::size_t n = std::min(q.size(), eps_1.size());
+  std::vector<double> q(q_rows.begin(), q_rows.begin() + static_cast<long>(std::min(q_rows.size(), eps_1_rows.size())));
+  std::vector<double> eps_1(eps_1_rows.begin(), eps_1_rows.begin() + static_cast<long>(q.size()));
+  if (unfinished) {  // its step so far enters as the last one: a lower bound of the real one
+    q.push_back(unfinished->q);
+    eps_1.push_back(unfinished->eps_1);
+  }
+  const std::size_t n = q.size();
   const std::size_t least = 3;  // previous steps needed for a typical one
   std::vector<double> recent;
   for (std::size_t k = 1; k < n; ++k) {
@@ -26,6 +33,7 @@ FirstStair first_stair(const std::vector<double>& q, const std::vector<double>& 
         stair.q_before = q[k - 1];
         stair.strain_step = step;
         stair.typical_step = typical;
+        stair.unfinished = unfinished && k + 1 == n;
         return stair;
       }
     }
@@ -33,7 +41,7 @@ FirstStair first_stair(const std::vector<double>& q, const std::vector<double>& 
   return stair;
 }
 
-FirstStair first_stair_of_curve(std::string_view csv, double ratio, int window) {
+FirstStair first_stair_of_curve(std::string_view csv, double ratio, int window, std::optional<UnfinishedIncrement> unfinished) {
   auto next_line = [&csv](std::string_view& line) {
     if (csv.empty()) return false;
     const std::size_t end = csv.find('\n');
@@ -60,15 +68,19 @@ FirstStair first_stair_of_curve(std::string_view csv, double ratio, int window) 
   const int q_column = index("q_over_p"), strain_column = index("eps_1"), stage_column = index("stage");
   if (q_column < 0 || strain_column < 0) return {};
   std::vector<double> q, eps_1;
+  bool branch_ended = false;  // an unloading row ends the first branch: the unfinished increment is not its next
   while (next_line(line)) {
     if (line.empty()) continue;
     const auto f = fields(line);
     if (static_cast<int>(f.size()) != static_cast<int>(header.size())) break;
-    if (stage_column >= 0 && f[static_cast<std::size_t>(stage_column)] != "loading") break;
+    if (stage_column >= 0 && f[static_cast<std::size_t>(stage_column)] != "loading") {
+      branch_ended = true;
+      break;
+    }
     q.push_back(std::strtod(std::string(f[static_cast<std::size_t>(q_column)]).c_str(), nullptr));
     eps_1.push_back(std::strtod(std::string(f[static_cast<std::size_t>(strain_column)]).c_str(), nullptr));
   }
-  return first_stair(q, eps_1, ratio, window);
+  return first_stair(q, eps_1, ratio, window, branch_ended ? std::nullopt : unfinished);
 }
 
 }  // namespace staircase::analysis

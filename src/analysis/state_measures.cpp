@@ -8,7 +8,7 @@
 namespace staircase::analysis {
 
 template <int D>
-StateMeasures<D> measure_state(dynamics::System<D>& s, const dynamics::EquilibriumCriterion& criterion) {
+StateMeasures<D> measure_state(state::System<D>& s, const dynamics::EquilibriumCriterion& criterion) {
   StateMeasures<D> m;
   m.solid_fraction = solid_fraction(s);
   m.coordination = coordination(s);
@@ -40,7 +40,7 @@ double stiffness_number(const contact::ContactModel& model, int dim, double pres
       model.elastic);
 }
 
-template StateMeasures<2> measure_state(dynamics::System<2>&, const dynamics::EquilibriumCriterion&);
-template StateMeasures<3> measure_state(dynamics::System<3>&, const dynamics::EquilibriumCriterion&);
+template StateMeasures<2> measure_state(state::System<2>&, const dynamics::EquilibriumCriterion&);
+template StateMeasures<3> measure_state(state::System<3>&, const dynamics::EquilibriumCriterion&);
 
 }  // namespace staircase::analysis

@@ -13,7 +13,7 @@
 namespace staircase::dynamics {
 
 template <int D>
-EquilibriumReport check_equilibrium(System<D>& s, const EquilibriumCriterion& c) {
+EquilibriumReport check_equilibrium(state::System<D>& s, const EquilibriumCriterion& c) {
   if (!(c.reference_pressure > 0.0)) throw std::invalid_argument("equilibrium: reference pressure must be > 0");
   const auto& p = s.particles;
   const double a = c.reference_diameter > 0.0 ? c.reference_diameter : 2.0 * p.largest_radius();
@@ -44,7 +44,7 @@ EquilibriumReport check_equilibrium(System<D>& s, const EquilibriumCriterion& c)
   return r;
 }
 
-template EquilibriumReport check_equilibrium(System<2>&, const EquilibriumCriterion&);
-template EquilibriumReport check_equilibrium(System<3>&, const EquilibriumCriterion&);
+template EquilibriumReport check_equilibrium(state::System<2>&, const EquilibriumCriterion&);
+template EquilibriumReport check_equilibrium(state::System<3>&, const EquilibriumCriterion&);
 
 }  // namespace staircase::dynamics

@@ -19,7 +19,7 @@ struct FireSums {
 };
 
 template <int D>
-Vec<D> boundary_loads(System<D>& s) {
+Vec<D> boundary_loads(state::System<D>& s) {
   const Vec<D> sigma = axis_stress(s);
   Vec<D> load = Vec<D>::Zero();
   for (int a = 0; a < D; ++a) {
@@ -31,7 +31,7 @@ Vec<D> boundary_loads(System<D>& s) {
 }
 
 template <int D>
-FireSums fire_sums(const System<D>& s, const Vec<D>& load) {
+FireSums fire_sums(const state::System<D>& s, const Vec<D>& load) {
   const auto& p = s.particles;
   FireSums out;
   for (int a = 0; a < D; ++a)
@@ -59,7 +59,7 @@ FireSums fire_sums(const System<D>& s, const Vec<D>& load) {
 
 // v <- keep v + toward M^-1 F on every degree of freedom.
 template <int D>
-void mix_velocities(System<D>& s, const Vec<D>& load, double keep, double toward) {
+void mix_velocities(state::System<D>& s, const Vec<D>& load, double keep, double toward) {
   auto& p = s.particles;
   for (int a = 0; a < D; ++a)
     for (std::size_t g = 0; g < p.size(); ++g) p.v[a][g] = keep * p.v[a][g] + toward * p.f[a][g] * p.inv_mass[g];
@@ -76,7 +76,7 @@ void mix_velocities(System<D>& s, const Vec<D>& load, double keep, double toward
 }  // namespace
 
 template <int D>
-FireRelaxation<D>::FireRelaxation(System<D>& system, const FireParameters& parameters)
+FireRelaxation<D>::FireRelaxation(state::System<D>& system, const FireParameters& parameters)
     : system_(system), par_(parameters), base_time_step_(system.time_step), alpha_(parameters.alpha_start) {
   if (!(base_time_step_ > 0.0)) throw std::invalid_argument("FIRE: the system needs a positive time step");
   if (!(par_.max_time_step_factor >= 1.0)) throw std::invalid_argument("FIRE: max_time_step_factor must be >= 1");

@@ -286,7 +286,7 @@ template <int D>
 // onto its own block of grains, was tried: on 2 threads it was about 8 % slower per step than this
 // gather. On one thread the gather is about 5 % faster per step than the scatter, 4000 beads.)
 template <int D, class Law>
-void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairScratch<D>& scratch,
+void pair_forces(state::System<D>& s, const Law& law, const KernelContext<D>& k, PairScratch<D>& scratch,
                  double gap_closure) {
   auto& p = s.particles;
   auto& pairs = s.pairs;
@@ -395,7 +395,7 @@ void pair_forces(System<D>& s, const Law& law, const KernelContext<D>& k, PairSc
 }
 
 template <int D, class Law>
-void wall_forces(System<D>& s, const Law& law, const KernelContext<D>& k) {
+void wall_forces(state::System<D>& s, const Law& law, const KernelContext<D>& k) {
   auto& p = s.particles;
   auto& walls = s.wall_contacts;
   auto& hist = walls.history;
@@ -447,12 +447,12 @@ PairScratch<D>& scratch_for() {
 }  // namespace
 
 template <int D>
-void compute_forces(System<D>& s) {
+void compute_forces(state::System<D>& s) {
   compute_forces(s, s.neighbors.gap_closure(s.particles, s.cell));
 }
 
 template <int D>
-void compute_forces(System<D>& s, double gap_closure) {
+void compute_forces(state::System<D>& s, double gap_closure) {
   auto& p = s.particles;  // forces are set by pair_forces (zeroed, or written whole by the gather)
   KernelContext<D> k{p, s.cell.h, s.cell.affine_velocity_gradient(), false, s.time_step,
                      s.contact.friction_coefficient, s.contact.damping_ratio, s.contact.clip_attraction};
@@ -467,7 +467,7 @@ void compute_forces(System<D>& s, double gap_closure) {
 }
 
 template <int D>
-void evaluate_forces(System<D>& s) {
+void evaluate_forces(state::System<D>& s) {
   const double dt = s.time_step;
   s.time_step = 0.0;
   compute_forces(s);
@@ -475,7 +475,7 @@ void evaluate_forces(System<D>& s) {
 }
 
 template <int D>
-Mat<D> love_weber_stress(const System<D>& s) {
+Mat<D> love_weber_stress(const state::System<D>& s) {
   const auto& p = s.particles;
   Mat<D> sum = Mat<D>::Zero();
   const auto& pairs = s.pairs;
@@ -510,7 +510,7 @@ Mat<D> love_weber_stress(const System<D>& s) {
 }
 
 template <int D>
-double grain_kinetic_energy(const System<D>& s) {
+double grain_kinetic_energy(const state::System<D>& s) {
   const auto& p = s.particles;
   double e = 0.0;
   for (std::size_t g = 0; g < p.size(); ++g)
@@ -519,7 +519,7 @@ double grain_kinetic_energy(const System<D>& s) {
 }
 
 template <int D>
-double boundary_kinetic_energy(const System<D>& s) {
+double boundary_kinetic_energy(const state::System<D>& s) {
   double e = 0.0;
   for (int a = 0; a < D; ++a)
     if (s.cell.driver[a].control == geometry::AxisControl::stress)
@@ -528,7 +528,7 @@ double boundary_kinetic_energy(const System<D>& s) {
 }
 
 template <int D>
-double elastic_energy(const System<D>& s) {
+double elastic_energy(const state::System<D>& s) {
   const auto& p = s.particles;
   double e = 0.0;
   std::visit(
@@ -557,19 +557,19 @@ double elastic_energy(const System<D>& s) {
   return e;
 }
 
-template void compute_forces(System<2>&);
-template void compute_forces(System<3>&);
-template void compute_forces(System<2>&, double);
-template void compute_forces(System<3>&, double);
-template void evaluate_forces(System<2>&);
-template void evaluate_forces(System<3>&);
-template Mat<2> love_weber_stress(const System<2>&);
-template Mat<3> love_weber_stress(const System<3>&);
-template double grain_kinetic_energy(const System<2>&);
-template double grain_kinetic_energy(const System<3>&);
-template double boundary_kinetic_energy(const System<2>&);
-template double boundary_kinetic_energy(const System<3>&);
-template double elastic_energy(const System<2>&);
-template double elastic_energy(const System<3>&);
+template void compute_forces(state::System<2>&);
+template void compute_forces(state::System<3>&);
+template void compute_forces(state::System<2>&, double);
+template void compute_forces(state::System<3>&, double);
+template void evaluate_forces(state::System<2>&);
+template void evaluate_forces(state::System<3>&);
+template Mat<2> love_weber_stress(const state::System<2>&);
+template Mat<3> love_weber_stress(const state::System<3>&);
+template double grain_kinetic_energy(const state::System<2>&);
+template double grain_kinetic_energy(const state::System<3>&);
+template double boundary_kinetic_energy(const state::System<2>&);
+template double boundary_kinetic_energy(const state::System<3>&);
+template double elastic_energy(const state::System<2>&);
+template double elastic_energy(const state::System<3>&);
 
 }  // namespace staircase::dynamics

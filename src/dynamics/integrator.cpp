@@ -14,7 +14,7 @@ namespace staircase::dynamics {
 namespace {
 
 template <int D>
-Vec<D> boundary_acceleration(const System<D>& s, const Vec<D>& measured) {
+Vec<D> boundary_acceleration(const state::System<D>& s, const Vec<D>& measured) {
   Vec<D> acc = Vec<D>::Zero();
   for (int a = 0; a < D; ++a) {
     const auto& drv = s.cell.driver[a];
@@ -43,7 +43,7 @@ void kick_spins(geometry::Particles<D>& p, double half) {
 }
 
 template <int D>
-void kick(System<D>& s, double half) {
+void kick(state::System<D>& s, double half) {
   auto& p = s.particles;
   const std::size_t n = p.size();
 #pragma omp parallel if (n >= kParallelGrains)
@@ -60,7 +60,7 @@ void kick(System<D>& s, double half) {
 }
 
 template <int D>
-void drift(System<D>& s, const Mat<D>& h_old) {
+void drift(state::System<D>& s, const Mat<D>& h_old) {
   auto& p = s.particles;
   const double dt = s.time_step;
   const std::size_t n = p.size();
@@ -88,7 +88,7 @@ void drift(System<D>& s, const Mat<D>& h_old) {
 
 // First half kick then drift; one pass over the grain arrays when the periodic map is the identity.
 template <int D>
-void kick_and_drift(System<D>& s, double half, const Mat<D>& h_old) {
+void kick_and_drift(state::System<D>& s, double half, const Mat<D>& h_old) {
   if (!neighbor::periodic_affine_map(s.cell, h_old, s.cell.h).isIdentity(0.0)) {
     kick(s, half);
     drift(s, h_old);
@@ -118,7 +118,7 @@ void kick_and_drift(System<D>& s, double half, const Mat<D>& h_old) {
 
 // Axes whose stress the step needs: stress-driven ones, and strain-driven ones that move (their work).
 template <int D>
-std::array<bool, D> axes_needing_stress(const System<D>& s) {
+std::array<bool, D> axes_needing_stress(const state::System<D>& s) {
   std::array<bool, D> need{};
   for (int a = 0; a < D; ++a)
     need[a] = s.cell.driver[a].control == geometry::AxisControl::stress || s.cell.driver[a].strain_rate != 0.0 ||
@@ -127,7 +127,7 @@ std::array<bool, D> axes_needing_stress(const System<D>& s) {
 }
 
 template <int D>
-Vec<D> stress_on_axes(System<D>& s, const std::array<bool, D>& need) {
+Vec<D> stress_on_axes(state::System<D>& s, const std::array<bool, D>& need) {
   Vec<D> out = Vec<D>::Zero();
   for (int a = 0; a < D; ++a) {
     if (!need[a]) continue;
@@ -147,14 +147,14 @@ Vec<D> stress_on_axes(System<D>& s, const std::array<bool, D>& need) {
 }  // namespace
 
 template <int D>
-Vec<D> axis_stress(System<D>& s) {
+Vec<D> axis_stress(state::System<D>& s) {
   std::array<bool, D> every_axis;
   every_axis.fill(true);
   return stress_on_axes<D>(s, every_axis);
 }
 
 template <int D>
-void prepare(System<D>& s) {
+void prepare(state::System<D>& s) {
   s.cell.validate();
   s.contact.validate();
   s.neighbors.rebuild(s.particles, s.cell, s.pairs, s.wall_contacts);
@@ -162,7 +162,7 @@ void prepare(System<D>& s) {
 }
 
 template <int D>
-void step(System<D>& s) {
+void step(state::System<D>& s) {
   const double dt = s.time_step;
   const double half = 0.5 * dt;
   auto& cell = s.cell;
@@ -213,7 +213,7 @@ void step(System<D>& s) {
 }
 
 template <int D>
-double shortest_contact_period(const System<D>& s, double overlap) {
+double shortest_contact_period(const state::System<D>& s, double overlap) {
   const auto& p = s.particles;
   if (p.size() == 0) return std::numeric_limits<double>::infinity();
   // The two lightest grains give the lightest pair; a wall contact (m_eff = m) is slower.
@@ -230,13 +230,13 @@ double shortest_contact_period(const System<D>& s, double overlap) {
   return 2.0 * std::numbers::pi * std::sqrt(m_eff / k_n);
 }
 
-template void prepare(System<2>&);
-template void prepare(System<3>&);
-template void step(System<2>&);
-template void step(System<3>&);
-template Vec<2> axis_stress(System<2>&);
-template Vec<3> axis_stress(System<3>&);
-template double shortest_contact_period(const System<2>&, double);
-template double shortest_contact_period(const System<3>&, double);
+template void prepare(state::System<2>&);
+template void prepare(state::System<3>&);
+template void step(state::System<2>&);
+template void step(state::System<3>&);
+template Vec<2> axis_stress(state::System<2>&);
+template Vec<3> axis_stress(state::System<3>&);
+template double shortest_contact_period(const state::System<2>&, double);
+template double shortest_contact_period(const state::System<3>&, double);
 
 }  // namespace staircase::dynamics

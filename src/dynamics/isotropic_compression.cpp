@@ -13,7 +13,7 @@
 namespace staircase::dynamics {
 
 template <int D>
-double contacts_per_grain(const System<D>& s) {
+double contacts_per_grain(const state::System<D>& s) {
   // A gas, even one hot enough to hold the target pressure on the walls by collisions, has far fewer than d.
   std::size_t touching = 0;
   for (double f : s.pairs.history.normal_force) touching += f > 0.0 ? 2 : 0;
@@ -33,7 +33,7 @@ constexpr double kSettledRate = 0.02;
 constexpr double kServoSmoothing = 0.01;
 
 template <int D>
-void drive_by_stress(System<D>& s, double pressure) {
+void drive_by_stress(state::System<D>& s, double pressure) {
   for (int a = 0; a < D; ++a) {
     s.cell.driver[a].control = geometry::AxisControl::stress;
     s.cell.driver[a].target_stress = pressure;
@@ -43,7 +43,7 @@ void drive_by_stress(System<D>& s, double pressure) {
 // Stress on each axis without the kinetic part: the wall stress on walled axes (walls feel contacts
 // only), the contact part of the Love-Weber stress on periodic axes.
 template <int D>
-Vec<D> contact_stress_on_axes(System<D>& s) {
+Vec<D> contact_stress_on_axes(state::System<D>& s) {
   Vec<D> sigma = axis_stress(s);
   if (s.cell.all_walled()) return sigma;
   const auto& p = s.particles;
@@ -58,7 +58,7 @@ Vec<D> contact_stress_on_axes(System<D>& s) {
 }
 
 template <int D>
-void stop_boundaries(System<D>& s) {
+void stop_boundaries(state::System<D>& s) {
   s.energy.boundary_dissipation += boundary_kinetic_energy(s);
   for (int a = 0; a < D; ++a) s.cell.h_dot(a, a) = 0.0;
 }
@@ -67,7 +67,7 @@ void stop_boundaries(System<D>& s) {
 // applies to the cell (walls at 0 and at L): x_a -> x_a (1 - dt rate_a H0_aa / L_a). The work is
 // booked by the step as that of the walls, as for an affine cell step (strain_affinely).
 template <int D>
-void follow_the_walls(System<D>& s) {
+void follow_the_walls(state::System<D>& s) {
   for (int a = 0; a < D; ++a) {
     const auto& drv = s.cell.driver[a];
     if (!s.cell.walled(a) || drv.control != geometry::AxisControl::strain_rate) continue;
@@ -116,7 +116,7 @@ constexpr const char* kStalled = "cell steps stalled";
 // Stiffness of a contact at the overlap where it carries P a^(d-1): the scale of the bulk
 // stiffness of a packing at P whatever its contacts now (an unjammed one has none).
 template <int D>
-double reference_contact_stiffness(const System<D>& s, double pressure) {
+double reference_contact_stiffness(const state::System<D>& s, double pressure) {
   const double a = 2.0 * s.particles.largest_radius();
   const double force = pressure * std::pow(a, D - 1);
   return std::visit(
@@ -136,7 +136,7 @@ double reference_contact_stiffness(const System<D>& s, double pressure) {
 // is left to the relaxation. The work of the boundaries is booked with the stresses before and
 // after (trapezoid, as for a strain-driven step).
 template <int D>
-void strain_affinely(System<D>& s, const Vec<D>& strain) {
+void strain_affinely(state::System<D>& s, const Vec<D>& strain) {
   const Vec<D> sigma_before = axis_stress(s);
   Vec<D> area_before, length_before;
   for (int a = 0; a < D; ++a) {
@@ -160,7 +160,7 @@ void strain_affinely(System<D>& s, const Vec<D>& strain) {
 // Stage 2 by cell steps: relax at a fixed cell, strain the cell by the stress error times the
 // compliance estimate, repeat until the stresses are within tolerance at the test's tolerance.
 template <int D>
-RelaxationOutcome relax_by_cell_steps(System<D>& s, const CompressionDef& def, const EquilibriumCriterion& criterion,
+RelaxationOutcome relax_by_cell_steps(state::System<D>& s, const CompressionDef& def, const EquilibriumCriterion& criterion,
                                       long long budget, const CheckObserver<D>& observer) {
   // Hold the cell: the boundaries stop (their kinetic energy dissipated) and are strain-driven at
   // zero rate between the steps.
@@ -287,7 +287,7 @@ RelaxationOutcome relax_by_cell_steps(System<D>& s, const CompressionDef& def, c
 }  // namespace
 
 template <int D>
-Mat<D> affine_axis_stiffness(const System<D>& s) {
+Mat<D> affine_axis_stiffness(const state::System<D>& s) {
   const auto& p = s.particles;
   Mat<D> k = Mat<D>::Zero();
   std::visit(
@@ -314,7 +314,7 @@ Mat<D> affine_axis_stiffness(const System<D>& s) {
 }
 
 template <int D>
-StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, const StageObserver<D>& observer) {
+StageOutcome compress_isotropically(state::System<D>& s, const CompressionDef& def, const StageObserver<D>& observer) {
   StageOutcome out;
   EquilibriumCriterion criterion = def.equilibrium;
   criterion.reference_pressure = def.pressure;
@@ -388,7 +388,7 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
   if (def.pressure_control == PressureControl::cell_steps) {
     const RelaxationOutcome relaxed = relax_by_cell_steps<D>(
         s, def, criterion, std::max(1LL, def.max_steps - out.steps),
-        [&](System<D>& sys, const EquilibriumReport& r) {
+        [&](state::System<D>& sys, const EquilibriumReport& r) {
           if (observer) observer(sys, "cell_steps", r);
         });
     drive_by_stress(s, def.pressure);  // at rest, stress-driven at P, as the other route leaves it
@@ -408,7 +408,7 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
   relax.criterion = criterion;
   relax.max_steps = std::max(1LL, def.max_steps - out.steps);
   relax.check_interval = def.check_interval;
-  const RelaxationOutcome relaxed = relax_to_equilibrium<D>(s, relax, [&](System<D>& sys, const EquilibriumReport& r) {
+  const RelaxationOutcome relaxed = relax_to_equilibrium<D>(s, relax, [&](state::System<D>& sys, const EquilibriumReport& r) {
     if (observer) observer(sys, "stress_driven", r);
   });
   out.converged = relaxed.converged;
@@ -421,20 +421,20 @@ StageOutcome compress_isotropically(System<D>& s, const CompressionDef& def, con
 }
 
 template <int D>
-void set_friction_unloaded(System<D>& s, double friction) {
+void set_friction_unloaded(state::System<D>& s, double friction) {
   s.contact.friction_coefficient = friction;
   for (auto* hist : {&s.pairs.history, &s.wall_contacts.history})
     for (auto& component : hist->tangential_force) std::fill(component.begin(), component.end(), 0.0);
   if (s.neighbors.builds() > 0) evaluate_forces(s);  // a gas not yet stepped has no contacts to re-evaluate
 }
 
-template StageOutcome compress_isotropically(System<2>&, const CompressionDef&, const StageObserver<2>&);
-template StageOutcome compress_isotropically(System<3>&, const CompressionDef&, const StageObserver<3>&);
-template void set_friction_unloaded(System<2>&, double);
-template void set_friction_unloaded(System<3>&, double);
-template Mat<2> affine_axis_stiffness(const System<2>&);
-template Mat<3> affine_axis_stiffness(const System<3>&);
-template double contacts_per_grain(const System<2>&);
-template double contacts_per_grain(const System<3>&);
+template StageOutcome compress_isotropically(state::System<2>&, const CompressionDef&, const StageObserver<2>&);
+template StageOutcome compress_isotropically(state::System<3>&, const CompressionDef&, const StageObserver<3>&);
+template void set_friction_unloaded(state::System<2>&, double);
+template void set_friction_unloaded(state::System<3>&, double);
+template Mat<2> affine_axis_stiffness(const state::System<2>&);
+template Mat<3> affine_axis_stiffness(const state::System<3>&);
+template double contacts_per_grain(const state::System<2>&);
+template double contacts_per_grain(const state::System<3>&);
 
 }  // namespace staircase::dynamics

@@ -9,7 +9,7 @@
 
 namespace staircase::dynamics {
 template <int D>
-void stop_motion(System<D>& s) {
+void stop_motion(state::System<D>& s) {
   auto& p = s.particles;
   s.energy.relaxation_dissipation += grain_kinetic_energy(s) + boundary_kinetic_energy(s);
   for (auto& component : p.v) std::fill(component.begin(), component.end(), 0.0);
@@ -20,7 +20,7 @@ void stop_motion(System<D>& s) {
 }
 
 template <int D>
-RelaxationOutcome relax_to_equilibrium(System<D>& s, const RelaxationDef& def, const CheckObserver<D>& observer) {
+RelaxationOutcome relax_to_equilibrium(state::System<D>& s, const RelaxationDef& def, const CheckObserver<D>& observer) {
   RelaxationOutcome out;
   FireRelaxation<D> fire(s, def.fire);
   const long long first_step = s.steps;
@@ -55,9 +55,9 @@ RelaxationOutcome relax_to_equilibrium(System<D>& s, const RelaxationDef& def, c
   return out;
 }
 
-template RelaxationOutcome relax_to_equilibrium(System<2>&, const RelaxationDef&, const CheckObserver<2>&);
-template RelaxationOutcome relax_to_equilibrium(System<3>&, const RelaxationDef&, const CheckObserver<3>&);
-template void stop_motion(System<2>&);
-template void stop_motion(System<3>&);
+template RelaxationOutcome relax_to_equilibrium(state::System<2>&, const RelaxationDef&, const CheckObserver<2>&);
+template RelaxationOutcome relax_to_equilibrium(state::System<3>&, const RelaxationDef&, const CheckObserver<3>&);
+template void stop_motion(state::System<2>&);
+template void stop_motion(state::System<3>&);
 
 }  // namespace staircase::dynamics

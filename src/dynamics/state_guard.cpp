@@ -18,7 +18,7 @@ std::string components(const Vec<D>& v) {
 }  // namespace
 
 template <int D>
-void guard_cell(const System<D>& s) {
+void guard_cell(const state::System<D>& s) {
   for (int a = 0; a < D; ++a) {
     const double length = s.cell.h(a, a);
     if (!(std::isfinite(length) && length > 0.0))
@@ -30,7 +30,7 @@ void guard_cell(const System<D>& s) {
 }
 
 template <int D>
-void report_blown_grain(const System<D>& s, std::uint32_t g, const std::string& quantity) {
+void report_blown_grain(const state::System<D>& s, std::uint32_t g, const std::string& quantity) {
   const auto& p = s.particles;
   throw StateBlowUp(fmt::format("the state blew up at step {}: grain {} has {} (position {}, velocity {}, force {}); "
                                 "the time step is likely too long for the contact law",
@@ -39,9 +39,9 @@ void report_blown_grain(const System<D>& s, std::uint32_t g, const std::string& 
                     s.steps);
 }
 
-template void guard_cell(const System<2>&);
-template void guard_cell(const System<3>&);
-template void report_blown_grain(const System<2>&, std::uint32_t, const std::string&);
-template void report_blown_grain(const System<3>&, std::uint32_t, const std::string&);
+template void guard_cell(const state::System<2>&);
+template void guard_cell(const state::System<3>&);
+template void report_blown_grain(const state::System<2>&, std::uint32_t, const std::string&);
+template void report_blown_grain(const state::System<3>&, std::uint32_t, const std::string&);
 
 }  // namespace staircase::dynamics

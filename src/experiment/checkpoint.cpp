@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "staircase/io/atomic_file.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 
 namespace staircase::experiment {
 namespace {
@@ -48,13 +48,13 @@ std::string exact_double(double x) { return fmt::format("{:a}", x); }
 
 double parse_exact_double(const nlohmann::json& value, const std::string& what) {
   if (value.is_number()) return value.get<double>();
-  if (!value.is_string()) throw io::InputError(fmt::format("checkpoint: {}: expected a number", what));
+  if (!value.is_string()) throw core::InputError(fmt::format("checkpoint: {}: expected a number", what));
   const std::string text = value.get<std::string>();
   char* end = nullptr;
   errno = 0;
   const double x = std::strtod(text.c_str(), &end);
   if (text.empty() || *end != '\0' || errno == ERANGE)
-    throw io::InputError(fmt::format("checkpoint: {} = \"{}\": expected a hexadecimal float", what, text));
+    throw core::InputError(fmt::format("checkpoint: {} = \"{}\": expected a hexadecimal float", what, text));
   return x;
 }
 
@@ -82,11 +82,11 @@ Checkpoint read_checkpoint(const std::filesystem::path& dir) {
   const auto path = checkpoint_path(dir);
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec))
-    throw io::InputError(fmt::format("--resume {}: {}", dir.string(),
+    throw core::InputError(fmt::format("--resume {}: {}", dir.string(),
                                      std::filesystem::exists(dir, ec) ? "is a file, not the folder of a run" : "no such folder"));
   if (!std::filesystem::exists(path, ec)) {
     const bool finished = std::filesystem::exists(dir / "summary.json", ec);
-    throw io::InputError(fmt::format("--resume {}: no checkpoint ({} is missing){}", dir.string(), path.string(),
+    throw core::InputError(fmt::format("--resume {}: no checkpoint ({} is missing){}", dir.string(), path.string(),
                                      finished ? ": the folder holds a finished run (summary.json), nothing to resume"
                                               : ": the run wrote none (output.checkpoint_interval = 0, or it was "
                                                 "stopped before its first checkpoint); start it again without --resume"));
@@ -94,7 +94,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& dir) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
-  if (!in && !in.eof()) throw io::InputError(fmt::format("--resume {}: cannot read {}", dir.string(), path.string()));
+  if (!in && !in.eof()) throw core::InputError(fmt::format("--resume {}: cannot read {}", dir.string(), path.string()));
   return parse_checkpoint(text.str(), path.string());
 }
 
@@ -103,7 +103,7 @@ Checkpoint parse_checkpoint(const std::string& text, const std::string& source) 
   try {
     const auto j = nlohmann::json::parse(text);
     if (!j.is_object() || j.value("format", std::string()) != kCheckpointFormat)
-      throw io::InputError(fmt::format("{}: not a checkpoint of this version (expected format \"{}\")", source,
+      throw core::InputError(fmt::format("{}: not a checkpoint of this version (expected format \"{}\")", source,
                                        kCheckpointFormat));
     c.test = j.at("test").get<std::string>();
     c.config = j.at("config").get<std::string>();
@@ -120,7 +120,7 @@ Checkpoint parse_checkpoint(const std::string& text, const std::string& source) 
     c.curve = j.at("curve").get<std::string>();
     c.sample = j.at("sample").get<std::string>();
   } catch (const nlohmann::json::exception& e) {
-    throw io::InputError(fmt::format("{}: not a readable checkpoint: {}", source, e.what()));
+    throw core::InputError(fmt::format("{}: not a readable checkpoint: {}", source, e.what()));
   }
   return c;
 }
@@ -148,7 +148,7 @@ std::string config_differences(const std::string& before_toml, const std::string
 void check_same_config(const Checkpoint& c, const io::Config& config, const std::filesystem::path& dir) {
   const std::string differences = config_differences(c.config, config.resolved_toml(), "checkpoint");
   if (!differences.empty())
-    throw io::InputError(fmt::format("--resume {}: the configuration differs from the one the checkpoint was made with "
+    throw core::InputError(fmt::format("--resume {}: the configuration differs from the one the checkpoint was made with "
                                      "({}/config.resolved.toml): {}; give the same experiment file and --set options",
                                      dir.string(), dir.string(), differences));
 }

@@ -26,7 +26,7 @@ CurveTable<D>::CurveTable(std::filesystem::path path, double reference_pressure,
 }
 
 template <int D>
-void CurveTable<D>::add(const dynamics::System<D>& s, const analysis::StateMeasures<D>& m, const std::string& stage,
+void CurveTable<D>::add(const state::System<D>& s, const analysis::StateMeasures<D>& m, const std::string& stage,
                         const RowHistory& history, const std::vector<double>& extra) {
   if (extra.size() != extra_columns_)
     throw std::invalid_argument("curve table: a row must give a value for every extra column");

@@ -9,12 +9,12 @@
 namespace staircase::experiment {
 namespace {
 
-const char* status_name(sem::LimitStatus s) {
+const char* status_name(limit::LimitStatus s) {
   switch (s) {
-    case sem::LimitStatus::optimal: return "optimal";
-    case sem::LimitStatus::unbounded: return "unbounded";
-    case sem::LimitStatus::infeasible: return "infeasible";
-    case sem::LimitStatus::failed: return "failed";
+    case limit::LimitStatus::optimal: return "optimal";
+    case limit::LimitStatus::unbounded: return "unbounded";
+    case limit::LimitStatus::infeasible: return "infeasible";
+    case limit::LimitStatus::failed: return "failed";
   }
   return "failed";
 }
@@ -22,7 +22,7 @@ const char* status_name(sem::LimitStatus s) {
 }  // namespace
 
 template <int D>
-nlohmann::json limit_summary(const sem::LimitResult<D>& r, double pressure) {
+nlohmann::json limit_summary(const limit::LimitResult<D>& r, double pressure) {
   std::size_t grains = 0;
   for (bool in : r.network.in_network) grains += in ? 1 : 0;
   nlohmann::json j = {{"limit_status", status_name(r.status)},
@@ -38,15 +38,15 @@ nlohmann::json limit_summary(const sem::LimitResult<D>& r, double pressure) {
                       {"limit_solve_seconds", r.solve_seconds},
                       {"limit_cpu_seconds", r.cpu_seconds},
                       {"limit_solve_cpu_seconds", r.solve_cpu_seconds}};
-  j["qu_over_p"] = r.status == sem::LimitStatus::optimal ? nlohmann::json(r.q_u / pressure) : nlohmann::json(nullptr);
+  j["qu_over_p"] = r.status == limit::LimitStatus::optimal ? nlohmann::json(r.q_u / pressure) : nlohmann::json(nullptr);
   return j;
 }
 
 template <int D>
-nlohmann::json kinematic_limit_summary(const sem::LimitResult<D>& statics, const sem::KinematicLimitResult<D>& k,
+nlohmann::json kinematic_limit_summary(const limit::LimitResult<D>& statics, const limit::KinematicLimitResult<D>& k,
                                        double pressure) {
-  const bool optimal = k.status == sem::LimitStatus::optimal;
-  const double gap = sem::duality_gap(statics, k);
+  const bool optimal = k.status == limit::LimitStatus::optimal;
+  const double gap = limit::duality_gap(statics, k);
   nlohmann::json j = {{"limit_kinematic_status", status_name(k.status)},
                       {"limit_kinematic_reason", k.reason},
                       {"limit_kinematic_moving_contacts", k.moving_contacts},
@@ -63,8 +63,8 @@ nlohmann::json kinematic_limit_summary(const sem::LimitResult<D>& statics, const
 }
 
 template <int D>
-void write_limit_mechanism(const std::filesystem::path& path, const sem::LimitResult<D>& statics,
-                           const sem::KinematicLimitResult<D>& k) {
+void write_limit_mechanism(const std::filesystem::path& path, const limit::LimitResult<D>& statics,
+                           const limit::KinematicLimitResult<D>& k) {
   io::AtomicFileWriter file(path);
   const char* axes[] = {"x", "y", "z"};
   std::string header = "grain";
@@ -73,7 +73,7 @@ void write_limit_mechanism(const std::filesystem::path& path, const sem::LimitRe
   else header += ",w_x,w_y,w_z";
   file.write(header + "\n");
   const auto& dofs = statics.network.dofs;
-  const bool have = k.status == sem::LimitStatus::optimal && k.velocity.size() == dofs.size;
+  const bool have = k.status == limit::LimitStatus::optimal && k.velocity.size() == dofs.size;
   for (std::size_t g = 0; g < dofs.rotation.size(); ++g) {
     if (dofs.rotation[g] < 0) continue;  // not in the network
     std::string row = fmt::format("{}", g);
@@ -88,7 +88,7 @@ void write_limit_mechanism(const std::filesystem::path& path, const sem::LimitRe
 }
 
 template <int D>
-void write_limit_forces(const std::filesystem::path& path, const sem::LimitResult<D>& r) {
+void write_limit_forces(const std::filesystem::path& path, const limit::LimitResult<D>& r) {
   io::AtomicFileWriter file(path);
   file.write("i,j,wall,f_n,f_t,at_limit\n");
   const auto& net = r.network;
@@ -101,15 +101,15 @@ void write_limit_forces(const std::filesystem::path& path, const sem::LimitResul
   file.commit();
 }
 
-template nlohmann::json limit_summary(const sem::LimitResult<2>&, double);
-template nlohmann::json limit_summary(const sem::LimitResult<3>&, double);
-template nlohmann::json kinematic_limit_summary(const sem::LimitResult<2>&, const sem::KinematicLimitResult<2>&, double);
-template nlohmann::json kinematic_limit_summary(const sem::LimitResult<3>&, const sem::KinematicLimitResult<3>&, double);
-template void write_limit_mechanism(const std::filesystem::path&, const sem::LimitResult<2>&,
-                                    const sem::KinematicLimitResult<2>&);
-template void write_limit_mechanism(const std::filesystem::path&, const sem::LimitResult<3>&,
-                                    const sem::KinematicLimitResult<3>&);
-template void write_limit_forces(const std::filesystem::path&, const sem::LimitResult<2>&);
-template void write_limit_forces(const std::filesystem::path&, const sem::LimitResult<3>&);
+template nlohmann::json limit_summary(const limit::LimitResult<2>&, double);
+template nlohmann::json limit_summary(const limit::LimitResult<3>&, double);
+template nlohmann::json kinematic_limit_summary(const limit::LimitResult<2>&, const limit::KinematicLimitResult<2>&, double);
+template nlohmann::json kinematic_limit_summary(const limit::LimitResult<3>&, const limit::KinematicLimitResult<3>&, double);
+template void write_limit_mechanism(const std::filesystem::path&, const limit::LimitResult<2>&,
+                                    const limit::KinematicLimitResult<2>&);
+template void write_limit_mechanism(const std::filesystem::path&, const limit::LimitResult<3>&,
+                                    const limit::KinematicLimitResult<3>&);
+template void write_limit_forces(const std::filesystem::path&, const limit::LimitResult<2>&);
+template void write_limit_forces(const std::filesystem::path&, const limit::LimitResult<3>&);
 
 }  // namespace staircase::experiment

@@ -7,7 +7,7 @@
 #include "staircase/analysis/coordination.hpp"
 #include "staircase/experiment/checkpoint.hpp"
 #include "staircase/io/atomic_file.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/io/sample_file.hpp"
 
 namespace staircase::experiment {
@@ -15,7 +15,7 @@ namespace staircase::experiment {
 void prepare_output(const io::Config& c, const std::filesystem::path& out, bool resuming) {
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
-  if (ec) throw io::InputError(fmt::format("--out {}: cannot create the folder: {}", out.string(), ec.message()));
+  if (ec) throw core::InputError(fmt::format("--out {}: cannot create the folder: {}", out.string(), ec.message()));
   std::filesystem::remove(out / "summary.json", ec);  // a stale summary would claim a finished run
   if (!resuming) std::filesystem::remove(checkpoint_path(out), ec);  // nor resume another run
   io::remove_stale_temporaries(out);  // of the atomic writes of a run killed in this folder
@@ -23,7 +23,7 @@ void prepare_output(const io::Config& c, const std::filesystem::path& out, bool 
 }
 
 template <int D>
-PreparationRecord prepare_for_test(const io::Config& c, dynamics::System<D>& s, const prep::ProtocolDef& protocol,
+PreparationRecord prepare_for_test(const io::Config& c, state::System<D>& s, const prep::ProtocolDef& protocol,
                                    const std::filesystem::path& out, const dynamics::StageObserver<D>& observer) {
   const auto prepared = prep::run_protocol<D>(s, protocol, observer);
   PreparationRecord record;
@@ -36,9 +36,9 @@ PreparationRecord prepare_for_test(const io::Config& c, dynamics::System<D>& s, 
   return record;
 }
 
-template PreparationRecord prepare_for_test(const io::Config&, dynamics::System<2>&, const prep::ProtocolDef&,
+template PreparationRecord prepare_for_test(const io::Config&, state::System<2>&, const prep::ProtocolDef&,
                                             const std::filesystem::path&, const dynamics::StageObserver<2>&);
-template PreparationRecord prepare_for_test(const io::Config&, dynamics::System<3>&, const prep::ProtocolDef&,
+template PreparationRecord prepare_for_test(const io::Config&, state::System<3>&, const prep::ProtocolDef&,
                                             const std::filesystem::path&, const dynamics::StageObserver<3>&);
 
 }  // namespace staircase::experiment

@@ -4,27 +4,27 @@
 
 #include <fmt/format.h>
 
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/io/system_builder.hpp"
 
 namespace staircase::experiment {
 
 template <int D>
-prep::ProtocolDef protocol_from(const io::Config& c, const dynamics::System<D>& s) {
+prep::ProtocolDef protocol_from(const io::Config& c, const state::System<D>& s) {
   prep::ProtocolDef def;
   def.state = prep::parse_sample_state(c.text("sample.state"));
   def.pressure = c.real("sample.pressure");
   def.low_pressure = c.real("sample.low_pressure");
   if (def.low_pressure > def.pressure)
-    throw io::InputError(fmt::format("sample.low_pressure = {} must not exceed sample.pressure = {}", def.low_pressure, def.pressure));
+    throw core::InputError(fmt::format("sample.low_pressure = {} must not exceed sample.pressure = {}", def.low_pressure, def.pressure));
   const double low = def.low_pressure > 0.0 ? def.low_pressure : def.pressure;
   def.frictionless_tolerance = c.real("sample.frictionless_tolerance");
   def.friction = s.contact.friction_coefficient;
   def.pressure_ratio = c.real("test.pressure_ratio");
   if (!(def.pressure_ratio > 1.0))
-    throw io::InputError(fmt::format("test.pressure_ratio = {} must be greater than 1", def.pressure_ratio));
+    throw core::InputError(fmt::format("test.pressure_ratio = {} must be greater than 1", def.pressure_ratio));
   def.dilation = c.real("sample.dilation");
-  if (!(def.dilation < 0.5)) throw io::InputError(fmt::format("sample.dilation = {} must be below 0.5", def.dilation));
+  if (!(def.dilation < 0.5)) throw core::InputError(fmt::format("sample.dilation = {} must be below 0.5", def.dilation));
   const double m = io::mean_grain_mass(s);
   const double a = io::largest_diameter(s);
   const double density = s.particles.mass[0] / geometry::Particles<D>::grain_volume(s.particles.radius[0]);
@@ -39,7 +39,7 @@ prep::ProtocolDef protocol_from(const io::Config& c, const dynamics::System<D>& 
   comp.relaxation = c.text("test.relaxation") == "fire" ? dynamics::Relaxation::fire : dynamics::Relaxation::dynamics;
   comp.fire.max_time_step_factor = c.real("test.fire_time_step_factor");
   if (!(comp.fire.max_time_step_factor >= 1.0))
-    throw io::InputError(fmt::format("test.fire_time_step_factor = {} must be at least 1", comp.fire.max_time_step_factor));
+    throw core::InputError(fmt::format("test.fire_time_step_factor = {} must be at least 1", comp.fire.max_time_step_factor));
   def.frictionless_control = c.text("sample.pressure_control") == "cell_steps" ? dynamics::PressureControl::cell_steps
                                                                                : dynamics::PressureControl::boundaries;
   comp.equilibrium.tolerance = c.real("test.tolerance");
@@ -48,7 +48,7 @@ prep::ProtocolDef protocol_from(const io::Config& c, const dynamics::System<D>& 
   return def;
 }
 
-template prep::ProtocolDef protocol_from(const io::Config&, const dynamics::System<2>&);
-template prep::ProtocolDef protocol_from(const io::Config&, const dynamics::System<3>&);
+template prep::ProtocolDef protocol_from(const io::Config&, const state::System<2>&);
+template prep::ProtocolDef protocol_from(const io::Config&, const state::System<3>&);
 
 }  // namespace staircase::experiment

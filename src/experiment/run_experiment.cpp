@@ -32,7 +32,7 @@
 #include "staircase/experiment/output_folder.hpp"
 #include "staircase/experiment/run_static.hpp"
 #include "staircase/io/atomic_file.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/io/json_summary.hpp"
 #include "staircase/io/lammps_data.hpp"
 #include "staircase/io/sample_file.hpp"
@@ -45,7 +45,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 template <int D>
-std::string progress_text(const dynamics::System<D>& s, const std::string& stage, const dynamics::EquilibriumReport& r,
+std::string progress_text(const state::System<D>& s, const std::string& stage, const dynamics::EquilibriumReport& r,
                           double tolerance, long long budget, long long used, double seconds,
                           ConvergenceEstimate* estimate = nullptr) {
   const double fraction = budget > 0 ? static_cast<double>(used) / static_cast<double>(budget) : 0.0;
@@ -66,7 +66,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
   const auto start = Clock::now() - std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>(resume ? resume->wall_seconds : 0.0));
   // Bad input (a sample that cannot be built or is inconsistent) is rejected before anything is written.
-  dynamics::System<D> s = io::build_system<D>(c);
+  state::System<D> s = io::build_system<D>(c);
   const std::string& kind = c.text("test.kind");
   std::optional<prep::ProtocolDef> protocol;
   double pressure_before = 0.0;  // set_pressure: the pressure the sample carries
@@ -75,12 +75,12 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
     protocol = protocol_from<D>(c, s);
   const std::vector<double> unload_at = unload_points(c);
   if (kind == "biaxial_sic" && !s.cell.any_walls() && D == 2)
-    throw io::InputError("test.kind = \"biaxial_sic\" in 2D needs walls (sample.boundary = \"walls\")");
+    throw core::InputError("test.kind = \"biaxial_sic\" in 2D needs walls (sample.boundary = \"walls\")");
   if (kind == "set_pressure") {
     dynamics::prepare(s);
     pressure_before = dynamics::axis_stress(s).mean();
     if (!(pressure_before > 0.0))
-      throw io::InputError(fmt::format("test.kind = \"set_pressure\": the sample carries no pressure (mean stress {:.3g}): "
+      throw core::InputError(fmt::format("test.kind = \"set_pressure\": the sample carries no pressure (mean stress {:.3g}): "
                                        "it must be a packing, e.g. one saved by test.kind = \"compress\"", pressure_before));
   }
   if (kind == "triaxial_src" && c.real("test.strain_rate") > 0.0) {
@@ -89,7 +89,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
     const double inertial = rate / (D == 2 ? std::sqrt(c.real("sample.pressure") / m)
                                            : std::sqrt(a * c.real("sample.pressure") / m));
     if (!(inertial <= io::kMaxTestInertialNumber))
-      throw io::InputError(fmt::format("key 'test.strain_rate' = {:.3g} is an inertial number of {:.3g}, beyond the {} "
+      throw core::InputError(fmt::format("key 'test.strain_rate' = {:.3g} is an inertial number of {:.3g}, beyond the {} "
                                        "of a quasistatic test", rate, inertial, io::kMaxTestInertialNumber));
   }
   prepare_output(c, out, resume != nullptr);
@@ -106,7 +106,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
   const long long vtk_interval = c.integer("output.vtk_interval");
   long long next_vtk = vtk_interval;
   long long last_vtk_step = -1;  // a snapshot is written once per step at most
-  auto snapshot = [&](dynamics::System<D>& sys) {
+  auto snapshot = [&](state::System<D>& sys) {
     if (!vtk || sys.steps == last_vtk_step) return;
     vtk->add(sys.time, sys);
     last_vtk_step = sys.steps;
@@ -130,7 +130,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
       has_curve = true;
       const prep::ProtocolDef& def = *protocol;
       ConvergenceEstimate estimate;
-      const auto observer = [&](dynamics::System<D>& sys, std::string_view stage, const dynamics::EquilibriumReport& r) {
+      const auto observer = [&](state::System<D>& sys, std::string_view stage, const dynamics::EquilibriumReport& r) {
         curve.add(sys, analysis::measure_state(sys, criterion), std::string(stage));
         curve.flush_if_stale();
         const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
@@ -162,7 +162,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
         // A generated gas: prepare the sample first (its stages are not rows of the test's curve).
         // Its progress shows as "preparation:STAGE" (the rows are not recorded).
         ConvergenceEstimate preparation_estimate;
-        const auto show = [&](dynamics::System<D>& sys, std::string_view stage, const dynamics::EquilibriumReport& r) {
+        const auto show = [&](state::System<D>& sys, std::string_view stage, const dynamics::EquilibriumReport& r) {
           const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
           progress.update(progress_text(sys, "preparation:" + std::string(stage), r, criterion.tolerance, 0, 0, seconds,
                                         &preparation_estimate));
@@ -205,7 +205,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
         // run it continues.
         const long long checkpoint_interval = c.integer("output.checkpoint_interval");
         long long last_checkpoint = resume ? resume->steps : s.steps;
-        const auto maybe_checkpoint = [&](dynamics::System<D>& sys, nlohmann::json runner) {
+        const auto maybe_checkpoint = [&](state::System<D>& sys, nlohmann::json runner) {
           if (checkpoint_interval <= 0 || sys.steps - last_checkpoint < checkpoint_interval) return;
           Checkpoint point;
           point.test = kind;
@@ -230,7 +230,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
           write_checkpoint(out, point);
           last_checkpoint = sys.steps;
         };
-        const auto record = [&](dynamics::System<D>& sys, const std::string& stage, const RowHistory& history,
+        const auto record = [&](state::System<D>& sys, const std::string& stage, const RowHistory& history,
                                 double shown) {
           const auto m = analysis::measure_state(sys, criterion);
           curve.add(sys, m, stage, history, state_columns.values(sys, m));
@@ -259,12 +259,12 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
           loading::SicProgress sic_resume;
           if (resume) sic_resume.increment = resume->runner.at("increment").get<int>();
           const auto outcome = loading::run_sic_test<D>(
-              s, def, [&](dynamics::System<D>& sys, const loading::SicPoint& point, const dynamics::EquilibriumReport&) {
+              s, def, [&](state::System<D>& sys, const loading::SicPoint& point, const dynamics::EquilibriumReport&) {
                 record(sys, point.unloading ? "unloading" : "loading", {point.peak_kinetic_energy, point.relaxation_steps},
                        point.q / pressure);
               },
               {},
-              [&](dynamics::System<D>& sys, const loading::SicProgress& at) {
+              [&](state::System<D>& sys, const loading::SicProgress& at) {
                 maybe_checkpoint(sys, {{"increment", at.increment}});
               },
               resume ? &sic_resume : nullptr);
@@ -273,11 +273,15 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
           summary_extra["increments"] = outcome.increments;
           summary_extra["last_equilibrium_q_over_p"] = outcome.last_equilibrium_q / pressure;
           // Where regime I ends in the DEM: the arbiter of the SEM's q1 on the same sample.
-          const auto stair = analysis::first_stair_of_curve(curve.text(), c.real("test.stair_ratio"));
+          std::optional<analysis::UnfinishedIncrement> unfinished;
+          if (outcome.stalled && !outcome.stalled_unloading)
+            unfinished = analysis::UnfinishedIncrement{outcome.stalled_q / pressure, outcome.stalled_axial_strain};
+          const auto stair = analysis::first_stair_of_curve(curve.text(), c.real("test.stair_ratio"), 10, unfinished);
           summary_extra["first_stair_q_over_p"] = stair.found ? nlohmann::json(stair.q) : nlohmann::json(nullptr);
           summary_extra["before_first_stair_q_over_p"] = stair.found ? nlohmann::json(stair.q_before) : nlohmann::json(nullptr);
           summary_extra["first_stair_step_ratio"] =
               stair.found ? nlohmann::json(stair.strain_step / stair.typical_step) : nlohmann::json(nullptr);
+          summary_extra["first_stair_unfinished"] = stair.found ? nlohmann::json(stair.unfinished) : nlohmann::json(nullptr);
         } else {
           loading::SrcDef def;
           def.pressure = pressure;
@@ -303,11 +307,11 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
           }
           const auto outcome = loading::run_src_test<D>(
               s, def,
-              [&](dynamics::System<D>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
+              [&](state::System<D>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
                 record(sys, point.unloading ? "unloading" : "loading", {point.peak_kinetic_energy, point.steps},
                        point.axial_strain);
               },
-              [&](dynamics::System<D>& sys, const loading::SrcProgress& at) {
+              [&](state::System<D>& sys, const loading::SrcProgress& at) {
                 maybe_checkpoint(sys, {{"last_recorded", exact_double(at.last_recorded)},
                                        {"next_unload", at.next_unload},
                                        {"unloading", at.unloading},
@@ -383,23 +387,23 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
 int run_experiment(const io::Config& c, const std::filesystem::path& out, const std::filesystem::path& resume_dir) {
   std::error_code ec;
   if (!resume_dir.empty() && std::filesystem::exists(resume_dir, ec) && !std::filesystem::is_directory(resume_dir, ec))
-    throw io::InputError(fmt::format("--resume {}: is a file, not the folder of a run", resume_dir.string()));
+    throw core::InputError(fmt::format("--resume {}: is a file, not the folder of a run", resume_dir.string()));
   if (std::filesystem::exists(out, ec) && !std::filesystem::is_directory(out, ec))
-    throw io::InputError(fmt::format("--out {}: exists and is not a folder", out.string()));
+    throw core::InputError(fmt::format("--out {}: exists and is not a folder", out.string()));
   std::optional<Checkpoint> resume;
   if (!resume_dir.empty()) {
     // Refused before anything is written: another kind of test, another folder, no checkpoint,
     // another configuration.
     const std::string& kind = c.text("test.kind");
     if (kind != "biaxial_sic" && kind != "triaxial_src")
-      throw io::InputError(fmt::format("--resume: test.kind = \"{}\" keeps no checkpoints (only biaxial_sic and "
+      throw core::InputError(fmt::format("--resume: test.kind = \"{}\" keeps no checkpoints (only biaxial_sic and "
                                        "triaxial_src do)", kind));
     resume = read_checkpoint(resume_dir);
     if (!std::filesystem::equivalent(resume_dir, out, ec))
-      throw io::InputError(fmt::format("--resume {} --out {}: a run is resumed in its own folder (give the same "
+      throw core::InputError(fmt::format("--resume {} --out {}: a run is resumed in its own folder (give the same "
                                        "folder, or leave --out out)", resume_dir.string(), out.string()));
     if (resume->test != kind)
-      throw io::InputError(fmt::format("--resume {}: the checkpoint is of a {} test, the experiment is {}",
+      throw core::InputError(fmt::format("--resume {}: the checkpoint is of a {} test, the experiment is {}",
                                        resume_dir.string(), resume->test, kind));
     check_same_config(*resume, c, resume_dir);
   }

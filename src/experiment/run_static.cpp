@@ -17,13 +17,13 @@
 #include "staircase/experiment/run_experiment.hpp"
 #include "staircase/experiment/state_summary.hpp"
 #include "staircase/experiment/unload_points.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/io/json_summary.hpp"
 #include "staircase/io/sample_file.hpp"
 #include "staircase/io/system_builder.hpp"
 #include "staircase/sem/elastic_moduli.hpp"
-#include "staircase/sem/kinematic_limit_analysis.hpp"
-#include "staircase/sem/limit_analysis.hpp"
+#include "staircase/limit/kinematic_limit_analysis.hpp"
+#include "staircase/limit/limit_analysis.hpp"
 #include "staircase/sem/path_following.hpp"
 
 namespace staircase::experiment {
@@ -77,15 +77,15 @@ template <int D>
 int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   const auto start = Clock::now();
   const std::string& kind = c.text("test.kind");
-  dynamics::System<D> s = io::build_system<D>(c);
+  state::System<D> s = io::build_system<D>(c);
   if (kind == "sem" && (D != 2 || !s.cell.all_walled()))
-    throw io::InputError("test.kind = \"sem\" follows the biaxial path of a 2D sample with walls "
+    throw core::InputError("test.kind = \"sem\" follows the biaxial path of a 2D sample with walls "
                          "(sample.dim = 2, sample.boundary = \"walls\")");
   if (kind == "yield" && (D == 2 ? !s.cell.all_walled() : s.cell.any_walls()))
-    throw io::InputError("test.kind = \"yield\" loads a 2D sample with walls (sample.boundary = \"walls\") or a 3D "
+    throw core::InputError("test.kind = \"yield\" loads a 2D sample with walls (sample.boundary = \"walls\") or a 3D "
                          "periodic cell (sample.boundary = \"periodic\")");
   if (kind == "yield" && D == 3 && c.integer("test.pyramid_faces") < 3)
-    throw io::InputError(fmt::format("test.pyramid_faces = {}: the pyramid inscribed in the Coulomb cone needs at least 3 faces",
+    throw core::InputError(fmt::format("test.pyramid_faces = {}: the pyramid inscribed in the Coulomb cone needs at least 3 faces",
                                      c.integer("test.pyramid_faces")));
   const bool prepare_first = c.text("sample.from").empty();
   std::optional<prep::ProtocolDef> protocol;
@@ -125,16 +125,16 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
     extra["moduli_seconds"] = seconds_since(t0);
     if (complete) reason = "moduli computed";
   } else if (complete && kind == "yield") {
-    sem::LimitDef def;
+    limit::LimitDef def;
     def.pressure = pressure;
     def.pyramid_faces = static_cast<int>(c.integer("test.pyramid_faces"));
-    const auto result = sem::limit_analysis<D>(s, def);
+    const auto result = limit::limit_analysis<D>(s, def);
     const nlohmann::json limit = limit_summary(result, pressure);
     for (const auto& [key, value] : limit.items()) extra[key] = value;
     write_limit_forces(out / "limit_forces.csv", result);
     if (c.boolean("test.limit_check")) {
       // The dual (kinematic) LP on the same network: its optimum must equal q_u.
-      const auto kinematic = sem::kinematic_limit_analysis<D>(s, result.network, def);
+      const auto kinematic = limit::kinematic_limit_analysis<D>(s, result.network, def);
       const nlohmann::json check = kinematic_limit_summary(result, kinematic, pressure);
       for (const auto& [key, value] : check.items()) extra[key] = value;
       write_limit_mechanism(out / "limit_mechanism.csv", result, kinematic);
@@ -142,13 +142,13 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
     if constexpr (D == 3) {
       // The circumscribed pyramid contains the cone: with the inscribed one it brackets q_u of the cone.
       def.circumscribed = true;
-      const auto upper = sem::limit_analysis<D>(s, def);
+      const auto upper = limit::limit_analysis<D>(s, def);
       extra["pyramid_faces"] = def.pyramid_faces;
       extra["qu_over_p_upper"] =
-          upper.status == sem::LimitStatus::optimal ? nlohmann::json(upper.q_u / pressure) : nlohmann::json(nullptr);
+          upper.status == limit::LimitStatus::optimal ? nlohmann::json(upper.q_u / pressure) : nlohmann::json(nullptr);
       extra["limit_seconds_upper"] = upper.seconds;
     }
-    complete = result.status == sem::LimitStatus::optimal;
+    complete = result.status == limit::LimitStatus::optimal;
     reason = complete ? "limit load computed" : "limit analysis: " + result.reason;
   } else if (complete && kind == "sem") {
     if constexpr (D == 2) {
@@ -168,7 +168,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       // The DEM's view of the path's states: a grain out of balance there (beyond test.tolerance) carries
       // a contact the network lacks, as a rattler that the network's motion pinches.
       nlohmann::json first_unbalanced = nullptr;
-      const auto outcome = sem::follow_path(s, def, [&](dynamics::System<2>& sys, const sem::SemPoint& point) {
+      const auto outcome = sem::follow_path(s, def, [&](state::System<2>& sys, const sem::SemPoint& point) {
         sem_only += seconds_since(last);
         auto m = analysis::measure_state(sys, criterion);
         if (first_unbalanced.is_null() && m.equilibrium.max_force > criterion.tolerance) first_unbalanced = point.q / pressure;

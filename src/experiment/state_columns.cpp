@@ -2,20 +2,20 @@
 
 #include "staircase/analysis/coordination.hpp"
 #include "staircase/dynamics/forces.hpp"
-#include "staircase/sem/indeterminacy.hpp"
+#include "staircase/limit/indeterminacy.hpp"
 
 namespace staircase::experiment {
 namespace {
 
 template <int D>
-double kinetic_energy(const dynamics::System<D>& s) {
+double kinetic_energy(const state::System<D>& s) {
   return dynamics::grain_kinetic_energy(s) + dynamics::boundary_kinetic_energy(s);
 }
 
 }  // namespace
 
 template <int D>
-Fabric<D> contact_fabric(const dynamics::System<D>& s, double force_tolerance) {
+Fabric<D> contact_fabric(const state::System<D>& s, double force_tolerance) {
   const analysis::Coordination coordination = analysis::coordination(s, force_tolerance);
   const double threshold = analysis::force_threshold(s, force_tolerance);
   Fabric<D> out;
@@ -39,7 +39,7 @@ Fabric<D> contact_fabric(const dynamics::System<D>& s, double force_tolerance) {
 }
 
 template <int D>
-void StateColumns<D>::start(const dynamics::System<D>& s) {
+void StateColumns<D>::start(const state::System<D>& s) {
   elastic_start_ = dynamics::elastic_energy(s);
   kinetic_start_ = kinetic_energy(s);
   has_previous_ = false;
@@ -68,10 +68,10 @@ std::vector<std::string> StateColumns<D>::names() const {
 }
 
 template <int D>
-std::vector<double> StateColumns<D>::values(const dynamics::System<D>& s, const analysis::StateMeasures<D>& m) {
+std::vector<double> StateColumns<D>::values(const state::System<D>& s, const analysis::StateMeasures<D>& m) {
   std::vector<double> v;
   if (indeterminacy_) {
-    const auto h = sem::indeterminacy(s);
+    const auto h = limit::indeterminacy(s);
     v.push_back(static_cast<double>(h.degree));
     v.push_back(static_cast<double>(h.mechanisms));
   }
@@ -133,19 +133,19 @@ void StateColumns<D>::restore(const nlohmann::json& j) {
 }
 
 template <int D>
-void add_indeterminacy(nlohmann::json& summary, const dynamics::System<D>& s) {
-  const auto h = sem::indeterminacy(s);
+void add_indeterminacy(nlohmann::json& summary, const state::System<D>& s) {
+  const auto h = limit::indeterminacy(s);
   summary["indeterminacy"] = h.degree;
   summary["mechanisms"] = h.mechanisms;
   summary["indeterminacy_seconds"] = h.seconds;  // assembly and QR
 }
 
-template void add_indeterminacy(nlohmann::json&, const dynamics::System<2>&);
-template void add_indeterminacy(nlohmann::json&, const dynamics::System<3>&);
+template void add_indeterminacy(nlohmann::json&, const state::System<2>&);
+template void add_indeterminacy(nlohmann::json&, const state::System<3>&);
 template struct Fabric<2>;
 template struct Fabric<3>;
-template Fabric<2> contact_fabric(const dynamics::System<2>&, double);
-template Fabric<3> contact_fabric(const dynamics::System<3>&, double);
+template Fabric<2> contact_fabric(const state::System<2>&, double);
+template Fabric<3> contact_fabric(const state::System<3>&, double);
 template class StateColumns<2>;
 template class StateColumns<3>;
 

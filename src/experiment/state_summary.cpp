@@ -26,7 +26,7 @@ nlohmann::json vector_json(const Vec<D>& v) {
 }
 
 template <int D>
-nlohmann::json summary_of(dynamics::System<D>& s, const analysis::StateMeasures<D>& m, const io::Config& c,
+nlohmann::json summary_of(state::System<D>& s, const analysis::StateMeasures<D>& m, const io::Config& c,
                           double pressure) {
   const double a = io::largest_diameter(s);
   nlohmann::json j;
@@ -92,7 +92,7 @@ template nlohmann::json matrix_json<2>(const Mat<2>&);
 template nlohmann::json matrix_json<3>(const Mat<3>&);
 template nlohmann::json vector_json<2>(const Vec<2>&);
 template nlohmann::json vector_json<3>(const Vec<3>&);
-template nlohmann::json summary_of(dynamics::System<2>&, const analysis::StateMeasures<2>&, const io::Config&, double);
-template nlohmann::json summary_of(dynamics::System<3>&, const analysis::StateMeasures<3>&, const io::Config&, double);
+template nlohmann::json summary_of(state::System<2>&, const analysis::StateMeasures<2>&, const io::Config&, double);
+template nlohmann::json summary_of(state::System<3>&, const analysis::StateMeasures<3>&, const io::Config&, double);
 
 }  // namespace staircase::experiment

@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 
 namespace staircase::experiment {
 
@@ -21,15 +21,15 @@ std::vector<double> unload_points(const io::Config& c) {
     char* stop = nullptr;
     const double x = std::strtod(item.c_str(), &stop);
     if (item.empty() || *stop != '\0' || !std::isfinite(x) || x <= 0.0 || (!points.empty() && x <= points.back()))
-      throw io::InputError(fmt::format("test.unload_at = \"{}\": expected positive numbers in ascending order, "
+      throw core::InputError(fmt::format("test.unload_at = \"{}\": expected positive numbers in ascending order, "
                                        "separated by commas (at \"{}\")", text, item));
     points.push_back(x);
     begin = end + 1;
   }
   if (const auto last = text.find_last_not_of(" \t"); last != std::string::npos && text[last] == ',')
-    throw io::InputError(fmt::format("test.unload_at = \"{}\": a comma with no number after it", text));
+    throw core::InputError(fmt::format("test.unload_at = \"{}\": a comma with no number after it", text));
   if (!points.empty() && !(c.real("test.unload_by") > 0.0))
-    throw io::InputError("test.unload_at is set: test.unload_by must be > 0");
+    throw core::InputError("test.unload_at is set: test.unload_by must be > 0");
   return points;
 }
 

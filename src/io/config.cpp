@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 
 namespace staircase::io {
 namespace {
@@ -86,7 +86,7 @@ ConfigValue convert(const toml::node& node, const KeyInfo& info, const std::stri
   auto fail = [&]() -> ConfigValue {
     std::ostringstream got;
     node.visit([&](auto&& leaf) { got << leaf; });
-    throw InputError(fmt::format("{}: key '{}' = {} must be {}", where, info.key, got.str(), type_name(info.type)));
+    throw core::InputError(fmt::format("{}: key '{}' = {} must be {}", where, info.key, got.str(), type_name(info.type)));
   };
   switch (info.type) {
     case ValueType::boolean:
@@ -114,19 +114,19 @@ void check_range(const KeyInfo& info, const ConfigValue& v, const std::string& w
     if (!info.choices.empty() && std::find(info.choices.begin(), info.choices.end(), *s) == info.choices.end()) {
       std::string options;
       for (const auto& c : info.choices) options += (options.empty() ? "" : ", ") + c;
-      throw InputError(fmt::format("{}: key '{}' = \"{}\" must be one of: {}", where, info.key, *s, options));
+      throw core::InputError(fmt::format("{}: key '{}' = \"{}\" must be one of: {}", where, info.key, *s, options));
     }
     return;
   } else return;
-  if (!std::isfinite(x)) throw InputError(fmt::format("{}: key '{}' = {} must be finite", where, info.key, x));
+  if (!std::isfinite(x)) throw core::InputError(fmt::format("{}: key '{}' = {} must be finite", where, info.key, x));
   if (std::holds_alternative<double>(v) && x != 0.0 && !(std::abs(x) >= kMinRealMagnitude && std::abs(x) <= kMaxRealMagnitude))
-    throw InputError(fmt::format("{}: key '{}' = {} lies outside the magnitudes [{:g}, {:g}] of a physical quantity in "
+    throw core::InputError(fmt::format("{}: key '{}' = {} lies outside the magnitudes [{:g}, {:g}] of a physical quantity in "
                                  "any unit system (products of such values overflow)",
                                  where, info.key, show(v), kMinRealMagnitude, kMaxRealMagnitude));
   if (info.positive && !(x > 0.0))
-    throw InputError(fmt::format("{}: key '{}' = {} must be positive", where, info.key, show(v)));
+    throw core::InputError(fmt::format("{}: key '{}' = {} must be positive", where, info.key, show(v)));
   if (info.non_negative && !(x >= 0.0))
-    throw InputError(fmt::format("{}: key '{}' = {} must not be negative", where, info.key, show(v)));
+    throw core::InputError(fmt::format("{}: key '{}' = {} must not be negative", where, info.key, show(v)));
 }
 
 // 0 where the system does not say.
@@ -143,19 +143,19 @@ Config Config::parse(const std::string& toml_text, const std::string& origin, co
   try {
     root = toml::parse(toml_text, origin);
   } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}:{}:{}: malformed TOML: {}", origin, e.source().begin.line, e.source().begin.column,
+    throw core::InputError(fmt::format("{}:{}:{}: malformed TOML: {}", origin, e.source().begin.line, e.source().begin.column,
                                  e.description()));
   }
   for (auto&& [section_key, section] : root) {
     const std::string section_name(section_key.str());
     const auto* table = section.as_table();
     if (!table)
-      throw InputError(fmt::format("{}: '{}' must be a [section] (keys are written section.key); `staircase keys` lists them",
+      throw core::InputError(fmt::format("{}: '{}' must be a [section] (keys are written section.key); `staircase keys` lists them",
                                    origin, section_name));
     for (auto&& [key, node] : *table) {
       const std::string full = section_name + "." + std::string(key.str());
       const KeyInfo* info = find_key(full);
-      if (!info) throw InputError(unknown_key_message(full, origin));
+      if (!info) throw core::InputError(unknown_key_message(full, origin));
       const std::string where = fmt::format("{}:{}", origin, node.source().begin.line);
       cfg.explicit_[full] = convert(node, *info, where);
       check_range(*info, cfg.explicit_[full], where);
@@ -164,11 +164,11 @@ Config Config::parse(const std::string& toml_text, const std::string& origin, co
   for (const auto& item : overrides) {
     const auto eq = item.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw InputError(fmt::format("--set '{}': expected section.key=value", item));
+      throw core::InputError(fmt::format("--set '{}': expected section.key=value", item));
     const std::string key = item.substr(0, eq);
     const std::string text = item.substr(eq + 1);
     const KeyInfo* info = find_key(key);
-    if (!info) throw InputError(unknown_key_message(key, "--set"));
+    if (!info) throw core::InputError(unknown_key_message(key, "--set"));
     toml::table parsed;
     try {
       parsed = toml::parse("v = " + text);
@@ -189,9 +189,9 @@ Config Config::from_file(const std::string& path, const std::vector<std::string>
   // A folder opens as an empty stream on Linux: it would run the defaults.
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
-    throw InputError(fmt::format("{}: is a folder, not an experiment file", path));
+    throw core::InputError(fmt::format("{}: is a folder, not an experiment file", path));
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open the experiment file", path));
+  if (!in) throw core::InputError(fmt::format("{}: cannot open the experiment file", path));
   std::ostringstream text;
   text << in.rdbuf();
   return parse(text.str(), path, overrides);
@@ -223,13 +223,13 @@ const std::string& Config::text(const std::string& key) const {
 
 void Config::validate() const {
   const long long d = integer("sample.dim");
-  if (d != 2 && d != 3) throw InputError(fmt::format("key 'sample.dim' = {} must be 2 or 3", d));
+  if (d != 2 && d != 3) throw core::InputError(fmt::format("key 'sample.dim' = {} must be 2 or 3", d));
   if (integer("sample.n") < 2 && text("sample.from").empty())
-    throw InputError(fmt::format("key 'sample.n' = {} must be at least 2", integer("sample.n")));
+    throw core::InputError(fmt::format("key 'sample.n' = {} must be at least 2", integer("sample.n")));
   if (real("sample.diameter_ratio") > 1.0)
-    throw InputError(fmt::format("key 'sample.diameter_ratio' = {} must not exceed 1", real("sample.diameter_ratio")));
+    throw core::InputError(fmt::format("key 'sample.diameter_ratio' = {} must not exceed 1", real("sample.diameter_ratio")));
   const double nu = real("contact.poisson_ratio");
-  if (!(nu > -1.0 && nu < 0.5)) throw InputError(fmt::format("key 'contact.poisson_ratio' = {} must lie in (-1, 0.5)", nu));
+  if (!(nu > -1.0 && nu < 0.5)) throw core::InputError(fmt::format("key 'contact.poisson_ratio' = {} must lie in (-1, 0.5)", nu));
   if (text("test.kind") == "biaxial_sic") {
     // The program's length in double: an integer count overflows for a tiny dq (and gave an empty
     // program reported complete), and a huge one is built in memory before the first increment.
@@ -240,31 +240,31 @@ void Config::validate() const {
       increments += 2.0 * static_cast<double>(1 + std::count(unload.begin(), unload.end(), ',')) *
                     std::min(std::max(1.0, real("test.unload_by") / dq), increments);
     if (!(increments <= kMaxSicIncrements))
-      throw InputError(fmt::format("key 'test.dq_over_p' = {:.3g} makes {:.3g} load increments up to test.max_q_over_p "
+      throw core::InputError(fmt::format("key 'test.dq_over_p' = {:.3g} makes {:.3g} load increments up to test.max_q_over_p "
                                    "(with the unloading branches), more than the {:.0f} a SIC test may take",
                                    dq, increments, kMaxSicIncrements));
   }
   if (const double inertial = real("test.inertial_number"); inertial > kMaxTestInertialNumber)
-    throw InputError(fmt::format("key 'test.inertial_number' = {:.3g} exceeds {}: a triaxial_src test that fast is a "
+    throw core::InputError(fmt::format("key 'test.inertial_number' = {:.3g} exceeds {}: a triaxial_src test that fast is a "
                                  "dense flow, not a quasistatic test", inertial, kMaxTestInertialNumber));
   if (const double inertial = real("sample.compression_inertial_number"); inertial > kMaxCompressionInertialNumber)
-    throw InputError(fmt::format("key 'sample.compression_inertial_number' = {:.3g} exceeds {}: the walls would "
+    throw core::InputError(fmt::format("key 'sample.compression_inertial_number' = {:.3g} exceeds {}: the walls would "
                                  "move faster than the grains can follow", inertial, kMaxCompressionInertialNumber));
   if (text("sample.from").empty()) {
     const auto n = static_cast<double>(integer("sample.n"));
     const double memory = physical_memory_bytes();
     if (n > kMaxGrains || (memory > 0.0 && n * kBytesPerGrain > memory))
-      throw InputError(fmt::format("key 'sample.n' = {}: more grains than this build runs ({:.0e} at most, and about {} "
+      throw core::InputError(fmt::format("key 'sample.n' = {}: more grains than this build runs ({:.0e} at most, and about {} "
                                    "bytes each against the {:.3g} GB of this machine)",
                                    integer("sample.n"), kMaxGrains, kBytesPerGrain, memory / 1e9));
   }
   const double gas = real("sample.gas_fraction");
   if (gas < kMinGasFraction)
-    throw InputError(fmt::format("key 'sample.gas_fraction' = {:.3g} is below {}: a gas that dilute takes a volume "
+    throw core::InputError(fmt::format("key 'sample.gas_fraction' = {:.3g} is below {}: a gas that dilute takes a volume "
                                  "strain of {:.0f} to compress", gas, kMinGasFraction, std::log(0.8 / gas)));
   const double limit = d == 2 ? 0.7 : 0.45;
   if (gas >= limit)
-    throw InputError(fmt::format("key 'sample.gas_fraction' = {} is too dense for random placement without overlap "
+    throw core::InputError(fmt::format("key 'sample.gas_fraction' = {} is too dense for random placement without overlap "
                                  "(must be below {} in {}D)", gas, limit, d));
 }
 

@@ -26,7 +26,7 @@ void push3(std::vector<double>& out, const Vec<D>& v) {
 }  // namespace
 
 template <int D>
-std::string format_displacements_vtp(const dynamics::System<D>& s, const analysis::DisplacementField<D>& field) {
+std::string format_displacements_vtp(const state::System<D>& s, const analysis::DisplacementField<D>& field) {
   const auto& p = s.particles;
   const std::size_t n = p.size();
   std::vector<double> xyz, total, fluctuation;
@@ -62,16 +62,16 @@ std::string format_displacements_vtp(const dynamics::System<D>& s, const analysi
 }
 
 template <int D>
-void write_displacements_vtp(const std::filesystem::path& path, const dynamics::System<D>& s,
+void write_displacements_vtp(const std::filesystem::path& path, const state::System<D>& s,
                              const analysis::DisplacementField<D>& field) {
   write_file_atomically(path, format_displacements_vtp(s, field));
 }
 
-template std::string format_displacements_vtp(const dynamics::System<2>&, const analysis::DisplacementField<2>&);
-template std::string format_displacements_vtp(const dynamics::System<3>&, const analysis::DisplacementField<3>&);
-template void write_displacements_vtp(const std::filesystem::path&, const dynamics::System<2>&,
+template std::string format_displacements_vtp(const state::System<2>&, const analysis::DisplacementField<2>&);
+template std::string format_displacements_vtp(const state::System<3>&, const analysis::DisplacementField<3>&);
+template void write_displacements_vtp(const std::filesystem::path&, const state::System<2>&,
                                       const analysis::DisplacementField<2>&);
-template void write_displacements_vtp(const std::filesystem::path&, const dynamics::System<3>&,
+template void write_displacements_vtp(const std::filesystem::path&, const state::System<3>&,
                                       const analysis::DisplacementField<3>&);
 
 }  // namespace staircase::io

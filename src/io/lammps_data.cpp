@@ -292,8 +292,8 @@ void write_lammps_data(const std::filesystem::path& path, const LammpsData& data
 }
 
 template <int D>
-dynamics::System<D> system_from_lammps(const LammpsData& data) {
-  dynamics::System<D> s;
+state::System<D> system_from_lammps(const LammpsData& data) {
+  state::System<D> s;
   Mat<D> h = Mat<D>::Zero();
   for (int a = 0; a < D; ++a) h(a, a) = data.box_hi[a] - data.box_lo[a];
   s.cell.h = h;
@@ -312,7 +312,7 @@ dynamics::System<D> system_from_lammps(const LammpsData& data) {
 }
 
 template <int D>
-LammpsData lammps_from_system(const dynamics::System<D>& s) {
+LammpsData lammps_from_system(const state::System<D>& s) {
   for (int a = 0; a < D; ++a)
     for (int b = 0; b < D; ++b)
       if (a != b && s.cell.h(a, b) != 0.0)
@@ -347,9 +347,9 @@ LammpsData lammps_from_system(const dynamics::System<D>& s) {
   return d;
 }
 
-template dynamics::System<2> system_from_lammps<2>(const LammpsData&);
-template dynamics::System<3> system_from_lammps<3>(const LammpsData&);
-template LammpsData lammps_from_system<2>(const dynamics::System<2>&);
-template LammpsData lammps_from_system<3>(const dynamics::System<3>&);
+template state::System<2> system_from_lammps<2>(const LammpsData&);
+template state::System<3> system_from_lammps<3>(const LammpsData&);
+template LammpsData lammps_from_system<2>(const state::System<2>&);
+template LammpsData lammps_from_system<3>(const state::System<3>&);
 
 }  // namespace staircase::io

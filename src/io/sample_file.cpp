@@ -201,7 +201,7 @@ std::uint64_t fnv1a64(std::string_view bytes) {
 }
 
 template <int D>
-std::string format_sample(const dynamics::System<D>& s) {
+std::string format_sample(const state::System<D>& s) {
   constexpr int R = kRotationDofs<D>;
   fmt::memory_buffer out;
   auto to = std::back_inserter(out);
@@ -282,12 +282,12 @@ std::string format_sample(const dynamics::System<D>& s) {
 }
 
 template <int D>
-void save_sample(const std::filesystem::path& path, const dynamics::System<D>& system) {
+void save_sample(const std::filesystem::path& path, const state::System<D>& system) {
   write_file_atomically(path, format_sample(system));
 }
 
 template <int D>
-void checkpoint(const std::filesystem::path& path, dynamics::System<D>& s) {
+void checkpoint(const std::filesystem::path& path, state::System<D>& s) {
   s.neighbors.rebuild(s.particles, s.cell, s.pairs, s.wall_contacts);
   save_sample(path, s);
 }
@@ -305,12 +305,12 @@ int sample_dimension(const std::filesystem::path& path) {
 }
 
 template <int D>
-dynamics::System<D> parse_sample(std::string_view text, const std::string& source) {
+state::System<D> parse_sample(std::string_view text, const std::string& source) {
   constexpr int R = kRotationDofs<D>;
   constexpr std::int64_t kMaxIndex = std::numeric_limits<std::uint32_t>::max();
   const std::string_view body = verified_body(text, source);
   Parser in(body, source);
-  dynamics::System<D> s;
+  state::System<D> s;
   in.line("the version line");  // checked by verified_body
   {
     Fields f = in.line("'dimension <2|3>'");
@@ -542,35 +542,35 @@ dynamics::System<D> parse_sample(std::string_view text, const std::string& sourc
     s.cell.validate();
     s.contact.validate();
   } catch (const std::invalid_argument& e) {
-    throw InputError(fmt::format("{}: {}", source, e.what()));
+    throw core::InputError(fmt::format("{}: {}", source, e.what()));
   }
   if (frozen) s.neighbors.freeze(s.pairs, s.wall_contacts);
   return s;
 }
 
 template <int D>
-dynamics::System<D> load_sample(const std::filesystem::path& path) {
+state::System<D> load_sample(const std::filesystem::path& path) {
   return parse_sample<D>(detail::read_text_file(path), path.string());
 }
 
 template <int D>
-void resume(dynamics::System<D>& s) {
+void resume(state::System<D>& s) {
   s.cell.validate();
   s.contact.validate();
   s.neighbors.rebuild(s.particles, s.cell, s.pairs, s.wall_contacts);
 }
 
-template std::string format_sample<2>(const dynamics::System<2>&);
-template std::string format_sample<3>(const dynamics::System<3>&);
-template void save_sample<2>(const std::filesystem::path&, const dynamics::System<2>&);
-template void save_sample<3>(const std::filesystem::path&, const dynamics::System<3>&);
-template void checkpoint<2>(const std::filesystem::path&, dynamics::System<2>&);
-template void checkpoint<3>(const std::filesystem::path&, dynamics::System<3>&);
-template dynamics::System<2> parse_sample<2>(std::string_view, const std::string&);
-template dynamics::System<3> parse_sample<3>(std::string_view, const std::string&);
-template dynamics::System<2> load_sample<2>(const std::filesystem::path&);
-template dynamics::System<3> load_sample<3>(const std::filesystem::path&);
-template void resume<2>(dynamics::System<2>&);
-template void resume<3>(dynamics::System<3>&);
+template std::string format_sample<2>(const state::System<2>&);
+template std::string format_sample<3>(const state::System<3>&);
+template void save_sample<2>(const std::filesystem::path&, const state::System<2>&);
+template void save_sample<3>(const std::filesystem::path&, const state::System<3>&);
+template void checkpoint<2>(const std::filesystem::path&, state::System<2>&);
+template void checkpoint<3>(const std::filesystem::path&, state::System<3>&);
+template state::System<2> parse_sample<2>(std::string_view, const std::string&);
+template state::System<3> parse_sample<3>(std::string_view, const std::string&);
+template state::System<2> load_sample<2>(const std::filesystem::path&);
+template state::System<3> load_sample<3>(const std::filesystem::path&);
+template void resume<2>(state::System<2>&);
+template void resume<3>(state::System<3>&);
 
 }  // namespace staircase::io

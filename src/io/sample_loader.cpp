@@ -4,7 +4,7 @@
 
 #include <fmt/format.h>
 
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/io/lammps_data.hpp"
 #include "staircase/io/sample_file.hpp"
 #include "staircase/io/system_builder.hpp"
@@ -49,10 +49,10 @@ contact::ContactModel apply_contact_overrides(contact::ContactModel base, const 
 }
 
 template <int D>
-void load_sample_into(const std::string& path, const Config& c, dynamics::System<D>& s) {
+void load_sample_into(const std::string& path, const Config& c, state::System<D>& s) {
   const int dim = detect_sample_dimension(path);
   if (dim != D)
-    throw InputError(fmt::format("sample.from = \"{}\": the file holds a {}D sample but the experiment is {}D "
+    throw core::InputError(fmt::format("sample.from = \"{}\": the file holds a {}D sample but the experiment is {}D "
                                  "(sample.dim)", path, dim, D));
   if (is_sample_file(path)) {
     s = load_sample<D>(path);
@@ -71,7 +71,7 @@ void load_sample_into(const std::string& path, const Config& c, dynamics::System
   }
 }
 
-template void load_sample_into(const std::string&, const Config&, dynamics::System<2>&);
-template void load_sample_into(const std::string&, const Config&, dynamics::System<3>&);
+template void load_sample_into(const std::string&, const Config&, state::System<2>&);
+template void load_sample_into(const std::string&, const Config&, state::System<3>&);
 
 }  // namespace staircase::io

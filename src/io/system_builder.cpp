@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 
 #include "staircase/dynamics/integrator.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/io/sample_loader.hpp"
 #include "staircase/io/system_validation.hpp"
 #include "staircase/prep/random_gas.hpp"
@@ -50,7 +50,7 @@ double reference_overlap(const contact::ContactModel& model, int dim, double pre
 }
 
 template <int D>
-double largest_diameter(const dynamics::System<D>& s) {
+double largest_diameter(const state::System<D>& s) {
   return 2.0 * s.particles.largest_radius();
 }
 
@@ -60,7 +60,7 @@ namespace {
 // integrated: a density or a stiffness that overflows, or a law so soft that grains pass through
 // one another at P, would only show later as a NaN state.
 template <int D>
-void check_plausible_scales(const Config& c, const dynamics::System<D>& s) {
+void check_plausible_scales(const Config& c, const state::System<D>& s) {
   const auto& p = s.particles;
   double total_mass = 0.0, total_inertia = 0.0;
   for (std::size_t g = 0; g < p.size(); ++g) {
@@ -68,12 +68,12 @@ void check_plausible_scales(const Config& c, const dynamics::System<D>& s) {
     total_inertia += p.inertia[g];
   }
   if (!(std::isfinite(total_mass) && total_mass > 0.0 && std::isfinite(total_inertia) && total_inertia > 0.0))
-    throw InputError(fmt::format("key 'sample.density' = {:.3g}: the grain masses (total {:.3g}) or moments of inertia "
+    throw core::InputError(fmt::format("key 'sample.density' = {:.3g}: the grain masses (total {:.3g}) or moments of inertia "
                                  "(total {:.3g}) are not finite positive numbers",
                                  c.real("sample.density"), total_mass, total_inertia));
   for (int a = 0; a < D; ++a)
     if (!(std::isfinite(s.cell.driver[a].mass) && std::isfinite(s.cell.driver[a].damping)))
-      throw InputError(fmt::format("key 'boundary.mass_factor' = {:.3g}: the boundary mass {:.3g} or damping {:.3g} is "
+      throw core::InputError(fmt::format("key 'boundary.mass_factor' = {:.3g}: the boundary mass {:.3g} or damping {:.3g} is "
                                    "not finite", c.real("boundary.mass_factor"), s.cell.driver[a].mass,
                                    s.cell.driver[a].damping));
   const double a = largest_diameter(s);
@@ -83,7 +83,7 @@ void check_plausible_scales(const Config& c, const dynamics::System<D>& s) {
     const std::string key = !linear ? "contact.young_modulus"
                             : c.real("contact.normal_stiffness") > 0.0 ? "contact.normal_stiffness"
                                                                         : "contact.kappa";
-    throw InputError(fmt::format("key '{}' = {:.3g}: the contact law is too soft for sample.pressure = {:.3g}: a "
+    throw core::InputError(fmt::format("key '{}' = {:.3g}: the contact law is too soft for sample.pressure = {:.3g}: a "
                                  "contact carrying P a^(d-1) would be deflected by {:.3g} a (at most {} a)",
                                  key, c.real(key), c.real("sample.pressure"), overlap / a, kMaxReferenceOverlap));
   }
@@ -92,8 +92,8 @@ void check_plausible_scales(const Config& c, const dynamics::System<D>& s) {
 }  // namespace
 
 template <int D>
-dynamics::System<D> build_system(const Config& c) {
-  dynamics::System<D> s;
+state::System<D> build_system(const Config& c) {
+  state::System<D> s;
   const std::string& from = c.text("sample.from");
   if (from.empty()) {
     prep::GasDef gas;
@@ -119,19 +119,19 @@ dynamics::System<D> build_system(const Config& c) {
   const double period =
       dynamics::shortest_contact_period(s, 3.0 * reference_overlap(s.contact, D, pressure, largest_diameter(s)));
   if (!(std::isfinite(period) && period > 0.0))
-    throw InputError(fmt::format("key 'sample.density' = {:.3g}: with this contact law the shortest contact period is "
+    throw core::InputError(fmt::format("key 'sample.density' = {:.3g}: with this contact law the shortest contact period is "
                                  "{:.3g}, not a finite positive time", c.real("sample.density"), period));
   const bool given = c.real("integration.time_step") > 0.0;
   s.time_step = given ? c.real("integration.time_step") : c.real("integration.time_step_fraction") * period;
   const std::string step_key = given ? "integration.time_step" : "integration.time_step_fraction";
   if (!(s.time_step <= kMaxTimeStepFraction * period))
-    throw InputError(fmt::format("key '{}' = {:.3g}: the time step {:.3g} is {:.3g} of the shortest contact period "
+    throw core::InputError(fmt::format("key '{}' = {:.3g}: the time step {:.3g} is {:.3g} of the shortest contact period "
                                  "{:.3g}, beyond the {} that the integration stays stable at",
                                  step_key, c.real(step_key), s.time_step, s.time_step / period, period,
                                  kMaxTimeStepFraction));
   const double fire_factor = c.real("test.fire_time_step_factor");
   if (!(fire_factor * s.time_step <= kMaxFireTimeStepFraction * period))
-    throw InputError(fmt::format("key 'test.fire_time_step_factor' = {:.3g}: FIRE's longest step would be {:.3g} of the "
+    throw core::InputError(fmt::format("key 'test.fire_time_step_factor' = {:.3g}: FIRE's longest step would be {:.3g} of the "
                                  "shortest contact period, beyond {} (with {} = {:.3g})",
                                  fire_factor, fire_factor * s.time_step / period, kMaxFireTimeStepFraction, step_key,
                                  c.real(step_key)));
@@ -139,7 +139,7 @@ dynamics::System<D> build_system(const Config& c) {
 }
 
 template <int D>
-void set_boundary_inertia(dynamics::System<D>& s, double mass_factor, double damping_ratio, double pressure) {
+void set_boundary_inertia(state::System<D>& s, double mass_factor, double damping_ratio, double pressure) {
   const double n = static_cast<double>(s.particles.size());
   double total_mass = 0.0;
   for (double m : s.particles.mass) total_mass += m;
@@ -156,20 +156,20 @@ void set_boundary_inertia(dynamics::System<D>& s, double mass_factor, double dam
   }
 }
 
-template void set_boundary_inertia(dynamics::System<2>&, double, double, double);
-template void set_boundary_inertia(dynamics::System<3>&, double, double, double);
+template void set_boundary_inertia(state::System<2>&, double, double, double);
+template void set_boundary_inertia(state::System<3>&, double, double, double);
 template <int D>
-double mean_grain_mass(const dynamics::System<D>& s) {
+double mean_grain_mass(const state::System<D>& s) {
   double m = 0.0;
   for (double x : s.particles.mass) m += x;
   return m / static_cast<double>(s.particles.size());
 }
 
-template double mean_grain_mass(const dynamics::System<2>&);
-template double mean_grain_mass(const dynamics::System<3>&);
-template dynamics::System<2> build_system(const Config&);
-template dynamics::System<3> build_system(const Config&);
-template double largest_diameter(const dynamics::System<2>&);
-template double largest_diameter(const dynamics::System<3>&);
+template double mean_grain_mass(const state::System<2>&);
+template double mean_grain_mass(const state::System<3>&);
+template state::System<2> build_system(const Config&);
+template state::System<3> build_system(const Config&);
+template double largest_diameter(const state::System<2>&);
+template double largest_diameter(const state::System<3>&);
 
 }  // namespace staircase::io

@@ -34,7 +34,7 @@ void LineReader::unread() {
 void LineReader::fail(const std::string& message) const { fail_at(line_, message); }
 
 void LineReader::fail_at(std::size_t line, const std::string& message) const {
-  throw InputError(fmt::format("{}:{}: {}", source_, line, message));
+  throw core::InputError(fmt::format("{}:{}: {}", source_, line, message));
 }
 
 Fields::Fields(std::string_view line, const LineReader& reader) : reader_(reader) {
@@ -135,12 +135,12 @@ namespace staircase::io::detail {
 std::string read_text_file(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
-    throw InputError(fmt::format("{}: is a folder, not a file", path.string()));
+    throw core::InputError(fmt::format("{}: is a folder, not a file", path.string()));
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open the file: {}", path.string(), std::strerror(errno)));
+  if (!in) throw core::InputError(fmt::format("{}: cannot open the file: {}", path.string(), std::strerror(errno)));
   std::ostringstream content;
   content << in.rdbuf();
-  if (in.bad()) throw InputError(fmt::format("{}: cannot read the file", path.string()));
+  if (in.bad()) throw core::InputError(fmt::format("{}: cannot read the file", path.string()));
   return std::move(content).str();
 }
 

@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 
 namespace staircase::io::detail {
 
@@ -69,7 +69,7 @@ bool parse_integer(std::string_view token, std::int64_t& value);
 
 namespace staircase::io::detail {
 
-// The whole file; a file that cannot be opened is bad input (InputError naming the path).
+// The whole file; a file that cannot be opened is bad input (core::InputError naming the path).
 std::string read_text_file(const std::filesystem::path& path);
 
 }  // namespace staircase::io::detail

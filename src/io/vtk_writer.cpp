@@ -58,7 +58,7 @@ void push_point(std::vector<double>& xyz, const Vec<D>& x) {
 }  // namespace
 
 template <int D>
-std::string format_grains_vtp(const dynamics::System<D>& s, std::span<const std::uint8_t> rattlers) {
+std::string format_grains_vtp(const state::System<D>& s, std::span<const std::uint8_t> rattlers) {
   const auto& p = s.particles;
   const std::size_t n = p.size();
   if (!rattlers.empty() && rattlers.size() != n)
@@ -91,7 +91,7 @@ std::string format_grains_vtp(const dynamics::System<D>& s, std::span<const std:
 }
 
 template <int D>
-std::string format_contacts_vtp(const dynamics::System<D>& s) {
+std::string format_contacts_vtp(const state::System<D>& s) {
   const auto& p = s.particles;
   std::vector<double> xyz, normal, tangential;
   std::vector<int> sliding, wall;
@@ -139,7 +139,7 @@ std::string format_contacts_vtp(const dynamics::System<D>& s) {
 }
 
 template <int D>
-std::string format_cell_vtp(const dynamics::System<D>& s) {
+std::string format_cell_vtp(const state::System<D>& s) {
   // Corners are the sums of subsets of the columns of H (bit a of the corner index selects column a);
   // an edge joins two corners that differ in one bit.
   constexpr int corners = 1 << D;
@@ -166,16 +166,16 @@ std::string format_cell_vtp(const dynamics::System<D>& s) {
 }
 
 template <int D>
-void write_grains_vtp(const std::filesystem::path& path, const dynamics::System<D>& s,
+void write_grains_vtp(const std::filesystem::path& path, const state::System<D>& s,
                       std::span<const std::uint8_t> rattlers) {
   write_file_atomically(path, format_grains_vtp(s, rattlers));
 }
 template <int D>
-void write_contacts_vtp(const std::filesystem::path& path, const dynamics::System<D>& s) {
+void write_contacts_vtp(const std::filesystem::path& path, const state::System<D>& s) {
   write_file_atomically(path, format_contacts_vtp(s));
 }
 template <int D>
-void write_cell_vtp(const std::filesystem::path& path, const dynamics::System<D>& s) {
+void write_cell_vtp(const std::filesystem::path& path, const state::System<D>& s) {
   write_file_atomically(path, format_cell_vtp(s));
 }
 
@@ -195,7 +195,7 @@ std::string VtkSeries::snapshot_name(std::string_view part, std::size_t index) {
 }
 
 template <int D>
-void VtkSeries::add(double time, const dynamics::System<D>& s, std::span<const std::uint8_t> rattlers) {
+void VtkSeries::add(double time, const state::System<D>& s, std::span<const std::uint8_t> rattlers) {
   const std::size_t index = times_.size();
   write_grains_vtp(folder_ / snapshot_name("grains", index), s, rattlers);
   write_contacts_vtp(folder_ / snapshot_name("contacts", index), s);
@@ -217,19 +217,19 @@ void VtkSeries::write_collection() const {
   write_file_atomically(collection_path(), fmt::to_string(out));
 }
 
-template std::string format_grains_vtp<2>(const dynamics::System<2>&, std::span<const std::uint8_t>);
-template std::string format_grains_vtp<3>(const dynamics::System<3>&, std::span<const std::uint8_t>);
-template std::string format_contacts_vtp<2>(const dynamics::System<2>&);
-template std::string format_contacts_vtp<3>(const dynamics::System<3>&);
-template std::string format_cell_vtp<2>(const dynamics::System<2>&);
-template std::string format_cell_vtp<3>(const dynamics::System<3>&);
-template void write_grains_vtp<2>(const std::filesystem::path&, const dynamics::System<2>&, std::span<const std::uint8_t>);
-template void write_grains_vtp<3>(const std::filesystem::path&, const dynamics::System<3>&, std::span<const std::uint8_t>);
-template void write_contacts_vtp<2>(const std::filesystem::path&, const dynamics::System<2>&);
-template void write_contacts_vtp<3>(const std::filesystem::path&, const dynamics::System<3>&);
-template void write_cell_vtp<2>(const std::filesystem::path&, const dynamics::System<2>&);
-template void write_cell_vtp<3>(const std::filesystem::path&, const dynamics::System<3>&);
-template void VtkSeries::add<2>(double, const dynamics::System<2>&, std::span<const std::uint8_t>);
-template void VtkSeries::add<3>(double, const dynamics::System<3>&, std::span<const std::uint8_t>);
+template std::string format_grains_vtp<2>(const state::System<2>&, std::span<const std::uint8_t>);
+template std::string format_grains_vtp<3>(const state::System<3>&, std::span<const std::uint8_t>);
+template std::string format_contacts_vtp<2>(const state::System<2>&);
+template std::string format_contacts_vtp<3>(const state::System<3>&);
+template std::string format_cell_vtp<2>(const state::System<2>&);
+template std::string format_cell_vtp<3>(const state::System<3>&);
+template void write_grains_vtp<2>(const std::filesystem::path&, const state::System<2>&, std::span<const std::uint8_t>);
+template void write_grains_vtp<3>(const std::filesystem::path&, const state::System<3>&, std::span<const std::uint8_t>);
+template void write_contacts_vtp<2>(const std::filesystem::path&, const state::System<2>&);
+template void write_contacts_vtp<3>(const std::filesystem::path&, const state::System<3>&);
+template void write_cell_vtp<2>(const std::filesystem::path&, const state::System<2>&);
+template void write_cell_vtp<3>(const std::filesystem::path&, const state::System<3>&);
+template void VtkSeries::add<2>(double, const state::System<2>&, std::span<const std::uint8_t>);
+template void VtkSeries::add<3>(double, const state::System<3>&, std::span<const std::uint8_t>);
 
 }  // namespace staircase::io

@@ -34,7 +34,7 @@ std::vector<std::pair<double, bool>> sic_load_program(const SicDef& def) {
 }
 
 template <int D>
-SicOutcome run_sic_test(dynamics::System<D>& s, const SicDef& def, const SicObserver<D>& on_equilibrium,
+SicOutcome run_sic_test(state::System<D>& s, const SicDef& def, const SicObserver<D>& on_equilibrium,
                         const dynamics::CheckObserver<D>& on_check, const SicCheckpointHook<D>& at_increment_end,
                         const SicProgress* resume_from) {
   const auto program = sic_load_program(def);
@@ -71,6 +71,10 @@ SicOutcome run_sic_test(dynamics::System<D>& s, const SicDef& def, const SicObse
     point.relaxation_steps = relaxed.steps;
     point.peak_kinetic_energy = relaxed.peak_kinetic_energy;
     if (!relaxed.converged) {
+      out.stalled = true;
+      out.stalled_q = q;
+      out.stalled_unloading = unloading;
+      out.stalled_axial_strain = s.cell.strain()[D - 1];
       out.reason = fmt::format("increment {} (q/P = {:.6g}) did not reach equilibrium: {}", point.increment,
                                q / def.pressure, relaxed.reason);
       return out;
@@ -90,9 +94,9 @@ SicOutcome run_sic_test(dynamics::System<D>& s, const SicDef& def, const SicObse
   return out;
 }
 
-template SicOutcome run_sic_test(dynamics::System<2>&, const SicDef&, const SicObserver<2>&, const dynamics::CheckObserver<2>&,
+template SicOutcome run_sic_test(state::System<2>&, const SicDef&, const SicObserver<2>&, const dynamics::CheckObserver<2>&,
                                  const SicCheckpointHook<2>&, const SicProgress*);
-template SicOutcome run_sic_test(dynamics::System<3>&, const SicDef&, const SicObserver<3>&, const dynamics::CheckObserver<3>&,
+template SicOutcome run_sic_test(state::System<3>&, const SicDef&, const SicObserver<3>&, const dynamics::CheckObserver<3>&,
                                  const SicCheckpointHook<3>&, const SicProgress*);
 
 }  // namespace staircase::loading

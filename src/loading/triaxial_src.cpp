@@ -10,7 +10,7 @@
 
 namespace staircase::loading {
 template <int D>
-SrcOutcome run_src_test(dynamics::System<D>& s, const SrcDef& def, const SrcObserver<D>& on_record,
+SrcOutcome run_src_test(state::System<D>& s, const SrcDef& def, const SrcObserver<D>& on_record,
                         const SrcCheckpointHook<D>& after_record, const SrcProgress* resume_from) {
   if (!(def.strain_rate > 0.0) || !(def.max_axial_strain > 0.0) || !(def.record_interval > 0.0))
     throw std::invalid_argument("SRC: strain rate, maximum strain and record interval must be > 0");
@@ -80,9 +80,9 @@ SrcOutcome run_src_test(dynamics::System<D>& s, const SrcDef& def, const SrcObse
   return out;
 }
 
-template SrcOutcome run_src_test(dynamics::System<2>&, const SrcDef&, const SrcObserver<2>&, const SrcCheckpointHook<2>&,
+template SrcOutcome run_src_test(state::System<2>&, const SrcDef&, const SrcObserver<2>&, const SrcCheckpointHook<2>&,
                                  const SrcProgress*);
-template SrcOutcome run_src_test(dynamics::System<3>&, const SrcDef&, const SrcObserver<3>&, const SrcCheckpointHook<3>&,
+template SrcOutcome run_src_test(state::System<3>&, const SrcDef&, const SrcObserver<3>&, const SrcCheckpointHook<3>&,
                                  const SrcProgress*);
 
 }  // namespace staircase::loading

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "staircase/core/assert.hpp"
+
 namespace staircase::neighbor {
 
 template <int D>
@@ -283,6 +285,8 @@ void VerletList<D>::rebuild(geometry::Particles<D>& particles, const geometry::C
     }
     std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     for (const auto& [j, image] : found) {
+      // The pair key, the merge of the histories and every sum in pair order rely on i < j.
+      STAIRCASE_ASSERT(static_cast<std::uint32_t>(i) < j, "a pair of the neighbour list is stored as (i, j) with i < j");
       fresh.i.push_back(static_cast<std::uint32_t>(i));
       fresh.j.push_back(j);
       for (int a = 0; a < D; ++a) fresh.image[a].push_back(static_cast<std::int32_t>(image[a]));

@@ -8,7 +8,7 @@
 
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/prep/unit_random.hpp"
 
 namespace staircase::prep {
@@ -18,7 +18,7 @@ SampleState parse_sample_state(std::string_view text) {
   if (text == "A") return SampleState::A;
   if (text == "C") return SampleState::C;
   if (text == "D") return SampleState::D;
-  throw io::InputError(fmt::format("sample.state = \"{}\": expected \"frictionless\", \"A\", \"C\" or \"D\"", text));
+  throw core::InputError(fmt::format("sample.state = \"{}\": expected \"frictionless\", \"A\", \"C\" or \"D\"", text));
 }
 
 std::string_view to_string(SampleState state) {
@@ -45,7 +45,7 @@ constexpr double kDenseStateTolerance = 0.5;
 
 // One compression stage; false (with the outcome filled) when it did not reach equilibrium.
 template <int D>
-bool compress_stage(dynamics::System<D>& s, const ProtocolDef& def, double pressure, bool skip_strain_driven,
+bool compress_stage(state::System<D>& s, const ProtocolDef& def, double pressure, bool skip_strain_driven,
                     std::string_view prefix, const dynamics::StageObserver<D>& observer, ProtocolOutcome& out) {
   dynamics::CompressionDef c = def.compression;
   c.pressure = pressure;
@@ -53,7 +53,7 @@ bool compress_stage(dynamics::System<D>& s, const ProtocolDef& def, double press
   c.skip_strain_driven = skip_strain_driven;
   if (s.contact.friction_coefficient == 0.0) c.pressure_control = def.frictionless_control;
   const auto stage = dynamics::compress_isotropically<D>(
-      s, c, [&](dynamics::System<D>& sys, std::string_view name, const dynamics::EquilibriumReport& r) {
+      s, c, [&](state::System<D>& sys, std::string_view name, const dynamics::EquilibriumReport& r) {
         if (observer) observer(sys, fmt::format("{}{}", prefix, name), r);
       });
   out.last = stage.last;
@@ -65,7 +65,7 @@ bool compress_stage(dynamics::System<D>& s, const ProtocolDef& def, double press
 // Homothetic dilation of grains and cell about the origin (the fixed walls), so that the solid
 // fraction drops by the relative amount `dilation`.
 template <int D>
-void dilate(dynamics::System<D>& s, double dilation) {
+void dilate(state::System<D>& s, double dilation) {
   const double factor = std::pow(1.0 / (1.0 - dilation), 1.0 / D);
   auto& p = s.particles;
   for (int a = 0; a < D; ++a)
@@ -77,7 +77,7 @@ void dilate(dynamics::System<D>& s, double dilation) {
 // Random grain velocities of the given rms speed (zero total momentum in a periodic cell), drawn as
 // for the gas (unit_random): the same on every library.
 template <int D>
-void agitate(dynamics::System<D>& s, double speed, std::uint64_t seed) {
+void agitate(state::System<D>& s, double speed, std::uint64_t seed) {
   auto& p = s.particles;
   std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
   auto unit = [&] { return 2.0 * unit_random(rng) - 1.0; };
@@ -103,7 +103,7 @@ void agitate(dynamics::System<D>& s, double speed, std::uint64_t seed) {
 // Free flight at constant volume with elastic, frictionless collisions (no energy lost, so the
 // grains keep rearranging for the whole duration).
 template <int D>
-void agitation_stage(dynamics::System<D>& s, const ProtocolDef& def, const dynamics::StageObserver<D>& observer) {
+void agitation_stage(state::System<D>& s, const ProtocolDef& def, const dynamics::StageObserver<D>& observer) {
   dynamics::EquilibriumCriterion criterion = def.compression.equilibrium;
   criterion.reference_pressure = def.low_pressure;
   const double damping = s.contact.damping_ratio;
@@ -129,7 +129,7 @@ void agitation_stage(dynamics::System<D>& s, const ProtocolDef& def, const dynam
 }  // namespace
 
 template <int D>
-ProtocolOutcome change_pressure(dynamics::System<D>& s, double from_pressure, const ProtocolDef& def,
+ProtocolOutcome change_pressure(state::System<D>& s, double from_pressure, const ProtocolDef& def,
                                 const dynamics::StageObserver<D>& observer, std::string_view prefix) {
   ProtocolOutcome out;
   if (!(from_pressure > 0.0) || !(def.pressure > 0.0) || !(def.pressure_ratio > 1.0))
@@ -145,7 +145,7 @@ ProtocolOutcome change_pressure(dynamics::System<D>& s, double from_pressure, co
 }
 
 template <int D>
-ProtocolOutcome run_protocol(dynamics::System<D>& s, const ProtocolDef& def, const dynamics::StageObserver<D>& observer) {
+ProtocolOutcome run_protocol(state::System<D>& s, const ProtocolDef& def, const dynamics::StageObserver<D>& observer) {
   ProtocolOutcome out;
   const double low = std::min(def.low_pressure > 0.0 ? def.low_pressure : def.pressure, def.pressure);
   switch (def.state) {
@@ -199,11 +199,11 @@ ProtocolOutcome run_protocol(dynamics::System<D>& s, const ProtocolDef& def, con
   return out;
 }
 
-template ProtocolOutcome run_protocol(dynamics::System<2>&, const ProtocolDef&, const dynamics::StageObserver<2>&);
-template ProtocolOutcome run_protocol(dynamics::System<3>&, const ProtocolDef&, const dynamics::StageObserver<3>&);
-template ProtocolOutcome change_pressure(dynamics::System<2>&, double, const ProtocolDef&,
+template ProtocolOutcome run_protocol(state::System<2>&, const ProtocolDef&, const dynamics::StageObserver<2>&);
+template ProtocolOutcome run_protocol(state::System<3>&, const ProtocolDef&, const dynamics::StageObserver<3>&);
+template ProtocolOutcome change_pressure(state::System<2>&, double, const ProtocolDef&,
                                          const dynamics::StageObserver<2>&, std::string_view);
-template ProtocolOutcome change_pressure(dynamics::System<3>&, double, const ProtocolDef&,
+template ProtocolOutcome change_pressure(state::System<3>&, double, const ProtocolDef&,
                                          const dynamics::StageObserver<3>&, std::string_view);
 
 }  // namespace staircase::prep

@@ -6,13 +6,13 @@
 
 #include <fmt/format.h>
 
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/prep/unit_random.hpp"
 
 namespace staircase::prep {
 template <int D>
-void place_random_gas(const GasDef& def, dynamics::System<D>& s) {
-  if (def.grains < 2) throw io::InputError(fmt::format("sample.n = {}: a sample needs at least 2 grains", def.grains));
+void place_random_gas(const GasDef& def, state::System<D>& s) {
+  if (def.grains < 2) throw core::InputError(fmt::format("sample.n = {}: a sample needs at least 2 grains", def.grains));
   std::mt19937_64 rng(def.seed);
   std::vector<double> diameters(def.grains);
   double volume = 0.0;
@@ -24,7 +24,7 @@ void place_random_gas(const GasDef& def, dynamics::System<D>& s) {
   const double side = std::pow(volume / def.solid_fraction, 1.0 / D);
   const double a = def.largest_diameter;
   if (side < 3.0 * a)
-    throw io::InputError(fmt::format("sample.n = {}: too few grains for a cell of at least three diameters", def.grains));
+    throw core::InputError(fmt::format("sample.n = {}: too few grains for a cell of at least three diameters", def.grains));
 
   s.particles = geometry::Particles<D>{};
   s.cell.h = Mat<D>::Identity() * side;
@@ -95,12 +95,12 @@ void place_random_gas(const GasDef& def, dynamics::System<D>& s) {
       placed = true;
     }
     if (!placed)
-      throw io::InputError(fmt::format("sample.gas_fraction = {}: could not place grain {} of {} without overlap; "
+      throw core::InputError(fmt::format("sample.gas_fraction = {}: could not place grain {} of {} without overlap; "
                                        "lower the gas fraction", def.solid_fraction, s.particles.size() + 1, def.grains));
   }
 }
 
-template void place_random_gas(const GasDef&, dynamics::System<2>&);
-template void place_random_gas(const GasDef&, dynamics::System<3>&);
+template void place_random_gas(const GasDef&, state::System<2>&);
+template void place_random_gas(const GasDef&, state::System<3>&);
 
 }  // namespace staircase::prep

@@ -9,7 +9,7 @@
 namespace staircase::sem {
 
 template <int D>
-ContactGeometry<D> contact_geometry(const dynamics::System<D>& s, const ContactNetwork<D>& net, std::size_t c) {
+ContactGeometry<D> contact_geometry(const state::System<D>& s, const ContactNetwork<D>& net, std::size_t c) {
   const auto& p = s.particles;
   ContactGeometry<D> g;
   const std::uint32_t i = net.grain_i[c];
@@ -81,7 +81,7 @@ ContactTerms<D> contact_terms(const ContactNetwork<D>& net, std::size_t c,
 }
 
 template <int D>
-void number_dofs(const dynamics::System<D>& s, ContactNetwork<D>& net, const NetworkOptions& options) {
+void number_dofs(const state::System<D>& s, ContactNetwork<D>& net, const NetworkOptions& options) {
   constexpr int R = kRotationDofs<D>;
   const std::size_t n = s.particles.size();
   auto& dofs = net.dofs;
@@ -113,7 +113,7 @@ void number_dofs(const dynamics::System<D>& s, ContactNetwork<D>& net, const Net
 }
 
 template <int D>
-ContactNetwork<D> build_network(const dynamics::System<D>& s, const NetworkOptions& options) {
+ContactNetwork<D> build_network(const state::System<D>& s, const NetworkOptions& options) {
   const analysis::Coordination coordination = analysis::coordination(s, options.force_tolerance);
   ContactNetwork<D> net;
   net.in_network.assign(s.particles.size(), false);
@@ -219,7 +219,7 @@ ContactNetwork<D> build_network(const dynamics::System<D>& s, const NetworkOptio
   return net;
 }
 
-void write_back(dynamics::System<2>& s, const ContactNetwork<2>& net) {
+void write_back(state::System<2>& s, const ContactNetwork<2>& net) {
   // Contacts are found by key: a neighbour-list rebuild since the network was built reorders the lists.
   std::unordered_map<std::uint64_t, std::size_t> pair_index, wall_index;
   for (std::size_t k = 0; k < s.pairs.size(); ++k) pair_index.emplace(s.pairs.key(k), k);
@@ -254,16 +254,16 @@ GrainMove largest_grain_move(const DofLayout<D>& dofs, const std::vector<double>
   return largest;
 }
 
-template ContactGeometry<2> contact_geometry(const dynamics::System<2>&, const ContactNetwork<2>&, std::size_t);
-template ContactGeometry<3> contact_geometry(const dynamics::System<3>&, const ContactNetwork<3>&, std::size_t);
+template ContactGeometry<2> contact_geometry(const state::System<2>&, const ContactNetwork<2>&, std::size_t);
+template ContactGeometry<3> contact_geometry(const state::System<3>&, const ContactNetwork<3>&, std::size_t);
 template ContactTerms<2> contact_terms(const ContactNetwork<2>&, std::size_t,
                                        const ContactGeometry<2>&);
 template ContactTerms<3> contact_terms(const ContactNetwork<3>&, std::size_t,
                                        const ContactGeometry<3>&);
-template void number_dofs(const dynamics::System<2>&, ContactNetwork<2>&, const NetworkOptions&);
-template void number_dofs(const dynamics::System<3>&, ContactNetwork<3>&, const NetworkOptions&);
-template ContactNetwork<2> build_network(const dynamics::System<2>&, const NetworkOptions&);
-template ContactNetwork<3> build_network(const dynamics::System<3>&, const NetworkOptions&);
+template void number_dofs(const state::System<2>&, ContactNetwork<2>&, const NetworkOptions&);
+template void number_dofs(const state::System<3>&, ContactNetwork<3>&, const NetworkOptions&);
+template ContactNetwork<2> build_network(const state::System<2>&, const NetworkOptions&);
+template ContactNetwork<3> build_network(const state::System<3>&, const NetworkOptions&);
 template GrainMove largest_grain_move(const DofLayout<2>&, const std::vector<double>&, const Eigen::VectorXd&);
 template GrainMove largest_grain_move(const DofLayout<3>&, const std::vector<double>&, const Eigen::VectorXd&);
 

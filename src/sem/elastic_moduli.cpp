@@ -42,8 +42,8 @@ void derive_moduli(ElasticModuli& m) {
 }  // namespace
 
 template <int D>
-ElasticModuli elastic_moduli(const dynamics::System<D>& original) {
-  dynamics::System<D> s = original;
+ElasticModuli elastic_moduli(const state::System<D>& original) {
+  state::System<D> s = original;
   for (int k = 0; k < D; ++k)
     if (s.cell.walled(k)) s.cell.driver[k].control = geometry::AxisControl::stress;  // every wall is a DOF
   ElasticModuli m;
@@ -125,7 +125,7 @@ ElasticModuli elastic_moduli(const dynamics::System<D>& original) {
   return m;
 }
 
-template ElasticModuli elastic_moduli(const dynamics::System<2>&);
-template ElasticModuli elastic_moduli(const dynamics::System<3>&);
+template ElasticModuli elastic_moduli(const state::System<2>&);
+template ElasticModuli elastic_moduli(const state::System<3>&);
 
 }  // namespace staircase::sem

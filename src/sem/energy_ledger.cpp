@@ -9,7 +9,7 @@ bool closed(const ContactNetwork<2>& net, std::size_t c) { return net.status[c] 
 
 }  // namespace
 
-double EnergyLedger::snapshot(const dynamics::System<2>& s, const ContactNetwork<2>& net, std::vector<ContactState>& states,
+double EnergyLedger::snapshot(const state::System<2>& s, const ContactNetwork<2>& net, std::vector<ContactState>& states,
                               const OverlapSource& overlaps) {
   states.resize(net.size());
   const double* overlap = overlaps ? overlaps() : nullptr;
@@ -31,12 +31,12 @@ double EnergyLedger::snapshot(const dynamics::System<2>& s, const ContactNetwork
       s.contact.elastic);
 }
 
-double network_elastic_energy(const dynamics::System<2>& s, const ContactNetwork<2>& net) {
+double network_elastic_energy(const state::System<2>& s, const ContactNetwork<2>& net) {
   std::vector<EnergyLedger::ContactState> states;
   return EnergyLedger::snapshot(s, net, states);
 }
 
-void EnergyLedger::start(const dynamics::System<2>& s, const ContactNetwork<2>& net) {
+void EnergyLedger::start(const state::System<2>& s, const ContactNetwork<2>& net) {
   start_energy_ = tracked_energy_ = network_elastic_energy(s, net);
   work_ = plastic_work_ = released_ = 0.0;
 }
@@ -46,7 +46,7 @@ void EnergyLedger::book_status_changes(double energy_now) {
   tracked_energy_ = energy_now;
 }
 
-void EnergyLedger::before_move(const dynamics::System<2>& s, const ContactNetwork<2>& net, const Vec<2>& wall_stress) {
+void EnergyLedger::before_move(const state::System<2>& s, const ContactNetwork<2>& net, const Vec<2>& wall_stress) {
   if (in_step_) {
     if (step_started_) return;  // state A is the step's start
     step_started_ = true;
@@ -60,7 +60,7 @@ void EnergyLedger::before_move(const dynamics::System<2>& s, const ContactNetwor
   }
 }
 
-void EnergyLedger::after_move(const dynamics::System<2>& s, const ContactNetwork<2>& net,
+void EnergyLedger::after_move(const state::System<2>& s, const ContactNetwork<2>& net,
                               const std::vector<double>& du_t, const Vec<2>& wall_stress) {
   if (in_step_) {  // each move of a step goes from its start: the last one is the step's
     step_du_t_ = du_t;
@@ -74,13 +74,13 @@ void EnergyLedger::begin_step() {
   step_started_ = false;
 }
 
-void EnergyLedger::end_step(const dynamics::System<2>& s, const ContactNetwork<2>& net, const Vec<2>& wall_stress) {
+void EnergyLedger::end_step(const state::System<2>& s, const ContactNetwork<2>& net, const Vec<2>& wall_stress) {
   in_step_ = false;
   if (step_started_) book_move(s, net, step_du_t_, wall_stress);
   step_started_ = false;
 }
 
-void EnergyLedger::book_move(const dynamics::System<2>& s, const ContactNetwork<2>& net, const std::vector<double>& du_t,
+void EnergyLedger::book_move(const state::System<2>& s, const ContactNetwork<2>& net, const std::vector<double>& du_t,
                              const Vec<2>& wall_stress) {
   const double work_before = work_, plastic_before = plastic_work_, energy_before = tracked_energy_;
   // The walls: sigma and A linear along the move, so the load sigma A is quadratic in the move's
@@ -111,7 +111,7 @@ void EnergyLedger::book_move(const dynamics::System<2>& s, const ContactNetwork<
   last_move_.elastic_energy = tracked_energy_;
 }
 
-EnergyBalance EnergyLedger::balance(const dynamics::System<2>& s, const ContactNetwork<2>& net) {
+EnergyBalance EnergyLedger::balance(const state::System<2>& s, const ContactNetwork<2>& net) {
   book_status_changes(snapshot(s, net, after_, overlaps_));
   EnergyBalance b;
   b.boundary_work = work_;

@@ -57,7 +57,7 @@ double ChordStepControl::limit() const {
   return kSafety * std::sqrt(budget_ / std::min(coefficient_, kMaxGrowth * initial_coefficient_));
 }
 
-void StepStart::save(const dynamics::System<2>& s, const ContactNetwork<2>& net) {
+void StepStart::save(const state::System<2>& s, const ContactNetwork<2>& net) {
   x_ = s.particles.x;
   angle_ = s.particles.angle;
   h_ = s.cell.h;
@@ -65,7 +65,7 @@ void StepStart::save(const dynamics::System<2>& s, const ContactNetwork<2>& net)
   plastic_overlap_ = net.plastic_overlap;
 }
 
-void StepStart::restore(dynamics::System<2>& s, ContactNetwork<2>& net) const {
+void StepStart::restore(state::System<2>& s, ContactNetwork<2>& net) const {
   s.particles.x = x_;
   s.particles.angle = angle_;
   s.cell.h = h_;

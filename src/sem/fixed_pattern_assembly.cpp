@@ -12,7 +12,7 @@ int FixedPatternAssembly::slot(int row, int col) const {
   return found != end && *found == row ? static_cast<int>(found - k_.innerIndexPtr()) : -1;
 }
 
-void FixedPatternAssembly::build(const dynamics::System<2>& s, const ContactNetwork<2>& net, const StiffnessParts& parts,
+void FixedPatternAssembly::build(const state::System<2>& s, const ContactNetwork<2>& net, const StiffnessParts& parts,
                                  const Vec<2>& wall_stress) {
   k_ = assemble_stiffness(s, net, parts, wall_stress);
   k_.makeCompressed();
@@ -39,7 +39,7 @@ void FixedPatternAssembly::build(const dynamics::System<2>& s, const ContactNetw
   ready_ = true;
 }
 
-Eigen::SparseMatrix<double>& FixedPatternAssembly::assemble(const dynamics::System<2>& s, const ContactNetwork<2>& net,
+Eigen::SparseMatrix<double>& FixedPatternAssembly::assemble(const state::System<2>& s, const ContactNetwork<2>& net,
                                                            const StiffnessParts& parts, const Vec<2>& wall_stress) {
   if (!ready_) throw std::logic_error("FixedPatternAssembly::assemble before build");
   double* value = k_.valuePtr();

@@ -11,6 +11,7 @@
 #include <omp.h>
 
 #include "staircase/analysis/coordination.hpp"
+#include "staircase/core/assert.hpp"
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/sem/equilibrium_correction.hpp"
 #include "staircase/sem/fixed_pattern_assembly.hpp"
@@ -100,7 +101,7 @@ enum class EventKind { none, reaches_cone, opens, closes };
 
 class PathFollower {
  public:
-  PathFollower(dynamics::System<2>& s, const SemDef& def) : s_(s), def_(def) {
+  PathFollower(state::System<2>& s, const SemDef& def) : s_(s), def_(def) {
     if (!(def.pressure > 0.0)) throw std::invalid_argument("SEM: the lateral pressure must be > 0");
     if (!(def.record_dq > 0.0)) throw std::invalid_argument("SEM: the record interval of q must be > 0");
     if (!s.cell.all_walled()) throw std::invalid_argument("SEM path following needs a 2D sample with walls");
@@ -371,7 +372,11 @@ class PathFollower {
     for (std::size_t g = 0; g < s_.particles.size(); ++g) {
       if (net_.in_network[g]) continue;
       const GrainPin pin = grain_pin(static_cast<std::uint32_t>(g));
-      for (int k = 0; k < pin.count; ++k) assembly_.add_to_diagonal(pin.dof[k], pin.block(k, k));
+      for (int k = 0; k < pin.count; ++k) {
+        // Every DOF has its diagonal entry in K's pattern: a pin that found none would leave K singular.
+        const bool in_pattern = assembly_.add_to_diagonal(pin.dof[k], pin.block(k, k));
+        STAIRCASE_ASSERT(in_pattern, "the pin of a departed grain is on K's diagonal");
+      }
     }
   }
 
@@ -1709,7 +1714,7 @@ class PathFollower {
   }
 
   SerialSection serial_;  // first: the constructor's force evaluation is serial too
-  dynamics::System<2>& s_;
+  state::System<2>& s_;
   SemDef def_;
   NetworkOptions options_;
   ContactNetwork<2> net_;
@@ -1753,7 +1758,7 @@ class PathFollower {
 
 }  // namespace
 
-SemOutcome follow_path(dynamics::System<2>& s, const SemDef& def, const SemObserver& on_record) {
+SemOutcome follow_path(state::System<2>& s, const SemDef& def, const SemObserver& on_record) {
   PathFollower follower(s, def);
   return follower.run(on_record);
 }

@@ -6,7 +6,7 @@
 namespace staircase::sem {
 
 template <int D>
-ContactStiffness contact_stiffness(const dynamics::System<D>& s, const ContactNetwork<D>& net, std::size_t c,
+ContactStiffness contact_stiffness(const state::System<D>& s, const ContactNetwork<D>& net, std::size_t c,
                                    double overlap) {
   const double h = overlap - net.plastic_overlap[c];
   const auto response = std::visit([&](const auto& law) { return law.normal(h > 0.0 ? h : 0.0, net.effective_radius[c]); },
@@ -14,14 +14,14 @@ ContactStiffness contact_stiffness(const dynamics::System<D>& s, const ContactNe
   return {response.normal_stiffness, response.tangential_stiffness};
 }
 
-double normal_force(const dynamics::System<2>& s, const ContactNetwork<2>& net, std::size_t c, const ContactGeometry<2>& g) {
+double normal_force(const state::System<2>& s, const ContactNetwork<2>& net, std::size_t c, const ContactGeometry<2>& g) {
   const double h = g.overlap - net.plastic_overlap[c];
   if (!(h > 0.0)) return 0.0;
   return std::visit([&](const auto& law) { return law.normal(h, net.effective_radius[c]).elastic_force; }, s.contact.elastic);
 }
 
 template <int D>
-ContactBlock<D> contact_block(const dynamics::System<D>& s, const ContactNetwork<D>& net, std::size_t c,
+ContactBlock<D> contact_block(const state::System<D>& s, const ContactNetwork<D>& net, std::size_t c,
                               const StiffnessParts& parts, ContactStatus status, double slide_sign) {
   using Local = Eigen::Matrix<double, D, D>;
   const ContactGeometry<D> g = contact_geometry(s, net, c);
@@ -90,7 +90,7 @@ ContactBlock<D> contact_block(const dynamics::System<D>& s, const ContactNetwork
 }
 
 template <int D>
-Eigen::SparseMatrix<double> assemble_stiffness(const dynamics::System<D>& s, const ContactNetwork<D>& net,
+Eigen::SparseMatrix<double> assemble_stiffness(const state::System<D>& s, const ContactNetwork<D>& net,
                                                const StiffnessParts& parts, const Vec<D>& wall_stress) {
   std::vector<Eigen::Triplet<double>> entries;
   entries.reserve(net.size() * 64);
@@ -112,7 +112,7 @@ Eigen::SparseMatrix<double> assemble_stiffness(const dynamics::System<D>& s, con
   return k;
 }
 
-Eigen::VectorXd out_of_balance(const dynamics::System<2>& s, const ContactNetwork<2>& net, const Vec<2>& wall_stress) {
+Eigen::VectorXd out_of_balance(const state::System<2>& s, const ContactNetwork<2>& net, const Vec<2>& wall_stress) {
   Eigen::VectorXd r = Eigen::VectorXd::Zero(net.dofs.size);
   for (std::size_t c = 0; c < net.size(); ++c) {
     if (net.status[c] == ContactStatus::open) continue;
@@ -127,15 +127,15 @@ Eigen::VectorXd out_of_balance(const dynamics::System<2>& s, const ContactNetwor
   return r;
 }
 
-template ContactStiffness contact_stiffness(const dynamics::System<2>&, const ContactNetwork<2>&, std::size_t, double);
-template ContactStiffness contact_stiffness(const dynamics::System<3>&, const ContactNetwork<3>&, std::size_t, double);
-template ContactBlock<2> contact_block(const dynamics::System<2>&, const ContactNetwork<2>&, std::size_t,
+template ContactStiffness contact_stiffness(const state::System<2>&, const ContactNetwork<2>&, std::size_t, double);
+template ContactStiffness contact_stiffness(const state::System<3>&, const ContactNetwork<3>&, std::size_t, double);
+template ContactBlock<2> contact_block(const state::System<2>&, const ContactNetwork<2>&, std::size_t,
                                        const StiffnessParts&, ContactStatus, double);
-template ContactBlock<3> contact_block(const dynamics::System<3>&, const ContactNetwork<3>&, std::size_t,
+template ContactBlock<3> contact_block(const state::System<3>&, const ContactNetwork<3>&, std::size_t,
                                        const StiffnessParts&, ContactStatus, double);
-template Eigen::SparseMatrix<double> assemble_stiffness(const dynamics::System<2>&, const ContactNetwork<2>&,
+template Eigen::SparseMatrix<double> assemble_stiffness(const state::System<2>&, const ContactNetwork<2>&,
                                                         const StiffnessParts&, const Vec<2>&);
-template Eigen::SparseMatrix<double> assemble_stiffness(const dynamics::System<3>&, const ContactNetwork<3>&,
+template Eigen::SparseMatrix<double> assemble_stiffness(const state::System<3>&, const ContactNetwork<3>&,
                                                         const StiffnessParts&, const Vec<3>&);
 
 }  // namespace staircase::sem

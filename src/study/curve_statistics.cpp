@@ -9,7 +9,7 @@
 
 #include <fmt/format.h>
 
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/study/running_statistics.hpp"
 
 namespace staircase::study {
@@ -75,7 +75,7 @@ Curve parse_curve_csv(std::string_view text, const std::string& origin) {
     if (end > start) lines.push_back(text.substr(start, end - start));
     start = end + 1;
   }
-  if (lines.empty()) throw io::InputError(fmt::format("{}: empty, expected a header line of column names", origin));
+  if (lines.empty()) throw core::InputError(fmt::format("{}: empty, expected a header line of column names", origin));
   const auto header = split(lines[0]);
   const std::size_t width = header.size();
   std::vector<std::vector<double>> values(width);
@@ -83,7 +83,7 @@ Curve parse_curve_csv(std::string_view text, const std::string& origin) {
   for (std::size_t r = 1; r < lines.size(); ++r) {
     const auto fields = split(lines[r]);
     if (fields.size() != width)
-      throw io::InputError(fmt::format("{}, line {}: {} fields, the header has {}", origin, r + 1, fields.size(), width));
+      throw core::InputError(fmt::format("{}, line {}: {} fields, the header has {}", origin, r + 1, fields.size(), width));
     for (std::size_t c = 0; c < width; ++c) {
       double v = kNaN;
       if (numeric[c] && parse_number(fields[c], v)) values[c].push_back(v);
@@ -103,7 +103,7 @@ Curve parse_curve_csv(std::string_view text, const std::string& origin) {
 
 Curve read_curve_csv(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw io::InputError(fmt::format("{}: cannot be read", path.string()));
+  if (!in) throw core::InputError(fmt::format("{}: cannot be read", path.string()));
   std::ostringstream text;
   text << in.rdbuf();
   return parse_curve_csv(text.str(), path.string());
@@ -112,7 +112,7 @@ Curve read_curve_csv(const std::filesystem::path& path) {
 std::vector<std::vector<double>> resample(const Curve& curve, const std::string& grid_column,
                                           const std::vector<double>& grid, const std::vector<std::string>& held) {
   const int g = curve.column(grid_column);
-  if (g < 0) throw io::InputError(fmt::format("curve has no numeric column \"{}\" to resample on", grid_column));
+  if (g < 0) throw core::InputError(fmt::format("curve has no numeric column \"{}\" to resample on", grid_column));
   std::vector<std::vector<double>> out(curve.columns.size(), std::vector<double>(grid.size(), kNaN));
   if (curve.rows() == 0) return out;
   const auto& x = curve.values[static_cast<std::size_t>(g)];
@@ -132,9 +132,9 @@ std::vector<std::string> stress_columns(const Curve& curve) {
 
 std::vector<double> uniform_grid(double from, double to, double step) {
   if (!(step > 0.0) || !(to >= from) || !std::isfinite(from) || !std::isfinite(to))
-    throw io::InputError(fmt::format("grid from {} to {} by {}: expected from <= to and a positive step", from, to, step));
+    throw core::InputError(fmt::format("grid from {} to {} by {}: expected from <= to and a positive step", from, to, step));
   const double count = std::floor((to - from) / step + 1e-9);
-  if (!(count <= 1e7)) throw io::InputError(fmt::format("grid from {} to {} by {}: too many points", from, to, step));
+  if (!(count <= 1e7)) throw core::InputError(fmt::format("grid from {} to {} by {}: too many points", from, to, step));
   const auto intervals = static_cast<long long>(count);
   std::vector<double> grid;
   for (long long i = 0; i <= intervals; ++i) grid.push_back(from + static_cast<double>(i) * step);
@@ -146,7 +146,7 @@ std::vector<double> grid_for(const std::vector<Curve>& curves, const GridChoice&
   double highest = -std::numeric_limits<double>::infinity();
   for (const Curve& curve : curves) {
     const int g = curve.column(choice.column);
-    if (g < 0) throw io::InputError(fmt::format("--grid {}: the curves have no numeric column of that name", choice.column));
+    if (g < 0) throw core::InputError(fmt::format("--grid {}: the curves have no numeric column of that name", choice.column));
     const auto& x = curve.values[static_cast<std::size_t>(g)];
     if (x.empty()) continue;
     lowest = std::min(lowest, x.front());
@@ -216,12 +216,12 @@ Fluctuations fluctuations(const std::vector<Curve>& curves, double eps_1_max, in
   f.intervals = intervals;
   f.samples = static_cast<long long>(curves.size());
   if (!(eps_1_max > 0.0) || intervals < 1)
-    throw io::InputError(fmt::format("fluctuations over 0 <= eps_1 <= {} on {} intervals: expected a positive range "
+    throw core::InputError(fmt::format("fluctuations over 0 <= eps_1 <= {} on {} intervals: expected a positive range "
                                      "and at least one interval", eps_1_max, intervals));
   const auto grid = uniform_grid(0.0, eps_1_max, eps_1_max / intervals);
   for (const Curve& curve : curves)
     for (const char* name : {"q_over_p", "eps_v"})
-      if (curve.column(name) < 0) throw io::InputError(fmt::format("fluctuations: a curve has no column \"{}\"", name));
+      if (curve.column(name) < 0) throw core::InputError(fmt::format("fluctuations: a curve has no column \"{}\"", name));
   const auto s = curve_statistics(curves, "eps_1", grid, held);
   const auto q = static_cast<std::size_t>(std::find(s.columns.begin(), s.columns.end(), "q_over_p") - s.columns.begin());
   const auto v = static_cast<std::size_t>(std::find(s.columns.begin(), s.columns.end(), "eps_v") - s.columns.begin());

@@ -9,7 +9,7 @@
 
 #include "staircase/experiment/checkpoint.hpp"
 #include "staircase/io/atomic_file.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/io/json_summary.hpp"
 #include "staircase/study/scalar_statistics.hpp"
 
@@ -61,7 +61,7 @@ std::vector<long long> sample_indices(const std::filesystem::path& ensemble) {
 StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble, const StatisticsChoice& choice) {
   std::error_code ec;
   if (!std::filesystem::exists(ensemble / kEnsembleManifest, ec) && !std::filesystem::is_directory(ensemble / "samples", ec))
-    throw io::InputError(fmt::format("{}: not an ensemble folder (no {} and no samples/)", ensemble.string(), kEnsembleManifest));
+    throw core::InputError(fmt::format("{}: not an ensemble folder (no {} and no samples/)", ensemble.string(), kEnsembleManifest));
   StatisticsRecord record;
   std::vector<std::map<std::string, double>> scalars;
   std::vector<Curve> curves;
@@ -124,7 +124,7 @@ StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble
   bool grid_ok = !curves.empty();
   for (const Curve& c : curves) grid_ok = grid_ok && c.column(choice.grid.column) >= 0;
   if (!curves.empty() && !grid_ok)
-    throw io::InputError(fmt::format("--grid {}: not a numeric column of every sample's curve.csv", choice.grid.column));
+    throw core::InputError(fmt::format("--grid {}: not a numeric column of every sample's curve.csv", choice.grid.column));
   const std::vector<std::string> held =
       stress_controlled && !curves.empty() ? stress_columns(curves.front()) : std::vector<std::string>{};
   if (grid_ok) {

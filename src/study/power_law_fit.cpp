@@ -5,18 +5,18 @@
 
 #include <fmt/format.h>
 
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 
 namespace staircase::study {
 
 PowerLawFit fit_power_law(const std::vector<double>& x, const std::vector<double>& y) {
   if (x.size() != y.size() || x.size() < 2)
-    throw io::InputError(fmt::format("power-law fit: {} x and {} y values, expected at least two pairs", x.size(), y.size()));
+    throw core::InputError(fmt::format("power-law fit: {} x and {} y values, expected at least two pairs", x.size(), y.size()));
   const std::size_t m = x.size();
   double mean_x = 0.0, mean_y = 0.0;
   for (std::size_t i = 0; i < m; ++i) {
     if (!(x[i] > 0.0) || !(y[i] > 0.0))
-      throw io::InputError(fmt::format("power-law fit: point {} is ({}, {}), expected positive values", i, x[i], y[i]));
+      throw core::InputError(fmt::format("power-law fit: point {} is ({}, {}), expected positive values", i, x[i], y[i]));
     mean_x += std::log(x[i]);
     mean_y += std::log(y[i]);
   }
@@ -28,7 +28,7 @@ PowerLawFit fit_power_law(const std::vector<double>& x, const std::vector<double
     sxx += dx * dx;
     sxy += dx * (std::log(y[i]) - mean_y);
   }
-  if (!(sxx > 0.0)) throw io::InputError("power-law fit: every point has the same x (one N), the exponent is undefined");
+  if (!(sxx > 0.0)) throw core::InputError("power-law fit: every point has the same x (one N), the exponent is undefined");
   PowerLawFit fit;
   fit.points = static_cast<int>(m);
   fit.exponent = sxy / sxx;

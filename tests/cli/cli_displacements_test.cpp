@@ -13,7 +13,7 @@ namespace {
 
 class CliDisplacements : public CliTest {};
 
-dynamics::System<2> lattice(int n) {
+state::System<2> lattice(int n) {
   contact::ContactModel model;
   model.elastic = contact::LinearSpring{100.0, 50.0};
   model.friction_coefficient = 0.3;

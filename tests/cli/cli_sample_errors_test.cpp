@@ -50,7 +50,7 @@ class CliSampleErrors : public CliTest {
     return "beads.data";
   }
   // A small valid 2D walled sample (the generated gas), to be damaged by the test.
-  static dynamics::System<2> walled_sample() {
+  static state::System<2> walled_sample() {
     const io::Config c = io::Config::parse("", "<test>", {"sample.dim=2", "sample.n=20", "sample.boundary=\"walls\""});
     return io::build_system<2>(c);
   }

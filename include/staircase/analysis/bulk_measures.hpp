@@ -8,7 +8,7 @@
 #include <cstddef>
 
 #include "staircase/analysis/coordination.hpp"
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::analysis {
 
@@ -21,6 +21,6 @@ struct BulkMeasures {
 };
 
 template <int D>
-BulkMeasures bulk_measures(const dynamics::System<D>& system, const Coordination& coordination, double margin);
+BulkMeasures bulk_measures(const state::System<D>& system, const Coordination& coordination, double margin);
 
 }  // namespace staircase::analysis

@@ -10,7 +10,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::analysis {
 
@@ -31,13 +31,13 @@ inline constexpr double kDefaultForceTolerance = 1e-9;
 // The normal force below which a contact counts as carrying none: force_tolerance times the mean
 // normal force of the touching contacts (grain pairs and walls); 0 without any.
 template <int D>
-double force_threshold(const dynamics::System<D>& system, double force_tolerance = kDefaultForceTolerance);
+double force_threshold(const state::System<D>& system, double force_tolerance = kDefaultForceTolerance);
 
 template <int D>
-Coordination coordination(const dynamics::System<D>& system, double force_tolerance = kDefaultForceTolerance);
+Coordination coordination(const state::System<D>& system, double force_tolerance = kDefaultForceTolerance);
 
 // Solid fraction: grain volume (area in 2D) over cell volume.
 template <int D>
-double solid_fraction(const dynamics::System<D>& system);
+double solid_fraction(const state::System<D>& system);
 
 }  // namespace staircase::analysis

@@ -16,7 +16,7 @@
 // C first falls below 1/e (linear interpolation between bin centres, from C(0) = 1).
 #include <vector>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::analysis {
 
@@ -32,7 +32,7 @@ struct DisplacementField {
 // Grains are matched by id; throws std::invalid_argument when the two states are not of the same
 // grains or cell kind.
 template <int D>
-DisplacementField<D> displacement_field(const dynamics::System<D>& from, const dynamics::System<D>& to);
+DisplacementField<D> displacement_field(const state::System<D>& from, const state::System<D>& to);
 
 struct Correlation {
   std::vector<double> r;        // bin centres [length]
@@ -44,6 +44,6 @@ struct Correlation {
 
 // C(r) of the vectors u (one per grain of s) up to r_max, bins of width dr.
 template <int D>
-Correlation vector_correlation(const dynamics::System<D>& s, const std::vector<Vec<D>>& u, double dr, double r_max);
+Correlation vector_correlation(const state::System<D>& s, const std::vector<Vec<D>>& u, double dr, double r_max);
 
 }  // namespace staircase::analysis

@@ -8,6 +8,12 @@
 //
 // The stair happens within the increment (q_before, q]: the SEM's q1 on the same sample, the last
 // load of a stable equilibrium of the network, is to be compared with q_before.
+//
+// A rearrangement can also be so slow that its increment does not reach equilibrium within the
+// step budget, and the test ends there: the increment is then given as unfinished, with the strain
+// when the budget ran out. Its step so far is a lower bound of the one it was taking, so if it
+// already exceeds `ratio` times the typical step it is the stair (found, unfinished).
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -19,14 +25,24 @@ struct FirstStair {
   double q_before = 0.0;     // the load of the last state before it
   double strain_step = 0.0;  // its axial strain step
   double typical_step = 0.0; // the median step of the increments before it
+  bool unfinished = false;   // the stair is the increment that did not reach equilibrium
+};
+
+// The loading increment that did not reach equilibrium: its load and the axial strain at the end of
+// its step budget.
+struct UnfinishedIncrement {
+  double q = 0.0;
+  double eps_1 = 0.0;
 };
 
 // q and eps_1 of the loading branch, in order (at least window + 2 rows for a stair to be found).
 FirstStair first_stair(const std::vector<double>& q, const std::vector<double>& eps_1, double ratio = 5.0,
-                       int window = 10);
+                       int window = 10, std::optional<UnfinishedIncrement> unfinished = std::nullopt);
 
 // The same on the first loading branch of a curve.csv text (columns q_over_p, eps_1 and stage;
 // the rows of stage "loading" up to the first other stage). q in units of P, as the column.
-FirstStair first_stair_of_curve(std::string_view csv, double ratio = 5.0, int window = 10);
+// unfinished: the increment after the last row of that branch, if it did not reach equilibrium.
+FirstStair first_stair_of_curve(std::string_view csv, double ratio = 5.0, int window = 10,
+                                std::optional<UnfinishedIncrement> unfinished = std::nullopt);
 
 }  // namespace staircase::analysis

@@ -6,7 +6,7 @@
 // stress. Compression positive.
 #include "staircase/analysis/coordination.hpp"
 #include "staircase/dynamics/equilibrium.hpp"
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::analysis {
 
@@ -26,7 +26,7 @@ struct StateMeasures {
 };
 
 template <int D>
-StateMeasures<D> measure_state(dynamics::System<D>& system, const dynamics::EquilibriumCriterion& criterion);
+StateMeasures<D> measure_state(state::System<D>& system, const dynamics::EquilibriumCriterion& criterion);
 
 // Stiffness number of the contact law at pressure P (theory 9.3): K_N / P (2D linear), K_N / (P a)
 // (3D linear), (E / ((1 - nu^2) P))^(2/3) (Hertz-Mindlin).

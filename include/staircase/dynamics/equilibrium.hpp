@@ -5,7 +5,7 @@
 // largest grain diameter. Defaults: tol = 1e-5 (2D study) or 1e-4 (3D).
 #include <limits>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::dynamics {
 
@@ -25,6 +25,6 @@ struct EquilibriumReport {
 };
 
 template <int D>
-EquilibriumReport check_equilibrium(System<D>& system, const EquilibriumCriterion& criterion);
+EquilibriumReport check_equilibrium(state::System<D>& system, const EquilibriumCriterion& criterion);
 
 }  // namespace staircase::dynamics

@@ -13,7 +13,7 @@
 // the quench removes is booked as EnergyLedger::relaxation_dissipation, so the ledger stays closed.
 // The contact laws, friction and damping are untouched: FIRE only changes the velocities between
 // steps, so it also relaxes frictional packings (as a dissipative preparation dynamics).
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::dynamics {
 
@@ -32,7 +32,7 @@ template <int D>
 class FireRelaxation {
  public:
   // The system's current time step is the base (stable) one, restored by finish().
-  FireRelaxation(System<D>& system, const FireParameters& parameters = {});
+  FireRelaxation(state::System<D>& system, const FireParameters& parameters = {});
 
   // One integrator step, then the FIRE velocity update.
   void step();
@@ -43,7 +43,7 @@ class FireRelaxation {
   long long restarts() const { return restarts_; }
 
  private:
-  System<D>& system_;
+  state::System<D>& system_;
   FireParameters par_;
   double base_time_step_;
   double alpha_;

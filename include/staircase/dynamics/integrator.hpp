@@ -7,27 +7,27 @@
 // equation dv/dt = f/m - L v.
 #include <cstdint>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::dynamics {
 
 // Builds the neighbour list and evaluates the forces of the current state (springs not advanced);
 // call once before stepping and after any change made to the state from outside the integrator.
 template <int D>
-void prepare(System<D>& system);
+void prepare(state::System<D>& system);
 
 // Advances by one time step.
 template <int D>
-void step(System<D>& system);
+void step(state::System<D>& system);
 
 // Stress measured on each axis from the last force evaluation: wall force over face area for a
 // walled axis, Love-Weber stress for a periodic one (compression positive).
 template <int D>
-Vec<D> axis_stress(System<D>& system);
+Vec<D> axis_stress(state::System<D>& system);
 
 // Shortest contact oscillation period 2 pi sqrt(m_eff / K_N) over the lightest pair; for a
 // non-linear law K_N is taken at the given overlap.
 template <int D>
-double shortest_contact_period(const System<D>& system, double overlap);
+double shortest_contact_period(const state::System<D>& system, double overlap);
 
 }  // namespace staircase::dynamics

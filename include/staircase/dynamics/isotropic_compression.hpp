@@ -12,7 +12,7 @@
 
 #include "staircase/dynamics/equilibrium.hpp"
 #include "staircase/dynamics/relaxation.hpp"
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::dynamics {
 
@@ -49,24 +49,24 @@ struct StageOutcome {
 
 // Called every check interval (and at the end of a stage) with the stage name and the last check.
 template <int D>
-using StageObserver = std::function<void(System<D>&, std::string_view stage, const EquilibriumReport&)>;
+using StageObserver = std::function<void(state::System<D>&, std::string_view stage, const EquilibriumReport&)>;
 
 // Compresses with the friction currently set in system.contact; the boundaries end at rest
 // (their kinetic energy booked as boundary dissipation), stress-driven at the target.
 template <int D>
-StageOutcome compress_isotropically(System<D>& system, const CompressionDef& def, const StageObserver<D>& observer = {});
+StageOutcome compress_isotropically(state::System<D>& system, const CompressionDef& def, const StageObserver<D>& observer = {});
 
 // Sets the friction coefficient with every tangential spring unloaded (theory 9.4) and re-evaluates the forces.
 template <int D>
-void set_friction_unloaded(System<D>& system, double friction);
+void set_friction_unloaded(state::System<D>& system, double friction);
 
 // Affine stiffness of the contact springs on the axes: K_ab = d sigma_aa / d e_b for an affine
 // extension e_b of axis b (grains and boundaries together), without the order-P geometric terms.
 template <int D>
-Mat<D> affine_axis_stiffness(const System<D>& system);
+Mat<D> affine_axis_stiffness(const state::System<D>& system);
 
 // Contacts per grain carrying force (walls counted once).
 template <int D>
-double contacts_per_grain(const System<D>& system);
+double contacts_per_grain(const state::System<D>& system);
 
 }  // namespace staircase::dynamics

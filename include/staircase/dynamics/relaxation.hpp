@@ -10,7 +10,7 @@
 
 #include "staircase/dynamics/equilibrium.hpp"
 #include "staircase/dynamics/fire_relaxation.hpp"
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::dynamics {
 
@@ -36,14 +36,14 @@ struct RelaxationOutcome {
 };
 
 template <int D>
-using CheckObserver = std::function<void(System<D>&, const EquilibriumReport&)>;
+using CheckObserver = std::function<void(state::System<D>&, const EquilibriumReport&)>;
 
 template <int D>
-RelaxationOutcome relax_to_equilibrium(System<D>& system, const RelaxationDef& def, const CheckObserver<D>& observer = {});
+RelaxationOutcome relax_to_equilibrium(state::System<D>& system, const RelaxationDef& def, const CheckObserver<D>& observer = {});
 
 // Grains and stress-driven boundaries brought to rest (their kinetic energy booked as
 // relaxation_dissipation), forces re-evaluated without advancing the springs.
 template <int D>
-void stop_motion(System<D>& system);
+void stop_motion(state::System<D>& system);
 
 }  // namespace staircase::dynamics

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::dynamics {
 
@@ -23,11 +23,11 @@ class StateBlowUp : public std::runtime_error {
 
 // Throws StateBlowUp when the cell's lengths are not finite and positive.
 template <int D>
-void guard_cell(const System<D>& s);
+void guard_cell(const state::System<D>& s);
 
 // Throws StateBlowUp for grain g, quoting its position, velocity and force; `quantity` says what
 // went wrong with it ("a force that is not finite", ...).
 template <int D>
-[[noreturn]] void report_blown_grain(const System<D>& s, std::uint32_t g, const std::string& quantity);
+[[noreturn]] void report_blown_grain(const state::System<D>& s, std::uint32_t g, const std::string& quantity);
 
 }  // namespace staircase::dynamics

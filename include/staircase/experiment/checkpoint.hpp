@@ -50,13 +50,13 @@ std::filesystem::path checkpoint_path(const std::filesystem::path& dir);
 // Writes DIR/checkpoint.json atomically.
 void write_checkpoint(const std::filesystem::path& dir, const Checkpoint& checkpoint);
 
-// Reads DIR/checkpoint.json for `--resume DIR`; throws io::InputError when DIR has none (or a
+// Reads DIR/checkpoint.json for `--resume DIR`; throws core::InputError when DIR has none (or a
 // finished run, whose checkpoint is removed), or when it is not a checkpoint this build can read.
 Checkpoint read_checkpoint(const std::filesystem::path& dir);
 // The content of a checkpoint file; `source` names it in the messages.
 Checkpoint parse_checkpoint(const std::string& text, const std::string& source);
 
-// Throws io::InputError naming the keys whose values differ between the configuration the checkpoint
+// Throws core::InputError naming the keys whose values differ between the configuration the checkpoint
 // was made with and `config`. output.progress and integration.threads, which change nothing in the
 // results (a run is the same bit for bit on every thread count), may differ.
 void check_same_config(const Checkpoint& checkpoint, const io::Config& config, const std::filesystem::path& dir);

@@ -22,7 +22,7 @@ class CurveTable {
  public:
   // extra_columns: columns of a particular test (SEM: events, open_contacts, ...), placed before stage.
   CurveTable(std::filesystem::path path, double reference_pressure, std::vector<std::string> extra_columns = {});
-  void add(const dynamics::System<D>& system, const analysis::StateMeasures<D>& m, const std::string& stage,
+  void add(const state::System<D>& system, const analysis::StateMeasures<D>& m, const std::string& stage,
            const RowHistory& history = {}, const std::vector<double>& extra = {});
   void flush();            // rewrites the file now
   void flush_if_stale();   // rewrites it when the last write is older than a few seconds

@@ -1,6 +1,6 @@
 #pragma once
 // `staircase run`: one experiment from its configuration to its result folder. Builds the system
-// first, so that bad input (io::InputError) leaves nothing behind, not even the folder; then writes
+// first, so that bad input (core::InputError) leaves nothing behind, not even the folder; then writes
 // config.resolved.toml, then curve.csv while the test runs, VTK snapshots, final.sample and
 // summary.json last (all atomically), so a folder with a summary.json holds a finished run.
 #include <filesystem>
@@ -14,7 +14,7 @@ namespace staircase::experiment {
 inline constexpr int kRunIncomplete = 3;
 
 // resume_dir (biaxial_sic, triaxial_src): continue the run whose checkpoint is in that folder (it
-// must be out_dir), exactly; refused with io::InputError when there is no checkpoint or the
+// must be out_dir), exactly; refused with core::InputError when there is no checkpoint or the
 // configuration differs from the checkpoint's (experiment/checkpoint.hpp).
 int run_experiment(const io::Config& config, const std::filesystem::path& out_dir,
                    const std::filesystem::path& resume_dir = {});

@@ -37,7 +37,7 @@ struct Fabric {
 };
 
 template <int D>
-Fabric<D> contact_fabric(const dynamics::System<D>& system, double force_tolerance = analysis::kDefaultForceTolerance);
+Fabric<D> contact_fabric(const state::System<D>& system, double force_tolerance = analysis::kDefaultForceTolerance);
 
 template <int D>
 class StateColumns {
@@ -45,10 +45,10 @@ class StateColumns {
   // with_energy: the columns of the energy ledger (DEM; the static path keeps no ledger).
   explicit StateColumns(bool with_indeterminacy, bool with_energy = true)
       : indeterminacy_(with_indeterminacy), energy_(with_energy) {}
-  void start(const dynamics::System<D>& system);  // the reference: the state at the start of the test
+  void start(const state::System<D>& system);  // the reference: the state at the start of the test
   std::vector<std::string> names() const;
   // The values of one row (in the order of names()); the previous row is remembered for dsigma : deps.
-  std::vector<double> values(const dynamics::System<D>& system, const analysis::StateMeasures<D>& measures);
+  std::vector<double> values(const state::System<D>& system, const analysis::StateMeasures<D>& measures);
   nlohmann::json save() const;
   void restore(const nlohmann::json& saved);
 
@@ -64,6 +64,6 @@ class StateColumns {
 // summary.json: "indeterminacy" and "mechanisms" of the state (h and k, theory 13.1), and
 // "indeterminacy_seconds", the time they took.
 template <int D>
-void add_indeterminacy(nlohmann::json& summary, const dynamics::System<D>& system);
+void add_indeterminacy(nlohmann::json& summary, const state::System<D>& system);
 
 }  // namespace staircase::experiment

@@ -14,7 +14,7 @@ template <int D>
 nlohmann::json vector_json(const Vec<D>& v);
 
 template <int D>
-nlohmann::json summary_of(dynamics::System<D>& system, const analysis::StateMeasures<D>& m, const io::Config& config,
+nlohmann::json summary_of(state::System<D>& system, const analysis::StateMeasures<D>& m, const io::Config& config,
                           double pressure);
 
 }  // namespace staircase::experiment

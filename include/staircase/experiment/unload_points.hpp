@@ -6,7 +6,7 @@
 
 namespace staircase::experiment {
 
-// Comma-separated positive numbers in ascending order; throws io::InputError naming the bad item,
+// Comma-separated positive numbers in ascending order; throws core::InputError naming the bad item,
 // or when points are given without a positive test.unload_by.
 std::vector<double> unload_points(const io::Config& config);
 

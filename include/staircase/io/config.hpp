@@ -58,7 +58,7 @@ inline constexpr double kMaxReferenceOverlap = 0.2;
 class Config {
  public:
   // Parses TOML text (origin names the file in messages), then applies "section.key=value"
-  // overrides; throws io::InputError naming the key, the value and what was expected.
+  // overrides; throws core::InputError naming the key, the value and what was expected.
   static Config parse(const std::string& toml_text, const std::string& origin,
                       const std::vector<std::string>& overrides = {});
   static Config from_file(const std::string& path, const std::vector<std::string>& overrides = {});

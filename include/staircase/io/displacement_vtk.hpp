@@ -11,10 +11,10 @@
 namespace staircase::io {
 
 template <int D>
-std::string format_displacements_vtp(const dynamics::System<D>& to, const analysis::DisplacementField<D>& field);
+std::string format_displacements_vtp(const state::System<D>& to, const analysis::DisplacementField<D>& field);
 
 template <int D>
-void write_displacements_vtp(const std::filesystem::path& path, const dynamics::System<D>& to,
+void write_displacements_vtp(const std::filesystem::path& path, const state::System<D>& to,
                              const analysis::DisplacementField<D>& field);
 
 }  // namespace staircase::io

@@ -5,9 +5,9 @@
 // (skipped: sphere masses come from density), "Atoms # sphere" with columns
 //   id type diameter density x y z [ix iy iz]
 // and an optional "Velocities" section "id vx vy vz wx wy wz" (w: angular velocity). Atoms keep the
-// order of the file. Bad input throws InputError naming the line and what was expected.
+// order of the file. Bad input throws core::InputError naming the line and what was expected.
 //
-// Masses. 3D: m = rho pi d^3 / 6. 2D (System<2>): the density is read as a mass per unit area and
+// Masses. 3D: m = rho pi d^3 / 6. 2D (state::System<2>): the density is read as a mass per unit area and
 // m = rho pi r^2 per unit thickness, the convention of theory 1.1 and of LAMMPS's "set density/disc";
 // note that LAMMPS itself, unless told density/disc, gives 2D spheres the mass of a 3D sphere.
 //
@@ -21,7 +21,7 @@
 #include <string_view>
 #include <vector>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::io {
 
@@ -48,19 +48,19 @@ LammpsData parse_lammps_data(std::string_view text, const std::string& source);
 void write_lammps_data(const std::filesystem::path& path, const LammpsData& data);
 std::string format_lammps_data(const LammpsData& data);
 
-// A periodic System<D> with H = diag(hi - lo) and positions shifted so that lo is the origin; ids,
+// A periodic state::System<D> with H = diag(hi - lo) and positions shifted so that lo is the origin; ids,
 // velocities and spins are kept (2D: x, y, vx, vy and wz; z is ignored). Contact model, time step
 // and skin are left at their defaults for the caller to set.
 template <int D>
-dynamics::System<D> system_from_lammps(const LammpsData& data);
+state::System<D> system_from_lammps(const LammpsData& data);
 
 // The grains of a system (type 1, density m / volume); throws std::invalid_argument if H is not
 // diagonal. 2D: z = 0 and zlo zhi = -0.5 0.5.
 template <int D>
-LammpsData lammps_from_system(const dynamics::System<D>& system);
+LammpsData lammps_from_system(const state::System<D>& system);
 
 template <int D>
-void write_lammps_data(const std::filesystem::path& path, const dynamics::System<D>& system) {
+void write_lammps_data(const std::filesystem::path& path, const state::System<D>& system) {
   write_lammps_data(path, lammps_from_system(system));
 }
 

@@ -1,11 +1,11 @@
 #pragma once
-// Sample files: the complete state of a System<D>, so that a prepared packing can be reused by many
+// Sample files: the complete state of a state::System<D>, so that a prepared packing can be reused by many
 // tests and a run can be continued bit for bit (theory 9.8). The format
 // (docs/formats.md, "Sample file") is line-oriented text: a version line, then one keyed line per
 // scalar field and one line per grain, pair and wall contact, every double as a C99 hexadecimal float
 // ("%a": exact, and locale independent when read back with std::from_chars), and a final FNV-1a 64
 // checksum of all preceding bytes. Any mismatch, truncation, unknown version or bad value throws
-// InputError naming the line.
+// core::InputError naming the line.
 //
 // What is saved besides the grains and the cell: the contact model, the pair and wall-contact lists
 // with their history (tangential springs), the forces of the last evaluation (so that the next
@@ -33,32 +33,32 @@
 #include <string>
 #include <string_view>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::io {
 
 inline constexpr int kSampleFormatVersion = 2;  // 2: energy line has relaxation_dissipation
 
 template <int D>
-std::string format_sample(const dynamics::System<D>& system);
+std::string format_sample(const state::System<D>& system);
 template <int D>
-void save_sample(const std::filesystem::path& path, const dynamics::System<D>& system);
+void save_sample(const std::filesystem::path& path, const state::System<D>& system);
 
 // Rebuilds the neighbour list of a running system, then saves it (see above).
 template <int D>
-void checkpoint(const std::filesystem::path& path, dynamics::System<D>& system);
+void checkpoint(const std::filesystem::path& path, state::System<D>& system);
 
 // The dimension written in a sample file, to choose load_sample<2> or load_sample<3>.
 int sample_dimension(const std::filesystem::path& path);
 
 template <int D>
-dynamics::System<D> parse_sample(std::string_view text, const std::string& source);
+state::System<D> parse_sample(std::string_view text, const std::string& source);
 template <int D>
-dynamics::System<D> load_sample(const std::filesystem::path& path);
+state::System<D> load_sample(const std::filesystem::path& path);
 
 // Makes a loaded system ready to step without re-evaluating its forces (see above).
 template <int D>
-void resume(dynamics::System<D>& system);
+void resume(state::System<D>& system);
 
 // FNV-1a 64 of the bytes, the checksum of the last line.
 std::uint64_t fnv1a64(std::string_view bytes);

@@ -5,7 +5,7 @@
 // explicitly; a LAMMPS file gets the experiment's contact model (glass Hertz-Mindlin by default in 3D).
 #include <string>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 #include "staircase/io/config.hpp"
 
 namespace staircase::io {
@@ -14,7 +14,7 @@ namespace staircase::io {
 int detect_sample_dimension(const std::string& path);
 
 template <int D>
-void load_sample_into(const std::string& path, const Config& config, dynamics::System<D>& system);
+void load_sample_into(const std::string& path, const Config& config, state::System<D>& system);
 
 // The experiment's contact model with only its explicitly set keys applied over base (a different
 // contact.law replaces the elastic law with the experiment's parameters).

@@ -1,15 +1,15 @@
 #pragma once
-// From an experiment's configuration to a ready System<D>: the grains (a generated random gas, or
+// From an experiment's configuration to a ready state::System<D>: the grains (a generated random gas, or
 // a sample or LAMMPS data file), the contact model, the boundary inertia and the time step.
 #include <string>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 #include "staircase/io/config.hpp"
 
 namespace staircase::io {
 
 template <int D>
-dynamics::System<D> build_system(const Config& config);
+state::System<D> build_system(const Config& config);
 
 // Contact model of the experiment (theory 1.1, 1.2 defaults per dimension).
 contact::ContactModel contact_model_from(const Config& config);
@@ -23,14 +23,14 @@ double reference_overlap(const contact::ContactModel& model, int dim, double pre
 // (m_mean N^((d-1)/d)), the damping a fraction of critical for the sample stiffness K_N N^((d-2)/d),
 // K_N taken at the reference overlap of the pressure.
 template <int D>
-void set_boundary_inertia(dynamics::System<D>& system, double mass_factor, double damping_ratio, double pressure);
+void set_boundary_inertia(state::System<D>& system, double mass_factor, double damping_ratio, double pressure);
 
 // Mean grain mass, the m of the inertial number (theory 9.2).
 template <int D>
-double mean_grain_mass(const dynamics::System<D>& system);
+double mean_grain_mass(const state::System<D>& system);
 
 // Largest diameter of the grains (or sample.diameter when there are none).
 template <int D>
-double largest_diameter(const dynamics::System<D>& system);
+double largest_diameter(const state::System<D>& system);
 
 }  // namespace staircase::io

@@ -1,7 +1,7 @@
 #pragma once
-// Consistency checks of a System<D> built from an experiment, before any work is done or any file is
+// Consistency checks of a state::System<D> built from an experiment, before any work is done or any file is
 // written: the readers check each value of a file on its own (a number, positive, finite), this
-// checks the state as a whole. Throws InputError naming the source, the grain (by id and row) or
+// checks the state as a whole. Throws core::InputError naming the source, the grain (by id and row) or
 // the axis, the value found and what was expected:
 //   - the cell: positive edges, rectangular when walled, positive volume (geometry::Cell::validate);
 //   - every grain: finite position, velocity and spin, positive finite radius and mass;
@@ -12,11 +12,11 @@
 //     that the run fails before writing anything).
 #include <string>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::io {
 
 template <int D>
-void validate_system(const dynamics::System<D>& system, const std::string& source);
+void validate_system(const state::System<D>& system, const std::string& source);
 
 }  // namespace staircase::io

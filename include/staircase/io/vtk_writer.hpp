@@ -17,25 +17,25 @@
 #include <utility>
 #include <vector>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::io {
 
 // rattlers: empty, or one flag per grain (written as point data "rattler").
 template <int D>
-std::string format_grains_vtp(const dynamics::System<D>& system, std::span<const std::uint8_t> rattlers = {});
+std::string format_grains_vtp(const state::System<D>& system, std::span<const std::uint8_t> rattlers = {});
 template <int D>
-std::string format_contacts_vtp(const dynamics::System<D>& system);
+std::string format_contacts_vtp(const state::System<D>& system);
 template <int D>
-std::string format_cell_vtp(const dynamics::System<D>& system);
+std::string format_cell_vtp(const state::System<D>& system);
 
 template <int D>
-void write_grains_vtp(const std::filesystem::path& path, const dynamics::System<D>& system,
+void write_grains_vtp(const std::filesystem::path& path, const state::System<D>& system,
                       std::span<const std::uint8_t> rattlers = {});
 template <int D>
-void write_contacts_vtp(const std::filesystem::path& path, const dynamics::System<D>& system);
+void write_contacts_vtp(const std::filesystem::path& path, const state::System<D>& system);
 template <int D>
-void write_cell_vtp(const std::filesystem::path& path, const dynamics::System<D>& system);
+void write_cell_vtp(const std::filesystem::path& path, const state::System<D>& system);
 
 // A time series in one folder: add() writes grains_NNNN.vtp, contacts_NNNN.vtp and cell_NNNN.vtp
 // (NNNN the snapshot index, from 0) and rewrites <name>.pvd atomically, so that ParaView can open
@@ -47,7 +47,7 @@ class VtkSeries {
   VtkSeries(std::filesystem::path folder, std::string name, std::vector<double> times);
 
   template <int D>
-  void add(double time, const dynamics::System<D>& system, std::span<const std::uint8_t> rattlers = {});
+  void add(double time, const state::System<D>& system, std::span<const std::uint8_t> rattlers = {});
 
   std::size_t size() const { return times_.size(); }
   const std::vector<double>& times() const { return times_; }

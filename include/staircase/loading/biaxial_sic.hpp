@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "staircase/dynamics/relaxation.hpp"
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::loading {
 
@@ -39,10 +39,17 @@ struct SicOutcome {
   std::string reason;
   int increments = 0;
   double last_equilibrium_q = 0.0;
+  // The increment that did not reach equilibrium within its step budget, where the test ended on
+  // one: its load, whether it unloads, and the axial strain when the budget ran out (the system is
+  // left in that state). Its strain so far is a lower bound of the step it was taking.
+  bool stalled = false;
+  double stalled_q = 0.0;
+  bool stalled_unloading = false;
+  double stalled_axial_strain = 0.0;
 };
 
 template <int D>
-using SicObserver = std::function<void(dynamics::System<D>&, const SicPoint&, const dynamics::EquilibriumReport&)>;
+using SicObserver = std::function<void(state::System<D>&, const SicPoint&, const dynamics::EquilibriumReport&)>;
 
 // Where the test stands at the end of an increment (after on_equilibrium): with the system at that
 // equilibrium state, all a checkpoint needs to continue the test exactly (FIRE and the relaxation
@@ -54,13 +61,13 @@ struct SicProgress {
 // Called at the end of every increment, the initial state included, after on_equilibrium; a
 // checkpoint written there (io::checkpoint) and resumed continues the test bit for bit.
 template <int D>
-using SicCheckpointHook = std::function<void(dynamics::System<D>&, const SicProgress&)>;
+using SicCheckpointHook = std::function<void(state::System<D>&, const SicProgress&)>;
 
 // on_equilibrium: each equilibrium state (the initial one included); on_check: every check interval.
 // resume_from: continue a test from a checkpoint taken at that point (the system loaded and made
 // ready by io::resume, not prepared again): the initial state is neither prepared nor recorded.
 template <int D>
-SicOutcome run_sic_test(dynamics::System<D>& system, const SicDef& def, const SicObserver<D>& on_equilibrium,
+SicOutcome run_sic_test(state::System<D>& system, const SicDef& def, const SicObserver<D>& on_equilibrium,
                         const dynamics::CheckObserver<D>& on_check = {},
                         const SicCheckpointHook<D>& at_increment_end = {}, const SicProgress* resume_from = nullptr);
 

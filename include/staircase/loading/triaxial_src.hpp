@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "staircase/dynamics/equilibrium.hpp"
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::loading {
 
@@ -32,7 +32,7 @@ struct SrcPoint {
 };
 
 template <int D>
-using SrcObserver = std::function<void(dynamics::System<D>&, const SrcPoint&, const dynamics::EquilibriumReport&)>;
+using SrcObserver = std::function<void(state::System<D>&, const SrcPoint&, const dynamics::EquilibriumReport&)>;
 
 struct SrcOutcome {
   bool complete = false;
@@ -52,12 +52,12 @@ struct SrcProgress {
 // Called after every row but the last, the initial one included; a checkpoint written there
 // (io::checkpoint) and resumed continues the test bit for bit.
 template <int D>
-using SrcCheckpointHook = std::function<void(dynamics::System<D>&, const SrcProgress&)>;
+using SrcCheckpointHook = std::function<void(state::System<D>&, const SrcProgress&)>;
 
 // resume_from: continue a test from a checkpoint taken at that point (the system loaded and made
 // ready by io::resume, not prepared again): the initial state is not recorded.
 template <int D>
-SrcOutcome run_src_test(dynamics::System<D>& system, const SrcDef& def, const SrcObserver<D>& on_record,
+SrcOutcome run_src_test(state::System<D>& system, const SrcDef& def, const SrcObserver<D>& on_record,
                         const SrcCheckpointHook<D>& after_record = {}, const SrcProgress* resume_from = nullptr);
 
 }  // namespace staircase::loading

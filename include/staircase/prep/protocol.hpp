@@ -21,7 +21,7 @@ namespace staircase::prep {
 
 enum class SampleState { frictionless, A, C, D };
 
-// "frictionless", "A", "C", "D"; throws io::InputError otherwise.
+// "frictionless", "A", "C", "D"; throws core::InputError otherwise.
 SampleState parse_sample_state(std::string_view text);
 std::string_view to_string(SampleState state);
 
@@ -55,14 +55,14 @@ struct ProtocolOutcome {
 };
 
 template <int D>
-ProtocolOutcome run_protocol(dynamics::System<D>& system, const ProtocolDef& def,
+ProtocolOutcome run_protocol(state::System<D>& system, const ProtocolDef& def,
                              const dynamics::StageObserver<D>& observer = {});
 
 // Brings a packing in equilibrium at `from_pressure` to `def.pressure`, quasistatically: the
 // target changes geometrically by factors of at most def.pressure_ratio, each intermediate state
 // relaxed to equilibrium under stress control with the friction and springs the sample has.
 template <int D>
-ProtocolOutcome change_pressure(dynamics::System<D>& system, double from_pressure, const ProtocolDef& def,
+ProtocolOutcome change_pressure(state::System<D>& system, double from_pressure, const ProtocolDef& def,
                                 const dynamics::StageObserver<D>& observer = {}, std::string_view stage_prefix = "");
 
 }  // namespace staircase::prep

@@ -5,7 +5,7 @@
 // by std::uniform_real_distribution, so a seed gives the same gas with every standard library.
 #include <cstdint>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::prep {
 
@@ -20,8 +20,8 @@ struct GasDef {
 };
 
 // Fills particles and cell (geometry only; contact model and drivers are the caller's).
-// Throws io::InputError when the gas is too dense to place.
+// Throws core::InputError when the gas is too dense to place.
 template <int D>
-void place_random_gas(const GasDef& def, dynamics::System<D>& system);
+void place_random_gas(const GasDef& def, state::System<D>& system);
 
 }  // namespace staircase::prep

@@ -1,7 +1,7 @@
 #pragma once
 // The contact network of the static elastoplastic method (theory 10): the force-carrying contacts of a
 // packing, rattlers removed, each with its status, its forces and the degrees of freedom it couples.
-// Built from a dynamics::System and written back to it, so that every SEM state can be measured,
+// Built from a state::System and written back to it, so that every SEM state can be measured,
 // checked for equilibrium and saved by the same code as a DEM state.
 //
 // Kinematics (theory 10.1, generalized to d = 2 and 3 and to walls and periodic cells): the relative
@@ -16,7 +16,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::sem {
 
@@ -73,7 +73,7 @@ struct ContactGeometry {
 };
 
 template <int D>
-ContactGeometry<D> contact_geometry(const dynamics::System<D>& system, const ContactNetwork<D>& network, std::size_t c);
+ContactGeometry<D> contact_geometry(const state::System<D>& system, const ContactNetwork<D>& network, std::size_t c);
 
 // Up to 2 (D + R) + strain DOFs: the coefficients c_k of du = sum_k c_k U_k.
 template <int D>
@@ -129,11 +129,11 @@ struct NetworkOptions {
 // contacts between non-rattlers, their statuses from the sliding flags of the dynamics, and the
 // DOF layout. Rattlers are removed by the rule of analysis::coordination.
 template <int D>
-ContactNetwork<D> build_network(const dynamics::System<D>& system, const NetworkOptions& options = {});
+ContactNetwork<D> build_network(const state::System<D>& system, const NetworkOptions& options = {});
 
 // Renumbers the DOFs after grains left the network (in_network changed).
 template <int D>
-void number_dofs(const dynamics::System<D>& system, ContactNetwork<D>& network, const NetworkOptions& options);
+void number_dofs(const state::System<D>& system, ContactNetwork<D>& network, const NetworkOptions& options);
 
 // The grain that a DOF vector u moves the most, and by how much: the largest component of its
 // translation, or of its rotation times its radius (the displacement of its rim). Along a loading
@@ -149,6 +149,6 @@ GrainMove largest_grain_move(const DofLayout<D>& dofs, const std::vector<double>
 
 // Writes forces and statuses back into the system's contact history (tangential force as a vector,
 // normal force, sliding flag); open contacts get zero force.
-void write_back(dynamics::System<2>& system, const ContactNetwork<2>& network);
+void write_back(state::System<2>& system, const ContactNetwork<2>& network);
 
 }  // namespace staircase::sem

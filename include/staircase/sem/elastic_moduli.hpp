@@ -13,7 +13,7 @@
 //            (the triaxial or biaxial test), and its Poisson ratio nu = -(C^-1)_la / (C^-1)_aa.
 #include <Eigen/Dense>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 
 namespace staircase::sem {
 
@@ -33,6 +33,6 @@ struct ElasticModuli {
 // From the state's last force evaluation (contacts carrying force). Throws std::runtime_error when
 // the network has floppy modes (K_uu singular), naming how many grains it holds.
 template <int D>
-ElasticModuli elastic_moduli(const dynamics::System<D>& system);
+ElasticModuli elastic_moduli(const state::System<D>& system);
 
 }  // namespace staircase::sem

@@ -45,17 +45,17 @@ struct EnergyBalance {
 };
 
 // Elastic energy of the closed contacts of the network in the current configuration of s.
-double network_elastic_energy(const dynamics::System<2>& system, const ContactNetwork<2>& network);
+double network_elastic_energy(const state::System<2>& system, const ContactNetwork<2>& network);
 
 class EnergyLedger {
  public:
   // The reference state: the start of the path.
-  void start(const dynamics::System<2>& system, const ContactNetwork<2>& network);
+  void start(const state::System<2>& system, const ContactNetwork<2>& network);
   // Before a move: the forces and the wall loads of state A (the applied wall stresses sigma_x, sigma_y).
-  void before_move(const dynamics::System<2>& system, const ContactNetwork<2>& network, const Vec<2>& wall_stress);
+  void before_move(const state::System<2>& system, const ContactNetwork<2>& network, const Vec<2>& wall_stress);
   // After it: du_t the tangential increments the move applied per contact, wall_stress the applied
   // stresses at B (the load moves linearly from A's to B's).
-  void after_move(const dynamics::System<2>& system, const ContactNetwork<2>& network, const std::vector<double>& du_t,
+  void after_move(const state::System<2>& system, const ContactNetwork<2>& network, const std::vector<double>& du_t,
                   const Vec<2>& wall_stress);
   // A linear step and the corrections that bring it back to equilibrium, booked as one move from
   // the equilibrium state before the step (the first before_move after begin_step) to the one after
@@ -67,14 +67,14 @@ class EnergyLedger {
   // loads at both ends, and the trapezoid rule over the chord leaves third order only
   // (docs/theory.md 13.5).
   void begin_step();
-  void end_step(const dynamics::System<2>& system, const ContactNetwork<2>& network, const Vec<2>& wall_stress);
+  void end_step(const state::System<2>& system, const ContactNetwork<2>& network, const Vec<2>& wall_stress);
   // The last move (or step) booked: its boundary work and its own residual, W - dE - D.
   struct MoveBalance {
     double work = 0.0, residual = 0.0, elastic_energy = 0.0;  // elastic_energy: at its end
   };
   const MoveBalance& last_move() const { return last_move_; }
   // The balance in the current state (energy changes since the last move booked as released).
-  EnergyBalance balance(const dynamics::System<2>& system, const ContactNetwork<2>& network);
+  EnergyBalance balance(const state::System<2>& system, const ContactNetwork<2>& network);
 
   // The state of a closed contact that the ledger compares across a move (the path follower's K_T of
   // a move is that of its start).
@@ -85,13 +85,13 @@ class EnergyLedger {
   // given, returns the overlaps h of the current configuration, one per contact (a cache of the
   // caller's that contact_geometry filled: the ledger then computes no geometry of its own).
   using OverlapSource = std::function<const double*()>;
-  static double snapshot(const dynamics::System<2>& system, const ContactNetwork<2>& network,
+  static double snapshot(const state::System<2>& system, const ContactNetwork<2>& network,
                          std::vector<ContactState>& states, const OverlapSource& overlaps = {});
   void use_overlaps(OverlapSource overlaps) { overlaps_ = std::move(overlaps); }
 
  private:
   void book_status_changes(double energy_now);
-  void book_move(const dynamics::System<2>& system, const ContactNetwork<2>& network, const std::vector<double>& du_t,
+  void book_move(const state::System<2>& system, const ContactNetwork<2>& network, const std::vector<double>& du_t,
                  const Vec<2>& wall_stress);
 
   OverlapSource overlaps_;

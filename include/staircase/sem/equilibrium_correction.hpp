@@ -92,8 +92,8 @@ class ChordStepControl {
 // of the contacts); the statuses hold during a step.
 class StepStart {
  public:
-  void save(const dynamics::System<2>& system, const ContactNetwork<2>& network);
-  void restore(dynamics::System<2>& system, ContactNetwork<2>& network) const;
+  void save(const state::System<2>& system, const ContactNetwork<2>& network);
+  void restore(state::System<2>& system, ContactNetwork<2>& network) const;
 
  private:
   std::array<std::vector<double>, 2> x_;

@@ -18,13 +18,13 @@ class FixedPatternAssembly {
  public:
   // The pattern of the network's matrix (assemble_stiffness's: every contact, open ones included)
   // and the slots of the entries. Call again when the DOF layout changed.
-  void build(const dynamics::System<2>& system, const ContactNetwork<2>& network, const StiffnessParts& parts,
+  void build(const state::System<2>& system, const ContactNetwork<2>& network, const StiffnessParts& parts,
              const Vec<2>& wall_stress);
   bool ready() const { return ready_; }
 
   // K of the current state, the pattern of build(). The returned matrix may be changed on its
   // pattern (add_to_diagonal) until the next call.
-  Eigen::SparseMatrix<double>& assemble(const dynamics::System<2>& system, const ContactNetwork<2>& network,
+  Eigen::SparseMatrix<double>& assemble(const state::System<2>& system, const ContactNetwork<2>& network,
                                         const StiffnessParts& parts, const Vec<2>& wall_stress);
 
   // K(dof, dof) += value; false when the diagonal entry is not in the pattern.

@@ -93,10 +93,10 @@ struct SemOutcome {
   EnergyBalance energy;                   // the energy ledger at the last equilibrium state
 };
 
-using SemObserver = std::function<void(dynamics::System<2>&, const SemPoint&)>;
+using SemObserver = std::function<void(state::System<2>&, const SemPoint&)>;
 
 // From an equilibrium state of s (forces evaluated, at rest) with the walls stress-controlled;
 // s is left in the last equilibrium state, its contact history written back.
-SemOutcome follow_path(dynamics::System<2>& s, const SemDef& def, const SemObserver& on_record);
+SemOutcome follow_path(state::System<2>& s, const SemDef& def, const SemObserver& on_record);
 
 }  // namespace staircase::sem

@@ -36,11 +36,11 @@ struct ContactStiffness {
 };
 
 template <int D>
-ContactStiffness contact_stiffness(const dynamics::System<D>& system, const ContactNetwork<D>& network, std::size_t c,
+ContactStiffness contact_stiffness(const state::System<D>& system, const ContactNetwork<D>& network, std::size_t c,
                                    double overlap);
 
 // 2D: the normal force of contact c in its current geometry, F_el(h - h_p).
-double normal_force(const dynamics::System<2>& system, const ContactNetwork<2>& network, std::size_t c,
+double normal_force(const state::System<2>& system, const ContactNetwork<2>& network, std::size_t c,
                     const ContactGeometry<2>& g);
 
 // One contact's part of K (spring and geometric terms) on the DOFs it touches, for the given status
@@ -55,19 +55,19 @@ struct ContactBlock {
 };
 
 template <int D>
-ContactBlock<D> contact_block(const dynamics::System<D>& system, const ContactNetwork<D>& network, std::size_t c,
+ContactBlock<D> contact_block(const state::System<D>& system, const ContactNetwork<D>& network, std::size_t c,
                               const StiffnessParts& parts, ContactStatus status, double slide_sign);
 
 // The assembled matrix on network.dofs. The pattern depends only on the network's contacts (open
 // ones included, as explicit zeros), so that a symbolic factorization stays valid along a path.
 // wall_stress: the stress applied on each stress-controlled axis (load part).
 template <int D>
-Eigen::SparseMatrix<double> assemble_stiffness(const dynamics::System<D>& system, const ContactNetwork<D>& network,
+Eigen::SparseMatrix<double> assemble_stiffness(const state::System<D>& system, const ContactNetwork<D>& network,
                                                const StiffnessParts& parts, const Vec<D>& wall_stress);
 
 // 2D: the generalized force of the contacts on the DOFs plus the external load of the walls,
 // -sigma_k A_k on the mobile wall of axis k: zero in equilibrium.
-Eigen::VectorXd out_of_balance(const dynamics::System<2>& system, const ContactNetwork<2>& network,
+Eigen::VectorXd out_of_balance(const state::System<2>& system, const ContactNetwork<2>& network,
                                const Vec<2>& wall_stress);
 
 }  // namespace staircase::sem

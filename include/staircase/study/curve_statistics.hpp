@@ -32,12 +32,12 @@ struct Curve {
   int column(std::string_view name) const;  // -1 if absent
 };
 
-// Throws io::InputError (naming origin and the line) on a row with the wrong number of fields.
+// Throws core::InputError (naming origin and the line) on a row with the wrong number of fields.
 Curve parse_curve_csv(std::string_view text, const std::string& origin);
 Curve read_curve_csv(const std::filesystem::path& path);
 
 // Every column of `curve` at each grid value of column `grid_column` (NaN where the curve does not
-// reach it). result[c][i] for column c of curve.columns and grid point i. Throws io::InputError if
+// reach it). result[c][i] for column c of curve.columns and grid point i. Throws core::InputError if
 // the curve has no such column.
 // held: columns read as a staircase (the later row's value between two rows), see above.
 std::vector<std::vector<double>> resample(const Curve& curve, const std::string& grid_column,

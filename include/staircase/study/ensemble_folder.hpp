@@ -50,7 +50,7 @@ struct StatisticsRecord {
 
 // Statistics over every complete sample of DIR/samples into DIR/statistics (each file atomically;
 // a file whose statistics cannot be formed, e.g. curves without samples, is not written and any old
-// one removed). Throws io::InputError if DIR is not an ensemble folder.
+// one removed). Throws core::InputError if DIR is not an ensemble folder.
 StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble, const StatisticsChoice& choice);
 
 }  // namespace staircase::study

@@ -13,7 +13,7 @@ struct PowerLawFit {
   double residual_rms = 0.0;    // sqrt(sum r^2 / m) of the residuals of log y
 };
 
-// Throws io::InputError for fewer than two points, non-positive values or a single distinct x.
+// Throws core::InputError for fewer than two points, non-positive values or a single distinct x.
 PowerLawFit fit_power_law(const std::vector<double>& x, const std::vector<double>& y);
 
 }  // namespace staircase::study

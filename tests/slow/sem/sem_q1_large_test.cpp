@@ -1,11 +1,13 @@
 // SEM's q1 against the first stair of SIC DEM on a sample of the study's middle size: 3025 disks,
-// seed 21, prepared by cell steps. Near q/P = 0.80 the status LCP opens a contact at the apex of its
-// cone; the path must then solve it again with that contact open (path_following.cpp,
-// complementarity_response), or it ends there, 0.034 P before the DEM's stair. Slow (about a
-// quarter of an hour on two threads: the preparation and the DEM), not in CI.
+// seed 21, prepared by cell steps (the gas following the walls, theory 9.1). The SEM ends on a
+// diverging axial compliance near q/P = 0.744; the DEM's increment after 0.747 is a rearrangement
+// so slow that it does not reach equilibrium within its budget, its strain 75 times the steps
+// before when the budget runs out: the stair, unfinished (analysis/stair_detection.hpp). Slow
+// (about a quarter of an hour on two threads: the preparation and the DEM), not in CI.
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,7 +36,7 @@ TEST(SemQ1Large, EndsWhereSicDemMeetsItsFirstStairOn3025Disks) {
   def.gap_pairs = 0.01;
   def.wedged_rattlers = true;  // the CLI's defaults (test.sem_gap_pairs, test.sem_wedged_rattlers)
   auto s = sample;
-  const auto path = sem::follow_path(s, def, [](dynamics::System<2>&, const sem::SemPoint&) {});
+  const auto path = sem::follow_path(s, def, [](state::System<2>&, const sem::SemPoint&) {});
   ASSERT_FALSE(path.reached_max_q) << path.reason;
 
   loading::SicDef sic;
@@ -46,15 +48,18 @@ TEST(SemQ1Large, EndsWhereSicDemMeetsItsFirstStairOn3025Disks) {
   sic.relaxation.max_steps = 1000000;
   std::vector<double> q, eps_1;
   auto dem = sample;
-  loading::run_sic_test<2>(dem, sic, [&](dynamics::System<2>& d, const loading::SicPoint& point, const dynamics::EquilibriumReport&) {
-    if (point.unloading) return;
-    q.push_back(point.q);
-    eps_1.push_back(d.cell.strain()[1]);
-  });
-  const auto stair = analysis::first_stair(q, eps_1);
+  const auto outcome = loading::run_sic_test<2>(
+      dem, sic, [&](state::System<2>& d, const loading::SicPoint& point, const dynamics::EquilibriumReport&) {
+        if (point.unloading) return;
+        q.push_back(point.q);
+        eps_1.push_back(d.cell.strain()[1]);
+      });
+  std::optional<analysis::UnfinishedIncrement> unfinished;
+  if (outcome.stalled) unfinished = analysis::UnfinishedIncrement{outcome.stalled_q, outcome.stalled_axial_strain};
+  const auto stair = analysis::first_stair(q, eps_1, 5.0, 10, unfinished);
   ASSERT_TRUE(stair.found) << "no stair of SIC DEM up to q/P = " << sic.max_q;
-  std::printf("3025 disks, seed 21: SEM q1/P %.4f (%s), SIC DEM first stair within (%.4f, %.4f]\n", path.q1,
-              path.reason.c_str(), stair.q_before, stair.q);
+  std::printf("3025 disks, seed 21: SEM q1/P %.4f (%s), SIC DEM first stair within (%.4f, %.4f]%s\n", path.q1,
+              path.reason.c_str(), stair.q_before, stair.q, stair.unfinished ? " (unfinished)" : "");
   EXPECT_NEAR(stair.q_before, path.q1, 0.03);
   EXPECT_LE(path.q1, stair.q + 1e-12);  // never beyond the DEM's own end
 }

@@ -31,9 +31,9 @@ struct WallLink {
 
 // Only the contact lists and their normal forces matter to coordination(): positions are dummies.
 template <int D>
-dynamics::System<D> network(std::size_t grains, const std::vector<Link>& links, const std::vector<WallLink>& walls,
+state::System<D> network(std::size_t grains, const std::vector<Link>& links, const std::vector<WallLink>& walls,
                             double friction) {
-  dynamics::System<D> s;
+  state::System<D> s;
   for (std::size_t g = 0; g < grains; ++g) s.particles.add(Vec<D>::Constant(static_cast<double>(g)), 0.5, 1.0);
   s.contact.friction_coefficient = friction;
   for (const Link& l : links) {

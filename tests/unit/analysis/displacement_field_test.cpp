@@ -10,8 +10,8 @@
 namespace staircase {
 namespace {
 
-dynamics::System<2> box(double size, bool walls) {
-  dynamics::System<2> s;
+state::System<2> box(double size, bool walls) {
+  state::System<2> s;
   s.cell.h = Mat<2>::Identity() * size;
   s.cell.boundary.fill(walls ? geometry::AxisBoundary::walls : geometry::AxisBoundary::periodic);
   return s;

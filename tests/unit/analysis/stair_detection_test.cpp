@@ -66,5 +66,40 @@ TEST(FirstStair, ReadsTheFirstLoadingBranchOfACurveCsv) {
   EXPECT_FALSE(first_stair_of_curve("eps_1,stage\n0,loading\n").found);  // no q column
 }
 
+TEST(FirstStair, AnIncrementThatDidNotReachEquilibriumIsTheStairWhenItsStrainAlreadyJumped) {
+  // Smooth rows to q = 0.059; the increment to 0.060 ran out of steps with the strain 20 typical
+  // steps on (a slow rearrangement): the stair, unfinished. With 2 typical steps only it is none.
+  std::vector<double> q, e;
+  curve(q, e, -1, 0.0);
+  const double typical = 1e-6 * std::pow(1.01, 55);  // the median of steps 50 to 59
+  FirstStair s = first_stair(q, e, 5.0, 10, UnfinishedIncrement{0.060, e.back() + 20.0 * typical});
+  ASSERT_TRUE(s.found);
+  EXPECT_TRUE(s.unfinished);
+  EXPECT_DOUBLE_EQ(s.q, 0.060);
+  EXPECT_DOUBLE_EQ(s.q_before, q.back());
+  EXPECT_NEAR(s.strain_step / s.typical_step, 20.0, 1e-6);
+  EXPECT_FALSE(first_stair(q, e, 5.0, 10, UnfinishedIncrement{0.060, e.back() + 2.0 * typical}).found);
+  // A stair in the rows comes first, and is not unfinished.
+  curve(q, e, 40, 2e-5);
+  s = first_stair(q, e, 5.0, 10, UnfinishedIncrement{0.060, e.back() + 1.0});
+  ASSERT_TRUE(s.found);
+  EXPECT_FALSE(s.unfinished);
+  EXPECT_DOUBLE_EQ(s.q, 0.040);
+}
+
+TEST(FirstStair, TheUnfinishedIncrementOfACurveFollowsItsFirstLoadingBranchOnly) {
+  std::vector<double> q, e;
+  curve(q, e, -1, 0.0);
+  std::string csv = "eps_1,q_over_p,stage\n";
+  for (std::size_t k = 0; k < q.size(); ++k) csv += std::to_string(e[k]) + "," + std::to_string(q[k]) + ",loading\n";
+  const UnfinishedIncrement stalled{0.060, e.back() + 1e-3};
+  const FirstStair s = first_stair_of_curve(csv, 5.0, 10, stalled);
+  ASSERT_TRUE(s.found);
+  EXPECT_TRUE(s.unfinished);
+  EXPECT_NEAR(s.q, 0.060, 1e-12);
+  // After an unloading branch the increment that stalled is not the first branch's next one.
+  EXPECT_FALSE(first_stair_of_curve(csv + "0.0,0.0,unloading\n", 5.0, 10, stalled).found);
+}
+
 }  // namespace
 }  // namespace staircase::analysis

@@ -16,7 +16,7 @@ using namespace staircase;
 namespace {
 
 template <int D>
-dynamics::System<D> lattice(bool walls = false) {
+state::System<D> lattice(bool walls = false) {
   contact::ContactModel model;
   model.elastic = contact::LinearSpring{1e3, 500.0};
   model.friction_coefficient = 0.3;

@@ -31,7 +31,7 @@ Vec<3> lift_spin(const RotVec<D>& w) {
 
 template <int D>
 void check_oblique_collision(bool hertz) {
-  dynamics::System<D> s;
+  state::System<D> s;
   s.cell.h = Mat<D>::Identity() * 20.0;
   s.cell.h_start = s.cell.h;
   s.cell.boundary.fill(geometry::AxisBoundary::periodic);

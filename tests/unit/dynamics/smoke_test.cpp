@@ -6,7 +6,7 @@
 using namespace staircase;
 
 TEST(Smoke, TwoDisksBounceApartElastically) {
-  dynamics::System<2> s;
+  state::System<2> s;
   s.cell.h = Mat<2>::Identity() * 10.0;
   s.cell.boundary = {geometry::AxisBoundary::periodic, geometry::AxisBoundary::periodic};
   s.particles.add(Vec<2>(4.0, 5.0), 0.5, 1.0);

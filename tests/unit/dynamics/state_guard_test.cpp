@@ -18,7 +18,7 @@ using namespace staircase;
 namespace {
 
 // A compressed 4 x 4 square lattice of disks (stiffness 1e3, overlap 0.02), walled or periodic.
-dynamics::System<2> lattice(bool walls) {
+state::System<2> lattice(bool walls) {
   contact::ContactModel model;
   model.elastic = contact::LinearSpring{1e3, 500.0};
   scenarios::SquareLatticeDef def;
@@ -32,7 +32,7 @@ dynamics::System<2> lattice(bool walls) {
   return s;
 }
 
-std::string blow_up_message(dynamics::System<2>& s, long long max_steps) {
+std::string blow_up_message(state::System<2>& s, long long max_steps) {
   try {
     for (long long k = 0; k < max_steps; ++k) dynamics::step(s);
   } catch (const dynamics::StateBlowUp& e) {

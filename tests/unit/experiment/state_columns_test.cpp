@@ -33,7 +33,7 @@ TEST(StateColumns, TriangularLatticeFabricIsIsotropic) {
 }
 
 TEST(StateColumns, VerticalColumnIsFullyAnisotropic) {
-  dynamics::System<2> s;
+  state::System<2> s;
   const double r = 0.5, h = 0.01;
   s.cell.h = Mat<2>::Identity();
   s.cell.h(0, 0) = 4.0;

@@ -5,7 +5,7 @@
 #include <bit>
 #include <numbers>
 
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "temp_folder.hpp"
 
 using namespace staircase;
@@ -16,12 +16,12 @@ const std::filesystem::path kDataDir = std::filesystem::path(STAIRCASE_SOURCE_DI
 
 bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 
-// Asserts that parsing throws InputError whose message contains every fragment.
+// Asserts that parsing throws core::InputError whose message contains every fragment.
 void expect_input_error(const std::string& text, std::initializer_list<std::string> fragments) {
   try {
     io::parse_lammps_data(text, "test.data");
-    ADD_FAILURE() << "expected InputError for:\n" << text;
-  } catch (const io::InputError& e) {
+    ADD_FAILURE() << "expected core::InputError for:\n" << text;
+  } catch (const core::InputError& e) {
     for (const auto& f : fragments) EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();
   }
 }
@@ -123,7 +123,7 @@ TEST(LammpsData, ReadsSmallFileWithImageFlagsCommentsMassesAndShuffledVelocities
 
 TEST(LammpsData, SmallFileBecomesAPeriodicSystemWithLoAtTheOrigin) {
   const io::LammpsData d = io::read_lammps_data(kDataDir / "beads20.data");
-  const dynamics::System<3> s = io::system_from_lammps<3>(d);
+  const state::System<3> s = io::system_from_lammps<3>(d);
   ASSERT_EQ(s.particles.size(), 20u);
   for (int a = 0; a < 3; ++a) {
     EXPECT_TRUE(s.cell.periodic(a));
@@ -140,7 +140,7 @@ TEST(LammpsData, SmallFileBecomesAPeriodicSystemWithLoAtTheOrigin) {
 
 TEST(LammpsData, TwoDimensionalSystemUsesDiskMassesPerUnitThickness) {
   const io::LammpsData d = io::read_lammps_data(kDataDir / "beads20.data");
-  const dynamics::System<2> s = io::system_from_lammps<2>(d);
+  const state::System<2> s = io::system_from_lammps<2>(d);
   ASSERT_EQ(s.particles.size(), 20u);
   EXPECT_DOUBLE_EQ(s.particles.mass[0], 2500.0 * std::numbers::pi * 0.25 * 0.25);
   EXPECT_EQ(s.particles.w[0][0], d.spin[0][2]);
@@ -183,7 +183,7 @@ TEST(LammpsData, SystemRoundTripKeepsGeometryBitForBit) {
 }
 
 TEST(LammpsData, WritingASheared3DCellIsRefused) {
-  dynamics::System<3> s;
+  state::System<3> s;
   s.cell.h(0, 1) = 0.1;
   EXPECT_THROW(io::lammps_from_system(s), std::invalid_argument);
 }
@@ -231,7 +231,7 @@ TEST(LammpsData, MissingFileIsAnInputErrorNamingThePath) {
   try {
     io::read_lammps_data("/nonexistent/folder/x.data");
     FAIL();
-  } catch (const io::InputError& e) {
+  } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/folder/x.data"), std::string::npos);
   }
 }

@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "staircase/dynamics/integrator.hpp"
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/io/system_validation.hpp"
 #include "temp_folder.hpp"
 
@@ -28,10 +28,10 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 
 // Grains on a lattice with random radii and velocities: a dense gas in which contacts form and slide.
 template <int D>
-dynamics::System<D> lattice_gas(std::array<int, D> cells, double spacing, std::uint64_t seed) {
+state::System<D> lattice_gas(std::array<int, D> cells, double spacing, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  dynamics::System<D> s;
+  state::System<D> s;
   Mat<D> h = Mat<D>::Zero();
   for (int a = 0; a < D; ++a) h(a, a) = cells[a] * spacing;
   s.cell.h = h;
@@ -53,7 +53,7 @@ dynamics::System<D> lattice_gas(std::array<int, D> cells, double spacing, std::u
   return s;
 }
 
-dynamics::System<2> periodic_disks() {
+state::System<2> periodic_disks() {
   auto s = lattice_gas<2>({10, 5}, 1.0, kSeed);
   s.contact.elastic = contact::LinearSpring{1e4, 5e3};
   s.contact.friction_coefficient = 0.5;
@@ -64,7 +64,7 @@ dynamics::System<2> periodic_disks() {
   return s;
 }
 
-dynamics::System<2> disks_between_walls() {
+state::System<2> disks_between_walls() {
   auto s = lattice_gas<2>({8, 6}, 1.0, kSeed + 1);
   s.cell.boundary[1] = geometry::AxisBoundary::walls;
   s.cell.driver[1].control = geometry::AxisControl::stress;
@@ -79,7 +79,7 @@ dynamics::System<2> disks_between_walls() {
   return s;
 }
 
-dynamics::System<3> periodic_beads() {
+state::System<3> periodic_beads() {
   auto s = lattice_gas<3>({4, 4, 4}, 1.1, kSeed + 2);
   s.contact.elastic = contact::HertzMindlin{1e5, 0.3};
   s.contact.friction_coefficient = 0.3;
@@ -94,7 +94,7 @@ dynamics::System<3> periodic_beads() {
 }
 
 template <int D>
-std::size_t loaded_springs(const dynamics::System<D>& s) {
+std::size_t loaded_springs(const state::System<D>& s) {
   std::size_t n = 0;
   for (std::size_t c = 0; c < s.pairs.size(); ++c)
     if (s.pairs.history.normal_force[c] > 0.0 && s.pairs.history.tangential(c).squaredNorm() > 0.0) ++n;
@@ -104,7 +104,7 @@ std::size_t loaded_springs(const dynamics::System<D>& s) {
 // Runs until some contacts carry tangential springs, checkpoints, resumes a copy from the file and
 // steps both: they must stay bit-identical.
 template <int D>
-void expect_bit_identical_continuation(dynamics::System<D> original) {
+void expect_bit_identical_continuation(state::System<D> original) {
   SCOPED_TRACE(::testing::Message() << "seed " << kSeed);
   io::testing::TempFolder dir;
   dynamics::prepare(original);
@@ -113,7 +113,7 @@ void expect_bit_identical_continuation(dynamics::System<D> original) {
   ASSERT_GE(loaded_springs(original), 3u) << "the gas formed no frictional contacts";
 
   io::checkpoint(dir / "mid.sample", original);
-  dynamics::System<D> copy = io::load_sample<D>(dir / "mid.sample");
+  state::System<D> copy = io::load_sample<D>(dir / "mid.sample");
   io::resume(copy);
   EXPECT_EQ(io::format_sample(copy), io::format_sample(original));
   EXPECT_EQ(loaded_springs(copy), loaded_springs(original));
@@ -143,13 +143,13 @@ std::size_t line_of(const std::string& text, std::size_t offset) {
 void expect_input_error(const std::string& text, std::initializer_list<std::string> fragments) {
   try {
     io::parse_sample<2>(text, "x.sample");
-    ADD_FAILURE() << "expected InputError";
-  } catch (const io::InputError& e) {
+    ADD_FAILURE() << "expected core::InputError";
+  } catch (const core::InputError& e) {
     for (const auto& f : fragments) EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();
   }
 }
 
-dynamics::System<2> stepped_disks() {
+state::System<2> stepped_disks() {
   auto s = periodic_disks();
   dynamics::prepare(s);
   for (int k = 0; k < 300; ++k) dynamics::step(s);
@@ -215,7 +215,7 @@ TEST(SampleFile, SampleDimensionReadsTheHeader) {
   try {
     io::load_sample<3>(dir / "a.sample");
     FAIL();
-  } catch (const io::InputError& e) {
+  } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("a.sample:2: dimension 2: expected 3"), std::string::npos) << e.what();
   }
 }
@@ -296,7 +296,7 @@ TEST(SampleFile, RepeatedGrainIdIsRefusedNamingBothRows) {
   try {
     io::validate_system(back, "ids.sample");
     FAIL() << "a repeated id was accepted";
-  } catch (const io::InputError& e) {
+  } catch (const core::InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find(fmt::format("grain id {} appears twice (rows 3 and 8)", s.particles.id[2])), std::string::npos)
         << what;

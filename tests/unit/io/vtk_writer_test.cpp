@@ -61,8 +61,8 @@ std::string slurp(const std::filesystem::path& p) {
 }
 
 // Three disks in a periodic 10 x 10 cell: 0-1 touching inside, 0-2 touching across the x boundary.
-dynamics::System<2> three_disks() {
-  dynamics::System<2> s;
+state::System<2> three_disks() {
+  state::System<2> s;
   s.cell.h = Mat<2>::Identity() * 10.0;
   s.cell.boundary.fill(geometry::AxisBoundary::periodic);
   s.particles.add(Vec<2>(0.4, 5.0), 0.5, 1.0);
@@ -113,7 +113,7 @@ TEST(VtkWriter, CellOutlineHasFourEdgesIn2DAndTwelveIn3D) {
   const std::string square = io::format_cell_vtp(three_disks());
   EXPECT_EQ(xml_problem(square), "");
   EXPECT_EQ(attribute(square, "NumberOfLines"), 4);
-  dynamics::System<3> s;
+  state::System<3> s;
   s.cell.h(0, 1) = 0.3;
   const std::string box = io::format_cell_vtp(s);
   EXPECT_EQ(xml_problem(box), "");

@@ -24,7 +24,7 @@ struct PairState {
 
 template <int D>
 PairState<D> run_pair(const Mat<D>& h, const Mat<D>& h_dot, const Vec<D>& xi, const Vec<D>& xj, int steps) {
-  dynamics::System<D> s;
+  state::System<D> s;
   s.cell.h = h;
   s.cell.h_start = h;
   s.cell.h_dot = h_dot;

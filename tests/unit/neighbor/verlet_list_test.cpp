@@ -24,7 +24,7 @@ namespace {
 
 // A dense-ish gas (solid fraction 0.3) so that many pairs are within the skin.
 template <int D>
-dynamics::System<D> gas(std::uint64_t seed, int grains, double solid_fraction = 0.3) {
+state::System<D> gas(std::uint64_t seed, int grains, double solid_fraction = 0.3) {
   scenarios::RandomGasDef def;
   def.grains = grains;
   def.diameter_min = 0.7;
@@ -39,7 +39,7 @@ dynamics::System<D> gas(std::uint64_t seed, int grains, double solid_fraction = 
 
 // All pairs (i < j) whose gap to the nearest image is below the skin, by brute force.
 template <int D>
-std::set<std::tuple<std::uint32_t, std::uint32_t>> brute_force_pairs(const dynamics::System<D>& s) {
+std::set<std::tuple<std::uint32_t, std::uint32_t>> brute_force_pairs(const state::System<D>& s) {
   std::set<std::tuple<std::uint32_t, std::uint32_t>> out;
   const auto& p = s.particles;
   const Mat<D> inv = s.cell.h.inverse();

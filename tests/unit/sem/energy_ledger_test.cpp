@@ -19,13 +19,13 @@ constexpr double kLx = 20.0, kLy = 10.0, kOverlap = 0.01;  // overlap with each 
 constexpr double kRadius = 0.5 * kLy + kOverlap;
 
 struct Disk {
-  dynamics::System<2> system;
+  state::System<2> system;
   sem::ContactNetwork<2> network;
 };
 
 // Both walls of each axis: the lower fixed, the upper stress-controlled (a DOF of the network).
 Disk make_disk() {
-  auto s = sem::testing::walled_box(kLx, kLy);
+  auto s = scenarios::walled_box(kLx, kLy);
   for (auto& d : s.cell.driver) d.control = geometry::AxisControl::stress;
   s.particles.add(Vec<2>(0.5 * kLx, 0.5 * kLy), kRadius, 1.0);
   s.contact.elastic = contact::LinearSpring{kNormal, kTangential};

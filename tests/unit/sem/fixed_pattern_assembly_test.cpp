@@ -16,14 +16,14 @@ namespace staircase {
 namespace {
 
 struct Packing {
-  dynamics::System<2> system;
+  state::System<2> system;
   sem::ContactNetwork<2> network;
 };
 
 Packing random_packing(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   constexpr double kSize = 6.0;
-  auto s = sem::testing::walled_box(kSize, kSize);
+  auto s = scenarios::walled_box(kSize, kSize);
   for (auto& d : s.cell.driver) d.control = geometry::AxisControl::stress;
   for (int g = 0; g < 60; ++g)
     s.particles.add(Vec<2>(kSize * unit(rng), kSize * unit(rng)), 0.45 + 0.2 * unit(rng), 1.0);

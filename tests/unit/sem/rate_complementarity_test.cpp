@@ -19,13 +19,13 @@ constexpr double kNormal = 1.0e3, kTangential = 0.6e3, kFriction = 0.4;
 constexpr double kRi = 0.5, kRj = 0.35;
 
 struct Pair {
-  dynamics::System<2> system;
+  state::System<2> system;
   sem::ContactNetwork<2> network;
 };
 
 // Two grains in a large walled cell, touching along alpha, with F_T = sign mu F_N (on the cone).
 Pair pair_on_cone(double sign) {
-  dynamics::System<2> s;
+  state::System<2> s;
   s.cell.h = Mat<2>::Identity() * 10.0;
   s.cell.h_start = s.cell.h;
   s.cell.boundary.fill(geometry::AxisBoundary::walls);

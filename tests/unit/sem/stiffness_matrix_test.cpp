@@ -16,14 +16,14 @@ constexpr double kNormal = 1.0e3, kTangential = 0.6e3, kFriction = 0.4;
 constexpr double kRi = 0.5, kRj = 0.35;
 
 struct Pair {
-  dynamics::System<2> system;
+  state::System<2> system;
   sem::ContactNetwork<2> network;
 };
 
 // Grain i at the centre of a large walled cell, grain j touching it along the direction alpha with
 // overlap h, and a tangential force ratio F_T / (mu F_N).
 Pair make_pair(double tangential_ratio, sem::ContactStatus status) {
-  dynamics::System<2> s;
+  state::System<2> s;
   s.cell.h = Mat<2>::Identity() * 10.0;
   s.cell.h_start = s.cell.h;
   s.cell.boundary.fill(geometry::AxisBoundary::walls);

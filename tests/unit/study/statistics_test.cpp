@@ -8,7 +8,7 @@
 #include <random>
 #include <set>
 
-#include "staircase/io/errors.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/study/curve_statistics.hpp"
 #include "staircase/study/power_law_fit.hpp"
 #include "staircase/study/running_statistics.hpp"
@@ -44,7 +44,7 @@ TEST(CurveCsv, KeepsNumericColumnsAndDropsTheStage) {
   ASSERT_EQ(c.rows(), 3u);
   EXPECT_EQ(c.values[1][1], 0.2);
   EXPECT_TRUE(std::isnan(c.values[1][2]));
-  EXPECT_THROW(parse_curve_csv("a,b\n1,2\n3\n", "short"), io::InputError);
+  EXPECT_THROW(parse_curve_csv("a,b\n1,2\n3\n", "short"), core::InputError);
 }
 
 TEST(Resample, LinearInterpolationAndNothingBeyondTheCurve) {
@@ -162,8 +162,8 @@ TEST(PowerLawFit, ThreePointsByHand) {
   EXPECT_NEAR(fit.exponent_error, d / (L * std::sqrt(3.0)), 1e-14);
   EXPECT_NEAR(fit.prefactor, std::exp(d / 3.0), 1e-14);
   EXPECT_TRUE(std::isnan(fit_power_law({1.0, 4.0}, {1.0, 0.5}).exponent_error));
-  EXPECT_THROW(fit_power_law({2.0, 2.0}, {1.0, 0.5}), io::InputError);
-  EXPECT_THROW(fit_power_law({1.0, 2.0}, {1.0, 0.0}), io::InputError);
+  EXPECT_THROW(fit_power_law({2.0, 2.0}, {1.0, 0.5}), core::InputError);
+  EXPECT_THROW(fit_power_law({1.0, 2.0}, {1.0, 0.0}), core::InputError);
 }
 
 TEST(PowerLawFit, RecoversInverseSquareRootDecayUnderNoise) {

@@ -12,8 +12,8 @@
 namespace staircase {
 namespace {
 
-dynamics::System<2> box(double size) {
-  dynamics::System<2> s;
+state::System<2> box(double size) {
+  state::System<2> s;
   s.cell.h = Mat<2>::Identity() * size;
   s.cell.boundary.fill(geometry::AxisBoundary::walls);
   return s;

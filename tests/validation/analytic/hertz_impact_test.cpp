@@ -60,7 +60,7 @@ HertzImpact hertz_impact(double young, double poisson, double density, double ra
   auto s = scenarios::two_grain_collision<3>(def, model, dt);
   const double v_before = (s.particles.velocity(1) - s.particles.velocity(0))[0];
   const auto record = scenarios::run_impact<3>(
-      s, [](const dynamics::System<3>& sys) { return scenarios::pair_overlap(sys); },
+      s, [](const state::System<3>& sys) { return scenarios::pair_overlap(sys); },
       static_cast<std::int64_t>(10 * steps_per_contact));
   const double v_after = (s.particles.velocity(1) - s.particles.velocity(0))[0];
   return {-v_after / v_before, record.max_overlap, record.max_normal_force, record.duration()};

@@ -67,7 +67,7 @@ LinearImpact linear_impact(double zeta, bool clip) {
   const double m_eff = s.particles.mass[0] * s.particles.mass[1] / (s.particles.mass[0] + s.particles.mass[1]);
   const double v_before = (s.particles.velocity(1) - s.particles.velocity(0))[0];
   const auto record = scenarios::run_impact<D>(
-      s, [](const dynamics::System<D>& sys) { return scenarios::pair_overlap(sys); }, 1000000);
+      s, [](const state::System<D>& sys) { return scenarios::pair_overlap(sys); }, 1000000);
   const double v_after = (s.particles.velocity(1) - s.particles.velocity(0))[0];
   LinearImpact out;
   out.restitution = -v_after / v_before;

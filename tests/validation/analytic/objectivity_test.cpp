@@ -39,7 +39,7 @@ struct Rotated {
 template <int D>
 Rotated rotate_loaded_pair(const Vec<D>& normal, const Vec<D>& tangential_direction, const Vec<3>& axis, double angle,
                            int steps, double overlap) {
-  dynamics::System<D> s;
+  state::System<D> s;
   s.cell.h = Mat<D>::Identity() * 10.0;
   s.cell.h_start = s.cell.h;
   s.cell.boundary.fill(geometry::AxisBoundary::periodic);

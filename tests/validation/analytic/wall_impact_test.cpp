@@ -97,7 +97,7 @@ WallImpact wall_impact(const WallImpactDef& c) {
   const double stiffest = std::max(1.0, (1.0 + kSpinFactor<D>) * c.tangential_over_normal);
   s.time_step = dynamics::shortest_contact_period(s, 0.0) / c.steps_per_period / std::sqrt(stiffest);
 
-  auto contact_point = [&](const dynamics::System<D>& sys) {
+  auto contact_point = [&](const state::System<D>& sys) {
     const Vec<3> u = as_3d<D>(sys.particles.velocity(0)) + spin_3d<D>(sys.particles.spin(0)).cross(-radius * n_w);
     return u.dot(t);
   };
@@ -105,8 +105,8 @@ WallImpact wall_impact(const WallImpactDef& c) {
   WallImpact r{};
   const auto record = scenarios::run_impact<D>(
       s,
-      [&](const dynamics::System<D>& sys) { return radius - sys.particles.position(0)[c.wall_axis]; }, 10000000,
-      [&](const dynamics::System<D>& sys, double) {
+      [&](const state::System<D>& sys) { return radius - sys.particles.position(0)[c.wall_axis]; }, 10000000,
+      [&](const state::System<D>& sys, double) {
         ++r.contact_steps;
         for (std::size_t k = 0; k < sys.wall_contacts.size(); ++k)
           if (sys.wall_contacts.history.normal_force[k] > 0.0 && !sys.wall_contacts.history.sliding[k]) {

@@ -22,8 +22,8 @@ namespace staircase {
 namespace {
 
 // 200 frictionless-prepared disks at kappa = 1e4, friction 0.25: prepared once for the whole file.
-const dynamics::System<2>& prepared_disks() {
-  static const dynamics::System<2> sample = [] {
+const state::System<2>& prepared_disks() {
+  static const state::System<2> sample = [] {
     const auto config = io::Config::parse("", "test", {"sample.n=200", "contact.kappa=1e4", "sample.seed=11"});
     auto s = io::build_system<2>(config);
     const auto outcome = prep::run_protocol<2>(s, experiment::protocol_from<2>(config, s));
@@ -55,7 +55,7 @@ TEST(SicBiaxial, EveryRecordedStateIsAnEquilibriumWithTheLateralStressAtP) {
   std::vector<dynamics::EquilibriumReport> reports;
   std::vector<double> lateral;
   const auto outcome = loading::run_sic_test<2>(
-      s, sic_definition(0.05), [&](dynamics::System<2>& sys, const loading::SicPoint&, const dynamics::EquilibriumReport& r) {
+      s, sic_definition(0.05), [&](state::System<2>& sys, const loading::SicPoint&, const dynamics::EquilibriumReport& r) {
         reports.push_back(r);
         lateral.push_back(dynamics::axis_stress(sys)[0]);
       });
@@ -77,7 +77,7 @@ TEST(SicBiaxial, UnloadingStartsSteeperThanTheLoadingBeforeIt) {
   def.unload_by = 0.01;
   std::vector<Row> rows;
   const auto outcome = loading::run_sic_test<2>(
-      s, def, [&](dynamics::System<2>& sys, const loading::SicPoint& p, const dynamics::EquilibriumReport&) {
+      s, def, [&](state::System<2>& sys, const loading::SicPoint& p, const dynamics::EquilibriumReport&) {
         rows.push_back({sys.cell.strain()[1], p.q, 0.0, p.unloading});
       });
   ASSERT_TRUE(outcome.complete) << outcome.reason;
@@ -120,7 +120,7 @@ TEST(SicBiaxial, SquareLatticeFollowsTheSpringsInSeries) {
   const double width = s.cell.h(0, 0), height = s.cell.h(1, 1);
   double axial = 0.0, lateral = 0.0;
   const auto outcome = loading::run_sic_test<2>(
-      s, def, [&](dynamics::System<2>& sys, const loading::SicPoint&, const dynamics::EquilibriumReport&) {
+      s, def, [&](state::System<2>& sys, const loading::SicPoint&, const dynamics::EquilibriumReport&) {
         axial = sys.cell.strain()[1];
         lateral = sys.cell.strain()[0];
       });
@@ -130,7 +130,7 @@ TEST(SicBiaxial, SquareLatticeFollowsTheSpringsInSeries) {
   EXPECT_NEAR(lateral, 0.0, 1e-3 * expected);
 }
 
-std::vector<Row> src_rows(dynamics::System<2> s, bool ncc, double max_strain, double rate) {
+std::vector<Row> src_rows(state::System<2> s, bool ncc, double max_strain, double rate) {
   if (ncc) {
     dynamics::prepare(s);
     s.neighbors.freeze(s.pairs, s.wall_contacts);
@@ -144,7 +144,7 @@ std::vector<Row> src_rows(dynamics::System<2> s, bool ncc, double max_strain, do
   def.criterion.tolerance = 1e-5;
   std::vector<Row> rows;
   const auto outcome = loading::run_src_test<2>(
-      s, def, [&](dynamics::System<2>& sys, const loading::SrcPoint& p, const dynamics::EquilibriumReport&) {
+      s, def, [&](state::System<2>& sys, const loading::SrcPoint& p, const dynamics::EquilibriumReport&) {
         const auto sigma = dynamics::axis_stress(sys);
         rows.push_back({p.axial_strain, sigma[1] - sigma[0], sigma[0], p.unloading});
       });

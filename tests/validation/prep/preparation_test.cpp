@@ -22,7 +22,7 @@ namespace staircase {
 namespace {
 
 struct Prepared {
-  dynamics::System<2> system;
+  state::System<2> system;
   prep::ProtocolDef def;
   prep::ProtocolOutcome outcome;
 };
@@ -36,7 +36,7 @@ Prepared prepare_disks(std::vector<std::string> overrides) {
 }
 
 struct PreparedBeads {
-  dynamics::System<3> system;
+  state::System<3> system;
   prep::ProtocolOutcome outcome;
 };
 

@@ -23,8 +23,8 @@ namespace staircase {
 namespace {
 
 // 100 disks, kappa = 1e5, mu = 0.25, frictionless walls, prepared at P = 1 (tolerance 1e-5).
-const dynamics::System<2>& sample() {
-  static const dynamics::System<2> s = [] {
+const state::System<2>& sample() {
+  static const state::System<2> s = [] {
     const auto config = io::Config::parse("", "test", {"sample.n=100", "contact.kappa=1e5", "sample.seed=3"});
     auto system = io::build_system<2>(config);
     const auto outcome = prep::run_protocol<2>(system, experiment::protocol_from<2>(config, system));
@@ -60,7 +60,7 @@ std::vector<Row> follow(sem::SlidingRule rule, double max_q, const Path& path) {
   def.energy_step_budget = path.energy_step_budget;
   def.parts.sliding_rule = rule;
   std::vector<Row> rows;
-  const auto outcome = sem::follow_path(s, def, [&](dynamics::System<2>& sys, const sem::SemPoint& p) {
+  const auto outcome = sem::follow_path(s, def, [&](state::System<2>& sys, const sem::SemPoint& p) {
     rows.push_back({p.q, p.energy, dynamics::elastic_energy(sys)});
   });
   EXPECT_TRUE(outcome.reached_max_q) << outcome.reason;

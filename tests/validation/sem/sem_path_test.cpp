@@ -20,7 +20,7 @@
 namespace staircase {
 namespace {
 
-dynamics::System<2> prepared(double kappa, int n = 150, int seed = 5) {
+state::System<2> prepared(double kappa, int n = 150, int seed = 5) {
   const auto config = io::Config::parse("", "test",
                                         {"sample.n=" + std::to_string(n), "contact.kappa=" + std::to_string(kappa),
                                          "sample.seed=" + std::to_string(seed)});
@@ -42,7 +42,7 @@ sem::SemDef sem_definition(double max_q) {
 // q (rounded to the record grid) -> (eps_1, eps_v), strains from the start of the test.
 using Curve = std::map<long, std::pair<double, double>>;
 long level(double q) { return std::lround(q / 0.01); }
-std::pair<double, double> strains(const dynamics::System<2>& s) {
+std::pair<double, double> strains(const state::System<2>& s) {
   const Vec<2> e = s.cell.strain();
   return {e[1], e[0] + e[1]};
 }
@@ -59,7 +59,7 @@ TEST(SemPath, AgreesWithTheSicDemTestInRegimeOne) {
   Curve dem_curve;
   long long largest_increment = 0;
   const auto dem_outcome = loading::run_sic_test<2>(
-      dem, sic, [&](dynamics::System<2>& s, const loading::SicPoint& p, const dynamics::EquilibriumReport&) {
+      dem, sic, [&](state::System<2>& s, const loading::SicPoint& p, const dynamics::EquilibriumReport&) {
         dem_curve[level(p.q)] = strains(s);
         if (p.increment > 1) largest_increment = std::max(largest_increment, p.relaxation_steps);
       });
@@ -67,7 +67,7 @@ TEST(SemPath, AgreesWithTheSicDemTestInRegimeOne) {
 
   auto s = sample;
   Curve sem_curve;
-  const auto outcome = sem::follow_path(s, sem_definition(0.2), [&](dynamics::System<2>& sys, const sem::SemPoint& p) {
+  const auto outcome = sem::follow_path(s, sem_definition(0.2), [&](state::System<2>& sys, const sem::SemPoint& p) {
     sem_curve[level(p.q)] = strains(sys);
     EXPECT_LT(p.residual, 1e-5) << "q = " << p.q;
     EXPECT_NEAR(sys.wall_force_upper[0] / sys.cell.face_area(0), 1.0, 1e-5) << "lateral stress at q = " << p.q;
@@ -112,7 +112,7 @@ TEST(SemPath, StrainsScaleAsOneOverKappa) {
   for (double kappa : {1e4, 1e5}) {
     auto s = kappa == 1e5 ? stiff : soft;
     double axial = 0.0;
-    const auto outcome = sem::follow_path(s, sem_definition(0.1), [&](dynamics::System<2>& sys, const sem::SemPoint&) {
+    const auto outcome = sem::follow_path(s, sem_definition(0.1), [&](state::System<2>& sys, const sem::SemPoint&) {
       axial = sys.cell.strain()[1];
     });
     ASSERT_TRUE(outcome.reached_max_q) << outcome.reason;
@@ -130,7 +130,7 @@ TEST(SemPath, UnloadingBranchIsStifferThanLoading) {
   def.unload_by = 0.05;
   std::vector<std::pair<double, double>> rows;  // (q, eps_1)
   std::vector<bool> unloading;
-  const auto outcome = sem::follow_path(s, def, [&](dynamics::System<2>& sys, const sem::SemPoint& p) {
+  const auto outcome = sem::follow_path(s, def, [&](state::System<2>& sys, const sem::SemPoint& p) {
     rows.emplace_back(p.q, sys.cell.strain()[1]);
     unloading.push_back(p.unloading);
   });

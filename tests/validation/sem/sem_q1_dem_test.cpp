@@ -23,7 +23,7 @@ namespace {
 constexpr int kDisks = 100;
 constexpr int kSeed = 4;
 
-dynamics::System<2> prepared(int disks, int seed) {
+state::System<2> prepared(int disks, int seed) {
   const auto config = io::Config::parse("", "test", {"sample.n=" + std::to_string(disks), "sample.seed=" + std::to_string(seed)});
   auto s = io::build_system<2>(config);
   const auto outcome = prep::run_protocol<2>(s, experiment::protocol_from<2>(config, s));
@@ -32,8 +32,8 @@ dynamics::System<2> prepared(int disks, int seed) {
   return s;
 }
 
-const dynamics::System<2>& sample() {
-  static const dynamics::System<2> s = prepared(kDisks, kSeed);
+const state::System<2>& sample() {
+  static const state::System<2> s = prepared(kDisks, kSeed);
   return s;
 }
 
@@ -42,7 +42,7 @@ struct Path {
   std::vector<double> q, eps_1;
 };
 
-Path sem_path(dynamics::System<2> s, bool wedged_rattlers = true) {
+Path sem_path(state::System<2> s, bool wedged_rattlers = true) {
   sem::SemDef def;
   def.pressure = 1.0;
   def.max_q = 2.0;
@@ -50,7 +50,7 @@ Path sem_path(dynamics::System<2> s, bool wedged_rattlers = true) {
   def.gap_pairs = 0.01;
   def.wedged_rattlers = wedged_rattlers;  // the CLI's default: true
   Path p;
-  p.outcome = sem::follow_path(s, def, [&](dynamics::System<2>& sys, const sem::SemPoint& point) {
+  p.outcome = sem::follow_path(s, def, [&](state::System<2>& sys, const sem::SemPoint& point) {
     p.q.push_back(point.q);
     p.eps_1.push_back(sys.cell.strain()[1]);
   });
@@ -64,7 +64,7 @@ double at(const std::vector<double>& q, const std::vector<double>& e, double x) 
 }
 
 // The SIC DEM test (dq = 1e-3 P, tol = 1e-5) from the sample to max_q, its loading points.
-Path sic_path(dynamics::System<2> dem, double max_q) {
+Path sic_path(state::System<2> dem, double max_q) {
   loading::SicDef sic;
   sic.pressure = 1.0;
   sic.dq = 1e-3;
@@ -73,7 +73,7 @@ Path sic_path(dynamics::System<2> dem, double max_q) {
   sic.relaxation.criterion.reference_pressure = 1.0;
   sic.relaxation.max_steps = 1000000;
   Path p;
-  loading::run_sic_test<2>(dem, sic, [&](dynamics::System<2>& s, const loading::SicPoint& point, const dynamics::EquilibriumReport&) {
+  loading::run_sic_test<2>(dem, sic, [&](state::System<2>& s, const loading::SicPoint& point, const dynamics::EquilibriumReport&) {
     if (point.unloading) return;
     p.q.push_back(point.q);
     p.eps_1.push_back(s.cell.strain()[1]);
@@ -123,7 +123,7 @@ TEST(SemQ1, FollowsARattlerThatTheNetworkWedges) {
 }
 
 // Every position moved by up to `size` a, at random.
-dynamics::System<2> jittered(dynamics::System<2> s, double size, std::uint64_t seed) {
+state::System<2> jittered(state::System<2> s, double size, std::uint64_t seed) {
   std::mt19937_64 random(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   const double amplitude = size * 2.0 * s.particles.largest_radius();

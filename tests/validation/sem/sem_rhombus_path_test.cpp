@@ -32,7 +32,7 @@
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/sem/path_following.hpp"
 
-#include "../../unit/sem/walled_box.hpp"
+#include "walled_box.hpp"
 
 namespace staircase {
 namespace {
@@ -41,7 +41,7 @@ constexpr double kRadius = 0.5, kPressure = 1.0, kNormalStiffness = 1e5, kTangen
 const double kAngle = 0.25 * std::numbers::pi;
 
 // The isotropic equilibrium state at P: F_T = 0, N_top = N_side = P W, F_N = P W / (2 sin a).
-dynamics::System<2> rhombus(double mu) {
+state::System<2> rhombus(double mu) {
   double side = 4.0 * kRadius, d = 2.0 * kRadius;
   for (int k = 0; k < 50; ++k) {
     const double grain_overlap = kPressure * side / (2.0 * std::sin(kAngle)) / kNormalStiffness;
@@ -49,7 +49,7 @@ dynamics::System<2> rhombus(double mu) {
     d = 2.0 * kRadius - grain_overlap;
     side = 2.0 * (d * std::cos(kAngle) + kRadius - wall_overlap);
   }
-  auto s = sem::testing::walled_box(side, side);
+  auto s = scenarios::walled_box(side, side);
   s.contact.elastic = contact::LinearSpring{kNormalStiffness, kTangentialStiffness};
   s.contact.friction_coefficient = mu;
   s.contact.wall_friction_coefficient = 0.0;
@@ -100,7 +100,7 @@ TEST(SemRhombusPath, EventLoadAndStatusesFollowFromStaticsAndSprings) {
       auto s = rhombus(mu);
       const EventState expected = event_by_hand(mu);
       std::size_t records = 0;
-      const auto outcome = sem::follow_path(s, definition(rule), [&](dynamics::System<2>& sys, const sem::SemPoint& p) {
+      const auto outcome = sem::follow_path(s, definition(rule), [&](state::System<2>& sys, const sem::SemPoint& p) {
         if (p.q >= expected.q) return;  // the last record, at q1
         ++records;
         // Before the event: no contact slides or opens, no disk turns, and the balance of T and L

@@ -14,12 +14,12 @@
 #include "staircase/io/system_builder.hpp"
 #include "staircase/loading/biaxial_sic.hpp"
 #include "staircase/prep/protocol.hpp"
-#include "staircase/sem/indeterminacy.hpp"
+#include "staircase/limit/indeterminacy.hpp"
 
 namespace staircase {
 namespace {
 
-dynamics::System<2> prepared(std::vector<std::string> overrides) {
+state::System<2> prepared(std::vector<std::string> overrides) {
   const auto config = io::Config::parse("", "test", overrides);
   auto s = io::build_system<2>(config);
   const auto outcome = prep::run_protocol<2>(s, experiment::protocol_from<2>(config, s));
@@ -35,7 +35,7 @@ dynamics::System<2> prepared(std::vector<std::string> overrides) {
 // that a frictional packing has.
 TEST(StateVariables, FrictionlessPackingIsIsostatic) {
   const auto s = prepared({"sample.n=150", "contact.kappa=1e5", "contact.friction=0", "sample.seed=4"});
-  const auto h = sem::indeterminacy(s);
+  const auto h = limit::indeterminacy(s);
   RecordProperty("indeterminacy", std::to_string(h.degree));
   RecordProperty("mechanisms", std::to_string(h.mechanisms));
   EXPECT_EQ(h.dofs, 2 * h.grains + 2);  // rotations dropped, the two mobile walls
@@ -47,7 +47,7 @@ TEST(StateVariables, FrictionlessPackingIsIsostatic) {
 // The same sample with friction: strongly hyperstatic, and without mechanisms.
 TEST(StateVariables, FrictionalPackingIsHyperstatic) {
   const auto s = prepared({"sample.n=200", "contact.kappa=1e4", "sample.seed=11"});
-  const auto h = sem::indeterminacy(s);
+  const auto h = limit::indeterminacy(s);
   EXPECT_GT(h.degree, 0.05 * static_cast<double>(h.dofs));
   EXPECT_EQ(h.mechanisms, 0);
 }
@@ -75,7 +75,7 @@ TEST(StateVariables, SicEnergyBalance) {
   def.relaxation.check_interval = 200;
   std::vector<std::vector<double>> rows;
   const auto outcome = loading::run_sic_test<2>(
-      s, def, [&](dynamics::System<2>& sys, const loading::SicPoint&, const dynamics::EquilibriumReport&) {
+      s, def, [&](state::System<2>& sys, const loading::SicPoint&, const dynamics::EquilibriumReport&) {
         rows.push_back(columns.values(sys, analysis::measure_state(sys, def.relaxation.criterion)));
       });
   ASSERT_TRUE(outcome.complete) << outcome.reason;

@@ -11,7 +11,7 @@
 #include "staircase/neighbor/contact_lists.hpp"
 #include "staircase/neighbor/verlet_list.hpp"
 
-namespace staircase::dynamics {
+namespace staircase::state {
 
 // Energies exchanged since the ledger was reset [energy; per unit thickness in 2D].
 struct EnergyLedger {
@@ -45,4 +45,4 @@ struct System {
   static constexpr int dimension = D;
 };
 
-}  // namespace staircase::dynamics
+}  // namespace staircase::state

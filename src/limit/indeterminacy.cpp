@@ -1,4 +1,4 @@
-#include "staircase/sem/indeterminacy.hpp"
+#include "staircase/limit/indeterminacy.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -8,7 +8,7 @@
 
 #include <SuiteSparseQR.hpp>
 
-namespace staircase::sem {
+namespace staircase::limit {
 namespace {
 
 using Long = SuiteSparse_long;
@@ -56,9 +56,9 @@ long long sparse_rank(Eigen::SparseMatrix<double, Eigen::ColMajor, long>& a, dou
 }
 
 template <int D>
-EquilibriumMatrix equilibrium_matrix(const dynamics::System<D>& s, const ContactNetwork<D>& given) {
+EquilibriumMatrix equilibrium_matrix(const state::System<D>& s, const sem::ContactNetwork<D>& given) {
   constexpr int R = kRotationDofs<D>;
-  ContactNetwork<D> net = given;
+  sem::ContactNetwork<D> net = given;
   const std::size_t n = s.particles.size();
   bool frictional = s.contact.friction_coefficient > 0.0;
   for (double mu : net.friction) frictional = frictional || mu > 0.0;
@@ -66,7 +66,7 @@ EquilibriumMatrix equilibrium_matrix(const dynamics::System<D>& s, const Contact
   // Rattlers of the contacts that are not open, by the rule of analysis::coordination.
   const int minimum = frictional ? 2 : D + 1;
   std::vector<bool> active(net.size());
-  for (std::size_t c = 0; c < net.size(); ++c) active[c] = net.status[c] != ContactStatus::open;
+  for (std::size_t c = 0; c < net.size(); ++c) active[c] = net.status[c] != sem::ContactStatus::open;
   std::vector<int> count(n);
   for (bool changed = true; changed;) {
     changed = false;
@@ -86,9 +86,9 @@ EquilibriumMatrix equilibrium_matrix(const dynamics::System<D>& s, const Contact
         changed = true;
       }
   }
-  NetworkOptions layout;
+  sem::NetworkOptions layout;
   layout.pin_translation = !s.cell.any_walls();  // a fully periodic packing: its rigid translation
-  number_dofs(s, net, layout);
+  sem::number_dofs(s, net, layout);
 
   EquilibriumMatrix out;
   double mean_radius = 0.0;
@@ -108,7 +108,7 @@ EquilibriumMatrix equilibrium_matrix(const dynamics::System<D>& s, const Contact
   std::vector<Eigen::Triplet<double, Long>> entries;
   entries.reserve(net.size() * D * 2 * (D + R + 1));
   Long column = 0;
-  auto add_column = [&](const Vec<D>& f, const ContactTerms<D>& terms, const ContactGeometry<D>& g, bool pair) {
+  auto add_column = [&](const Vec<D>& f, const sem::ContactTerms<D>& terms, const sem::ContactGeometry<D>& g, bool pair) {
     for (int k = 0; k < terms.count; ++k) {
       double value = terms.coefficient[k].dot(f);
       if (terms.is_rotation[k]) value /= mean_radius;
@@ -124,10 +124,10 @@ EquilibriumMatrix equilibrium_matrix(const dynamics::System<D>& s, const Contact
     if (!active[c] || !net.in_network[net.grain_i[c]]) continue;
     const bool pair = !net.is_wall(c);
     if (pair && !net.in_network[net.grain_j[c]]) continue;
-    const ContactGeometry<D> g = contact_geometry(s, net, c);
-    const ContactTerms<D> terms = contact_terms(net, c, g);
+    const sem::ContactGeometry<D> g = sem::contact_geometry(s, net, c);
+    const sem::ContactTerms<D> terms = sem::contact_terms(net, c, g);
     ++out.contacts;
-    if (net.status[c] == ContactStatus::sliding) {
+    if (net.status[c] == sem::ContactStatus::sliding) {
       ++out.sliding;
       // F = F_N (n + mu t_slide): the tangential force follows the normal one.
       Vec<D> slide = Vec<D>::Zero();
@@ -156,7 +156,7 @@ EquilibriumMatrix equilibrium_matrix(const dynamics::System<D>& s, const Contact
 }
 
 template <int D>
-Indeterminacy indeterminacy(const dynamics::System<D>& s, const ContactNetwork<D>& network,
+Indeterminacy indeterminacy(const state::System<D>& s, const sem::ContactNetwork<D>& network,
                             const IndeterminacyOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   EquilibriumMatrix h = equilibrium_matrix(s, network);
@@ -176,17 +176,17 @@ Indeterminacy indeterminacy(const dynamics::System<D>& s, const ContactNetwork<D
 }
 
 template <int D>
-Indeterminacy indeterminacy(const dynamics::System<D>& s, const IndeterminacyOptions& options) {
-  NetworkOptions build;
+Indeterminacy indeterminacy(const state::System<D>& s, const IndeterminacyOptions& options) {
+  sem::NetworkOptions build;
   build.force_tolerance = options.force_tolerance;
-  return indeterminacy(s, build_network(s, build), options);
+  return indeterminacy(s, sem::build_network(s, build), options);
 }
 
-template EquilibriumMatrix equilibrium_matrix(const dynamics::System<2>&, const ContactNetwork<2>&);
-template EquilibriumMatrix equilibrium_matrix(const dynamics::System<3>&, const ContactNetwork<3>&);
-template Indeterminacy indeterminacy(const dynamics::System<2>&, const IndeterminacyOptions&);
-template Indeterminacy indeterminacy(const dynamics::System<3>&, const IndeterminacyOptions&);
-template Indeterminacy indeterminacy(const dynamics::System<2>&, const ContactNetwork<2>&, const IndeterminacyOptions&);
-template Indeterminacy indeterminacy(const dynamics::System<3>&, const ContactNetwork<3>&, const IndeterminacyOptions&);
+template EquilibriumMatrix equilibrium_matrix(const state::System<2>&, const sem::ContactNetwork<2>&);
+template EquilibriumMatrix equilibrium_matrix(const state::System<3>&, const sem::ContactNetwork<3>&);
+template Indeterminacy indeterminacy(const state::System<2>&, const IndeterminacyOptions&);
+template Indeterminacy indeterminacy(const state::System<3>&, const IndeterminacyOptions&);
+template Indeterminacy indeterminacy(const state::System<2>&, const sem::ContactNetwork<2>&, const IndeterminacyOptions&);
+template Indeterminacy indeterminacy(const state::System<3>&, const sem::ContactNetwork<3>&, const IndeterminacyOptions&);
 
-}  // namespace staircase::sem
+}  // namespace staircase::limit

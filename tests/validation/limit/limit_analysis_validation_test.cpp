@@ -12,14 +12,14 @@
 #include "staircase/io/config.hpp"
 #include "staircase/io/system_builder.hpp"
 #include "staircase/prep/protocol.hpp"
-#include "staircase/sem/limit_analysis.hpp"
+#include "staircase/limit/limit_analysis.hpp"
 #include "staircase/sem/path_following.hpp"
 
 namespace staircase {
 namespace {
 
 template <int D>
-dynamics::System<D> prepared(std::vector<std::string> settings) {
+state::System<D> prepared(std::vector<std::string> settings) {
   const auto config = io::Config::parse("", "test", settings);
   auto s = io::build_system<D>(config);
   const auto outcome = prep::run_protocol<D>(s, experiment::protocol_from<D>(config, s));
@@ -28,21 +28,21 @@ dynamics::System<D> prepared(std::vector<std::string> settings) {
   return s;
 }
 
-const dynamics::System<2>& sample_100() {
+const state::System<2>& sample_100() {
   static const auto s = prepared<2>({"sample.n=100", "contact.kappa=1e5", "sample.seed=2"});
   return s;
 }
 
-sem::LimitDef limit_definition() {
-  sem::LimitDef def;
+limit::LimitDef limit_definition() {
+  limit::LimitDef def;
   def.pressure = 1.0;
   return def;
 }
 
 TEST(LimitAnalysisSample, OptimumBalancesEveryGrainAndRespectsCoulomb) {
   const auto& s = sample_100();
-  const auto r = sem::limit_analysis<2>(s, limit_definition());
-  ASSERT_EQ(r.status, sem::LimitStatus::optimal) << r.reason;
+  const auto r = limit::limit_analysis<2>(s, limit_definition());
+  ASSERT_EQ(r.status, limit::LimitStatus::optimal) << r.reason;
   EXPECT_GT(r.q_u, 0.0);
   const auto& net = r.network;
   const auto& p = s.particles;
@@ -107,8 +107,8 @@ TEST(LimitAnalysisSample, LimitLoadRisesWithFriction) {
   for (double mu : {0.1, 0.2, 0.3, 0.5}) {
     auto s = sample_100();
     s.contact.friction_coefficient = mu;
-    const auto r = sem::limit_analysis<2>(s, limit_definition());
-    ASSERT_EQ(r.status, sem::LimitStatus::optimal) << r.reason;
+    const auto r = limit::limit_analysis<2>(s, limit_definition());
+    ASSERT_EQ(r.status, limit::LimitStatus::optimal) << r.reason;
     EXPECT_GT(r.q_u, previous * 1.01) << "mu = " << mu;
     previous = r.q_u;
   }
@@ -116,7 +116,7 @@ TEST(LimitAnalysisSample, LimitLoadRisesWithFriction) {
 
 // The SEM path of a sample under the given sliding rule, recorded every 0.01 P, until it fails
 // (the cap of 5 P is never reached on these samples).
-sem::SemOutcome path_to_failure(dynamics::System<2>& sample, sem::SlidingRule rule) {
+sem::SemOutcome path_to_failure(state::System<2>& sample, sem::SlidingRule rule) {
   sem::SemDef def;
   def.pressure = 1.0;
   def.max_q = 5.0;
@@ -133,15 +133,15 @@ sem::SemOutcome path_to_failure(dynamics::System<2>& sample, sem::SlidingRule ru
 // reached.
 TEST(LimitAnalysisSem, AssociatedPathEndsAtTheLimitLoadOfItsGeometry) {
   const auto sample = prepared<2>({"sample.n=60", "contact.kappa=1e5", "sample.seed=3"});
-  const auto limit = sem::limit_analysis<2>(sample, limit_definition());
-  ASSERT_EQ(limit.status, sem::LimitStatus::optimal) << limit.reason;
+  const auto limit = limit::limit_analysis<2>(sample, limit_definition());
+  ASSERT_EQ(limit.status, limit::LimitStatus::optimal) << limit.reason;
   auto associated = sample;
   const auto a = path_to_failure(associated, sem::SlidingRule::associated);
   ASSERT_FALSE(a.reached_max_q);
   EXPECT_LE(a.q1, limit.q_u);
   EXPECT_GT(a.q1, 0.985 * limit.q_u) << a.reason;
-  const auto moved = sem::limit_analysis<2>(associated, limit.network, limit_definition());
-  ASSERT_EQ(moved.status, sem::LimitStatus::optimal) << moved.reason;
+  const auto moved = limit::limit_analysis<2>(associated, limit.network, limit_definition());
+  ASSERT_EQ(moved.status, limit::LimitStatus::optimal) << moved.reason;
   EXPECT_NEAR(a.q1 / moved.q_u, 1.0, 1e-3);
 
   auto non_associated = sample;
@@ -161,8 +161,8 @@ TEST(LimitAnalysisSem, AssociatedPathEndsAtTheLimitLoadOfItsGeometry) {
 // The non-associated path, with the same statuses up to the first sliding, ends strictly below.
 TEST(LimitAnalysisSem, AssociatedPathReachesTheLimitLoadThroughContactsAtTheApex) {
   const auto sample = prepared<2>({"sample.n=100", "contact.kappa=1e5", "sample.seed=2"});
-  const auto limit = sem::limit_analysis<2>(sample, limit_definition());
-  ASSERT_EQ(limit.status, sem::LimitStatus::optimal) << limit.reason;
+  const auto limit = limit::limit_analysis<2>(sample, limit_definition());
+  ASSERT_EQ(limit.status, limit::LimitStatus::optimal) << limit.reason;
   auto associated = sample;
   const auto a = path_to_failure(associated, sem::SlidingRule::associated);
   ASSERT_FALSE(a.reached_max_q);
@@ -183,14 +183,14 @@ TEST(LimitAnalysis3D, PyramidBoundRisesWithFacesBelowTheCone) {
   const auto s = prepared<3>({"sample.dim=3", "sample.n=60", "sample.seed=2", "sample.boundary=periodic"});
   double previous_lower = -1e300, previous_upper = 1e300, first_gap = 0.0, gap = 0.0;
   for (int faces : {4, 8, 16, 32}) {
-    sem::LimitDef def;
+    limit::LimitDef def;
     def.pressure = 1.0e5;  // sample.pressure, its 3D default
     def.pyramid_faces = faces;
-    const auto lower = sem::limit_analysis<3>(s, def);
+    const auto lower = limit::limit_analysis<3>(s, def);
     def.circumscribed = true;
-    const auto upper = sem::limit_analysis<3>(s, def);
-    ASSERT_EQ(lower.status, sem::LimitStatus::optimal) << lower.reason;
-    ASSERT_EQ(upper.status, sem::LimitStatus::optimal) << upper.reason;
+    const auto upper = limit::limit_analysis<3>(s, def);
+    ASSERT_EQ(lower.status, limit::LimitStatus::optimal) << lower.reason;
+    ASSERT_EQ(upper.status, limit::LimitStatus::optimal) << upper.reason;
     EXPECT_LT(lower.residual, 1e-8);
     EXPECT_GE(lower.q_u, previous_lower - 1e-9 * std::abs(previous_lower)) << faces;
     EXPECT_LE(upper.q_u, previous_upper + 1e-9 * std::abs(previous_upper)) << faces;

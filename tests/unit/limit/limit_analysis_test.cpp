@@ -7,7 +7,7 @@
 #include <numbers>
 
 #include "staircase/dynamics/integrator.hpp"
-#include "staircase/sem/limit_analysis.hpp"
+#include "staircase/limit/limit_analysis.hpp"
 
 #include "walled_box.hpp"
 
@@ -16,23 +16,13 @@ namespace {
 
 constexpr double kRadius = 0.5, kOverlap = 1e-4, kPressure = 1.0;
 
-dynamics::System<2> walled_box(double width, double height, double mu, double wall_mu) {
-  auto s = sem::testing::walled_box(width, height);
-  s.contact.elastic = contact::LinearSpring{1e5, 5e4};
-  s.contact.friction_coefficient = mu;
-  s.contact.wall_friction_coefficient = wall_mu;
-  s.neighbors.skin = 0.1;
-  s.time_step = 1e-3;
-  return s;
-}
-
-sem::LimitResult<2> solve(dynamics::System<2>& s) {
+limit::LimitResult<2> solve(state::System<2>& s) {
   dynamics::prepare(s);  // finds the contacts and their (elastic) forces
   sem::NetworkOptions options;
   options.remove_rattlers = false;
-  sem::LimitDef def;
+  limit::LimitDef def;
   def.pressure = kPressure;
-  return sem::limit_analysis<2>(s, sem::build_network(s, options), def);
+  return limit::limit_analysis<2>(s, sem::build_network(s, options), def);
 }
 
 // A disk wedged between the two lateral walls (width W = 2R - 2e) and pressed by the top wall,
@@ -47,10 +37,10 @@ sem::LimitResult<2> solve(dynamics::System<2>& s) {
 TEST(LimitAnalysis, DiskWedgedBetweenFrictionalWalls) {
   for (double wall_mu : {0.1, 0.3, 0.45}) {
     const double width = 2.0 * (kRadius - kOverlap), height = 5.0;
-    auto s = walled_box(width, height, 0.0, wall_mu);
+    auto s = scenarios::frictional_walled_box(width, height, 0.0, wall_mu);
     s.particles.add(Vec<2>(0.5 * width, height - kRadius + kOverlap), kRadius, 1.0);
     const auto r = solve(s);
-    ASSERT_EQ(r.status, sem::LimitStatus::optimal) << r.reason;
+    ASSERT_EQ(r.status, limit::LimitStatus::optimal) << r.reason;
     const double expected = 2.0 * wall_mu * height / width - 1.0;
     EXPECT_NEAR(r.q_u / kPressure, expected, 1e-8 * std::abs(expected)) << "mu_w = " << wall_mu;
     EXPECT_LT(r.residual, 1e-9);
@@ -72,11 +62,11 @@ TEST(LimitAnalysis, TwoDiskColumnBetweenFrictionalWalls) {
     const Vec<2> a(kRadius - kOverlap, kRadius - kOverlap);
     const Vec<2> b = a + (2.0 * kRadius - kOverlap) * Vec<2>(std::cos(alpha), std::sin(alpha));
     const double width = b[0] + kRadius - kOverlap, height = b[1] + kRadius - kOverlap;
-    auto s = walled_box(width, height, 0.0, wall_mu);
+    auto s = scenarios::frictional_walled_box(width, height, 0.0, wall_mu);
     s.particles.add(a, kRadius, 1.0);
     s.particles.add(b, kRadius, 1.0);
     const auto r = solve(s);
-    ASSERT_EQ(r.status, sem::LimitStatus::optimal) << r.reason;
+    ASSERT_EQ(r.status, limit::LimitStatus::optimal) << r.reason;
     const double expected = height / width * ((1.0 + wall_mu) * std::tan(alpha) - wall_mu) - 1.0;
     EXPECT_NEAR(r.q_u / kPressure, expected, 1e-8 * expected) << "mu_w = " << wall_mu;
     EXPECT_LT(r.residual, 1e-9);
@@ -97,13 +87,13 @@ TEST(LimitAnalysis, SymmetricRhombusFollowsTheFrictionAngle) {
     const double d = (2.0 * kRadius - kOverlap) * std::cos(alpha);
     const double c = kRadius - kOverlap + d;
     const double side = 2.0 * c;
-    auto s = walled_box(side, side, mu, 0.0);
+    auto s = scenarios::frictional_walled_box(side, side, mu, 0.0);
     s.particles.add(Vec<2>(c - d, c), kRadius, 1.0);
     s.particles.add(Vec<2>(c + d, c), kRadius, 1.0);
     s.particles.add(Vec<2>(c, c + d), kRadius, 1.0);
     s.particles.add(Vec<2>(c, c - d), kRadius, 1.0);
     const auto r = solve(s);
-    ASSERT_EQ(r.status, sem::LimitStatus::optimal) << r.reason;
+    ASSERT_EQ(r.status, limit::LimitStatus::optimal) << r.reason;
     const double expected = std::tan(alpha + std::atan(mu)) - 1.0;
     EXPECT_NEAR(expected, 2.0 * mu / (1.0 - mu), 1e-12);
     EXPECT_NEAR(r.q_u / kPressure, expected, 1e-8 * expected) << "mu = " << mu;
@@ -115,10 +105,10 @@ TEST(LimitAnalysis, SymmetricRhombusFollowsTheFrictionAngle) {
 // A disk touching both axial walls carries any axial load by itself: no limit.
 TEST(LimitAnalysis, DirectColumnIsUnbounded) {
   const double side = 2.0 * (kRadius - kOverlap);
-  auto s = walled_box(side, side, 0.3, 0.0);
+  auto s = scenarios::frictional_walled_box(side, side, 0.3, 0.0);
   s.particles.add(Vec<2>(0.5 * side, 0.5 * side), kRadius, 1.0);
   const auto r = solve(s);
-  EXPECT_EQ(r.status, sem::LimitStatus::unbounded) << r.reason;
+  EXPECT_EQ(r.status, limit::LimitStatus::unbounded) << r.reason;
 }
 
 }  // namespace

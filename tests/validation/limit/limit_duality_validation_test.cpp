@@ -15,7 +15,7 @@
 #include "staircase/io/config.hpp"
 #include "staircase/io/system_builder.hpp"
 #include "staircase/prep/protocol.hpp"
-#include "staircase/sem/kinematic_limit_analysis.hpp"
+#include "staircase/limit/kinematic_limit_analysis.hpp"
 
 namespace staircase {
 namespace {
@@ -23,7 +23,7 @@ namespace {
 constexpr double kAgreement = 1e-7;
 
 template <int D>
-dynamics::System<D> prepared(std::vector<std::string> settings) {
+state::System<D> prepared(std::vector<std::string> settings) {
   const auto config = io::Config::parse("", "test", settings);
   auto s = io::build_system<D>(config);
   const auto outcome = prep::run_protocol<D>(s, experiment::protocol_from<D>(config, s));
@@ -41,7 +41,7 @@ class LimitDuality2D : public ::testing::TestWithParam<Sample2D> {};
 
 // The relative velocity of contact c's points (j's, or the wall's, against i's) from the grains'
 // velocities and positions: du = v_j + w_j x (-l_j n) - v_i - w_i x (l_i n), 2D (w x r = w (-r_y, r_x)).
-Vec<2> relative_velocity(const dynamics::System<2>& s, const sem::ContactNetwork<2>& net, std::size_t c,
+Vec<2> relative_velocity(const state::System<2>& s, const sem::ContactNetwork<2>& net, std::size_t c,
                          const Eigen::VectorXd& u) {
   const auto& p = s.particles;
   const auto& dofs = net.dofs;
@@ -76,18 +76,18 @@ TEST_P(LimitDuality2D, StaticAndKinematicOptimaAgree) {
   auto s = prepared<2>({fmt::format("sample.n={}", sample.n), fmt::format("sample.seed={}", sample.seed),
                         "contact.kappa=1e5"});
   s.contact.wall_friction_coefficient = sample.wall_friction;
-  sem::LimitDef def;
+  limit::LimitDef def;
   def.pressure = 1.0;
-  const auto statics = sem::limit_analysis<2>(s, def);
-  ASSERT_EQ(statics.status, sem::LimitStatus::optimal) << statics.reason;
-  const auto kinematics = sem::kinematic_limit_analysis<2>(s, statics.network, def);
-  ASSERT_EQ(kinematics.status, sem::LimitStatus::optimal) << kinematics.reason;
+  const auto statics = limit::limit_analysis<2>(s, def);
+  ASSERT_EQ(statics.status, limit::LimitStatus::optimal) << statics.reason;
+  const auto kinematics = limit::kinematic_limit_analysis<2>(s, statics.network, def);
+  ASSERT_EQ(kinematics.status, limit::LimitStatus::optimal) << kinematics.reason;
   std::printf("n %d seed %d mu_w %.2f: q_u / P static %.12f kinematic %.12f gap %.2e, LP %.3f s / %.3f s\n",
               sample.n, sample.seed, sample.wall_friction, statics.q_u, kinematics.q_u,
-              sem::duality_gap(statics, kinematics), statics.solve_seconds, kinematics.solve_seconds);
+              limit::duality_gap(statics, kinematics), statics.solve_seconds, kinematics.solve_seconds);
   EXPECT_GT(statics.q_u, 0.0);
   EXPECT_NEAR(kinematics.q_u / statics.q_u, 1.0, kAgreement);
-  EXPECT_LT(sem::duality_gap(statics, kinematics), kAgreement);
+  EXPECT_LT(limit::duality_gap(statics, kinematics), kAgreement);
 
   // The mechanism, from the positions: admissible at every contact (du_n >= mu |du_t|), the power
   // of the loads P A_0 U_0 + (P + q_u) A_1 U_1 zero (axial wall at -1), and no contact force doing
@@ -130,14 +130,14 @@ INSTANTIATE_TEST_SUITE_P(SmallPackings, LimitDuality2D,
 TEST(LimitDuality3D, StaticAndKinematicOptimaAgreeOnBothPyramids) {
   const auto s = prepared<3>({"sample.dim=3", "sample.n=60", "sample.seed=2", "sample.boundary=periodic"});
   for (bool circumscribed : {false, true}) {
-    sem::LimitDef def;
+    limit::LimitDef def;
     def.pressure = 1.0e5;
     def.pyramid_faces = 8;
     def.circumscribed = circumscribed;
-    const auto statics = sem::limit_analysis<3>(s, def);
-    ASSERT_EQ(statics.status, sem::LimitStatus::optimal) << statics.reason;
-    const auto kinematics = sem::kinematic_limit_analysis<3>(s, statics.network, def);
-    ASSERT_EQ(kinematics.status, sem::LimitStatus::optimal) << kinematics.reason;
+    const auto statics = limit::limit_analysis<3>(s, def);
+    ASSERT_EQ(statics.status, limit::LimitStatus::optimal) << statics.reason;
+    const auto kinematics = limit::kinematic_limit_analysis<3>(s, statics.network, def);
+    ASSERT_EQ(kinematics.status, limit::LimitStatus::optimal) << kinematics.reason;
     EXPECT_NEAR(kinematics.q_u / statics.q_u, 1.0, kAgreement) << "circumscribed " << circumscribed;
     EXPECT_LT(kinematics.flow_violation, 1e-9);
   }

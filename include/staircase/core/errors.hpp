@@ -5,10 +5,10 @@
 // full, a folder that cannot be written) stay std::system_error.
 #include <stdexcept>
 
-namespace staircase::io {
+namespace staircase::core {
 
 struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-}  // namespace staircase::io
+}  // namespace staircase::core

@@ -15,13 +15,13 @@
 #include "staircase/io/config.hpp"
 #include "staircase/io/system_builder.hpp"
 #include "staircase/prep/protocol.hpp"
-#include "staircase/sem/limit_analysis.hpp"
+#include "staircase/limit/limit_analysis.hpp"
 #include "staircase/sem/path_following.hpp"
 
 namespace staircase {
 namespace {
 
-dynamics::System<2> prepared(int n, double kappa) {
+state::System<2> prepared(int n, double kappa) {
   const auto config = io::Config::parse(
       "", "test", {"sample.n=" + std::to_string(n), fmt::format("contact.kappa={}", kappa), "sample.seed=3"});
   auto s = io::build_system<2>(config);
@@ -31,7 +31,7 @@ dynamics::System<2> prepared(int n, double kappa) {
   return s;
 }
 
-double q1_over_qu(const dynamics::System<2>& sample, double q_u, sem::SlidingRule rule) {
+double q1_over_qu(const state::System<2>& sample, double q_u, sem::SlidingRule rule) {
   sem::SemDef def;
   def.pressure = 1.0;
   def.max_q = 5.0;
@@ -49,10 +49,10 @@ TEST(LimitSemKappa, AssociatedGapShrinksWithStiffness) {
     double gap_soft = 0.0;
     for (double kappa : {1e5, 1e6}) {
       const auto s = prepared(n, kappa);
-      sem::LimitDef def;
+      limit::LimitDef def;
       def.pressure = 1.0;
-      const auto limit = sem::limit_analysis<2>(s, def);
-      ASSERT_EQ(limit.status, sem::LimitStatus::optimal);
+      const auto limit = limit::limit_analysis<2>(s, def);
+      ASSERT_EQ(limit.status, limit::LimitStatus::optimal);
       const double associated = q1_over_qu(s, limit.q_u, sem::SlidingRule::associated);
       const double non_associated = q1_over_qu(s, limit.q_u, sem::SlidingRule::non_associated);
       fmt::print("n {} kappa {:g}: q_u/P {:.5f}, associated q1/q_u {:.5f}, non-associated {:.4f}\n", n, kappa,

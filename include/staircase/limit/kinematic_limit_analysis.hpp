@@ -25,9 +25,9 @@
 
 #include <Eigen/Dense>
 
-#include "staircase/sem/limit_analysis.hpp"
+#include "staircase/limit/limit_analysis.hpp"
 
-namespace staircase::sem {
+namespace staircase::limit {
 
 template <int D>
 struct KinematicLimitResult {
@@ -51,15 +51,15 @@ struct KinematicLimitResult {
 // On a given network (its DOF layout is completed with the load DOFs if it lacks them); pass the
 // static result's network to compare the two optima on the same contacts.
 template <int D>
-KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& system, ContactNetwork<D> network,
+KinematicLimitResult<D> kinematic_limit_analysis(const state::System<D>& system, sem::ContactNetwork<D> network,
                                                  const LimitDef& def);
 
 // On the network of the current state (as limit_analysis builds it).
 template <int D>
-KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& system, const LimitDef& def);
+KinematicLimitResult<D> kinematic_limit_analysis(const state::System<D>& system, const LimitDef& def);
 
 // |q_static - q_kinematic| / |q_static|: the duality gap of two optimal results (NaN otherwise).
 template <int D>
 double duality_gap(const LimitResult<D>& statics, const KinematicLimitResult<D>& kinematics);
 
-}  // namespace staircase::sem
+}  // namespace staircase::limit

@@ -1,4 +1,4 @@
-#include "staircase/sem/kinematic_limit_analysis.hpp"
+#include "staircase/limit/kinematic_limit_analysis.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -13,7 +13,7 @@
 #include <CoinPackedMatrix.hpp>
 #include <fmt/format.h>
 
-namespace staircase::sem {
+namespace staircase::limit {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -50,7 +50,7 @@ std::vector<Vec<D>> flow_directions(const Vec<D>& n, double mu, int faces, bool 
 }  // namespace
 
 template <int D>
-KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> net,
+KinematicLimitResult<D> kinematic_limit_analysis(const state::System<D>& s, sem::ContactNetwork<D> net,
                                                  const LimitDef& def) {
   const auto t0 = Clock::now();
   const std::clock_t cpu0 = std::clock();
@@ -77,7 +77,7 @@ KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& s, C
       if (k == D - 1) axial = dofs.wall[k];
     }
   if (dofs.strain >= 0) {
-    for (int e = 0; e < DofLayout<D>::kStrainDofs; ++e) {
+    for (int e = 0; e < sem::DofLayout<D>::kStrainDofs; ++e) {
       reference[dofs.strain + e] = a / std::pow(volume, 1.0 / D);
       load[dofs.strain + e] = e < D ? volume : 0.0;
     }
@@ -91,7 +91,7 @@ KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& s, C
   std::vector<int> load_dofs;
   for (int k = 0; k < columns; ++k) {
     objective[k] = load[k] * reference[k] / power_unit;
-    if ((dofs.strain >= 0 && k >= dofs.strain && k < dofs.strain + DofLayout<D>::kStrainDofs) ||
+    if ((dofs.strain >= 0 && k >= dofs.strain && k < dofs.strain + sem::DofLayout<D>::kStrainDofs) ||
         std::find(dofs.wall.begin(), dofs.wall.end(), k) != dofs.wall.end())
       load_dofs.push_back(k);
   }
@@ -101,13 +101,13 @@ KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& s, C
   std::vector<CoinBigIndex> start{0};
   std::vector<int> index, length;
   std::vector<double> value;
-  std::vector<ContactGeometry<D>> geometry;
+  std::vector<sem::ContactGeometry<D>> geometry;
   std::vector<std::vector<Vec<D>>> directions(net.size());
   geometry.reserve(net.size());
   for (std::size_t c = 0; c < net.size(); ++c) {
-    geometry.push_back(contact_geometry(s, net, c));
-    if (net.status[c] == ContactStatus::open) continue;  // an open contact constrains nothing
-    const ContactTerms<D> terms = contact_terms(net, c, geometry[c]);
+    geometry.push_back(sem::contact_geometry(s, net, c));
+    if (net.status[c] == sem::ContactStatus::open) continue;  // an open contact constrains nothing
+    const sem::ContactTerms<D> terms = sem::contact_terms(net, c, geometry[c]);
     directions[c] = flow_directions<D>(geometry[c].normal, net.friction[c], def.pyramid_faces, def.circumscribed);
     for (const Vec<D>& d : directions[c]) {
       const std::size_t row_start = index.size();
@@ -193,7 +193,7 @@ KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& s, C
     const double moving = 1e-9;
     for (std::size_t c = 0; c < net.size(); ++c) {
       if (directions[c].empty()) continue;
-      const ContactTerms<D> terms = contact_terms(net, c, geometry[c]);
+      const sem::ContactTerms<D> terms = sem::contact_terms(net, c, geometry[c]);
       Vec<D> du = Vec<D>::Zero();
       for (int t = 0; t < terms.count; ++t) du += terms.coefficient[t] * out.velocity[terms.dof[t]];
       if (dofs.strain >= 0) du /= a;  // 3D: in units of a e_dd (2D: of the axial wall's velocity)
@@ -212,7 +212,7 @@ KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& s, C
 }
 
 template <int D>
-KinematicLimitResult<D> kinematic_limit_analysis(const dynamics::System<D>& s, const LimitDef& def) {
+KinematicLimitResult<D> kinematic_limit_analysis(const state::System<D>& s, const LimitDef& def) {
   const auto t0 = Clock::now();
   const std::clock_t cpu0 = std::clock();
   auto out = kinematic_limit_analysis<D>(s, limit_network(s), def);
@@ -228,13 +228,13 @@ double duality_gap(const LimitResult<D>& statics, const KinematicLimitResult<D>&
   return std::abs(statics.q_u - kinematics.q_u) / std::abs(statics.q_u);
 }
 
-template KinematicLimitResult<2> kinematic_limit_analysis(const dynamics::System<2>&, ContactNetwork<2>,
+template KinematicLimitResult<2> kinematic_limit_analysis(const state::System<2>&, sem::ContactNetwork<2>,
                                                           const LimitDef&);
-template KinematicLimitResult<3> kinematic_limit_analysis(const dynamics::System<3>&, ContactNetwork<3>,
+template KinematicLimitResult<3> kinematic_limit_analysis(const state::System<3>&, sem::ContactNetwork<3>,
                                                           const LimitDef&);
-template KinematicLimitResult<2> kinematic_limit_analysis(const dynamics::System<2>&, const LimitDef&);
-template KinematicLimitResult<3> kinematic_limit_analysis(const dynamics::System<3>&, const LimitDef&);
+template KinematicLimitResult<2> kinematic_limit_analysis(const state::System<2>&, const LimitDef&);
+template KinematicLimitResult<3> kinematic_limit_analysis(const state::System<3>&, const LimitDef&);
 template double duality_gap(const LimitResult<2>&, const KinematicLimitResult<2>&);
 template double duality_gap(const LimitResult<3>&, const KinematicLimitResult<3>&);
 
-}  // namespace staircase::sem
+}  // namespace staircase::limit

@@ -23,10 +23,10 @@
 
 #include <Eigen/SparseCore>
 
-#include "staircase/dynamics/system.hpp"
+#include "staircase/state/system.hpp"
 #include "staircase/sem/contact_network.hpp"
 
-namespace staircase::sem {
+namespace staircase::limit {
 
 struct IndeterminacyOptions {
   double rank_tolerance = 1e-9;    // on the scaled H (entries of order 1)
@@ -55,7 +55,7 @@ struct EquilibriumMatrix {
 };
 
 template <int D>
-EquilibriumMatrix equilibrium_matrix(const dynamics::System<D>& system, const ContactNetwork<D>& network);
+EquilibriumMatrix equilibrium_matrix(const state::System<D>& system, const sem::ContactNetwork<D>& network);
 
 // rank of a sparse matrix by SuiteSparseQR with the given tolerance and fill-reducing ordering
 // (SPQR_ORDERING_*: 7 the default, 6 METIS).
@@ -63,12 +63,12 @@ long long sparse_rank(Eigen::SparseMatrix<double, Eigen::ColMajor, long>& matrix
 
 // The network of the current DEM state (force-carrying contacts, sliding flags of the dynamics).
 template <int D>
-Indeterminacy indeterminacy(const dynamics::System<D>& system, const IndeterminacyOptions& options = {});
+Indeterminacy indeterminacy(const state::System<D>& system, const IndeterminacyOptions& options = {});
 
 // A given network with its own statuses (SEM path): open contacts are left out and the grains that
 // become rattlers without them removed.
 template <int D>
-Indeterminacy indeterminacy(const dynamics::System<D>& system, const ContactNetwork<D>& network,
+Indeterminacy indeterminacy(const state::System<D>& system, const sem::ContactNetwork<D>& network,
                             const IndeterminacyOptions& options = {});
 
-}  // namespace staircase::sem
+}  // namespace staircase::limit

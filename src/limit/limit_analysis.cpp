@@ -1,4 +1,4 @@
-#include "staircase/sem/limit_analysis.hpp"
+#include "staircase/limit/limit_analysis.hpp"
 
 #include <chrono>
 #include <ctime>
@@ -10,7 +10,7 @@
 #include <ClpSolve.hpp>
 #include <fmt/format.h>
 
-namespace staircase::sem {
+namespace staircase::limit {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -53,7 +53,7 @@ enum class RowKind : std::uint8_t { translation, rotation, wall, strain };
 }  // namespace
 
 template <int D>
-void complete_load_dofs(const dynamics::System<D>& s, ContactNetwork<D>& net) {
+void complete_load_dofs(const state::System<D>& s, sem::ContactNetwork<D>& net) {
   if (s.cell.all_walled()) {
     for (int k = 0; k < D; ++k)
       if (net.dofs.wall[k] < 0) net.dofs.wall[k] = net.dofs.size++;
@@ -61,27 +61,27 @@ void complete_load_dofs(const dynamics::System<D>& s, ContactNetwork<D>& net) {
   }
   if (s.cell.any_walls()) throw std::invalid_argument("limit analysis: the cell must be all walls or all periodic");
   if (net.dofs.strain < 0) {
-    NetworkOptions options;
+    sem::NetworkOptions options;
     options.strain_dofs = true;
     options.pin_translation = true;
-    number_dofs(s, net, options);
+    sem::number_dofs(s, net, options);
   }
 }
 
 template <int D>
-ContactNetwork<D> limit_network(const dynamics::System<D>& s) {
-  NetworkOptions options;
+sem::ContactNetwork<D> limit_network(const state::System<D>& s) {
+  sem::NetworkOptions options;
   if (!s.cell.any_walls()) {
     options.strain_dofs = true;
     options.pin_translation = true;
   }
-  ContactNetwork<D> net = build_network(s, options);
+  sem::ContactNetwork<D> net = sem::build_network(s, options);
   complete_load_dofs(s, net);
   return net;
 }
 
 template <int D>
-LimitResult<D> limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> net, const LimitDef& def) {
+LimitResult<D> limit_analysis(const state::System<D>& s, sem::ContactNetwork<D> net, const LimitDef& def) {
   const auto t0 = Clock::now();
   const std::clock_t cpu0 = std::clock();
   if (!(def.pressure > 0.0)) throw std::invalid_argument("limit analysis: the pressure P must be > 0");
@@ -110,7 +110,7 @@ LimitResult<D> limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> ne
     if (k == D - 1) axial_row = dofs.wall[k];
   }
   if (dofs.strain >= 0) {
-    for (int e = 0; e < DofLayout<D>::kStrainDofs; ++e) {
+    for (int e = 0; e < sem::DofLayout<D>::kStrainDofs; ++e) {
       kind[dofs.strain + e] = RowKind::strain;
       scale[dofs.strain + e] = std::pow(a, D - 1) / volume;
       rhs[dofs.strain + e] = e < D ? 1.0 : 0.0;  // normal stresses P, shear stresses 0
@@ -126,13 +126,13 @@ LimitResult<D> limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> ne
   start.push_back(1);
   std::vector<std::size_t> first_column(net.size() + 1, 1);
   std::vector<std::vector<Vec<D>>> contact_generators(net.size());
-  std::vector<ContactGeometry<D>> geometry;
+  std::vector<sem::ContactGeometry<D>> geometry;
   geometry.reserve(net.size());
   for (std::size_t c = 0; c < net.size(); ++c) {
-    geometry.push_back(contact_geometry(s, net, c));
+    geometry.push_back(sem::contact_geometry(s, net, c));
     first_column[c] = start.size() - 1;
-    if (net.status[c] == ContactStatus::open) continue;  // an open contact carries nothing
-    const ContactTerms<D> terms = contact_terms(net, c, geometry[c]);
+    if (net.status[c] == sem::ContactStatus::open) continue;  // an open contact carries nothing
+    const sem::ContactTerms<D> terms = sem::contact_terms(net, c, geometry[c]);
     contact_generators[c] = generators<D>(geometry[c].normal, net.friction[c], def.pyramid_faces, def.circumscribed);
     for (const Vec<D>& g : contact_generators[c]) {
       const std::size_t column_start = index.size();
@@ -249,7 +249,7 @@ LimitResult<D> limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> ne
         out.at_limit[c] = reach >= 1.0 - def.limit_tolerance;
         if (out.at_limit[c]) ++out.limit_contacts;
       }
-      const ContactTerms<D> terms = contact_terms(net, c, geometry[c]);
+      const sem::ContactTerms<D> terms = sem::contact_terms(net, c, geometry[c]);
       for (int t = 0; t < terms.count; ++t) residual[terms.dof[t]] += terms.coefficient[t].dot(f);
     }
     // The load, and the normalization of each row to its unit.
@@ -270,7 +270,7 @@ LimitResult<D> limit_analysis(const dynamics::System<D>& s, ContactNetwork<D> ne
 }
 
 template <int D>
-LimitResult<D> limit_analysis(const dynamics::System<D>& s, const LimitDef& def) {
+LimitResult<D> limit_analysis(const state::System<D>& s, const LimitDef& def) {
   const auto t0 = Clock::now();
   const std::clock_t cpu0 = std::clock();
   auto out = limit_analysis<D>(s, limit_network(s), def);
@@ -279,13 +279,13 @@ LimitResult<D> limit_analysis(const dynamics::System<D>& s, const LimitDef& def)
   return out;
 }
 
-template void complete_load_dofs(const dynamics::System<2>&, ContactNetwork<2>&);
-template void complete_load_dofs(const dynamics::System<3>&, ContactNetwork<3>&);
-template ContactNetwork<2> limit_network(const dynamics::System<2>&);
-template ContactNetwork<3> limit_network(const dynamics::System<3>&);
-template LimitResult<2> limit_analysis(const dynamics::System<2>&, ContactNetwork<2>, const LimitDef&);
-template LimitResult<3> limit_analysis(const dynamics::System<3>&, ContactNetwork<3>, const LimitDef&);
-template LimitResult<2> limit_analysis(const dynamics::System<2>&, const LimitDef&);
-template LimitResult<3> limit_analysis(const dynamics::System<3>&, const LimitDef&);
+template void complete_load_dofs(const state::System<2>&, sem::ContactNetwork<2>&);
+template void complete_load_dofs(const state::System<3>&, sem::ContactNetwork<3>&);
+template sem::ContactNetwork<2> limit_network(const state::System<2>&);
+template sem::ContactNetwork<3> limit_network(const state::System<3>&);
+template LimitResult<2> limit_analysis(const state::System<2>&, sem::ContactNetwork<2>, const LimitDef&);
+template LimitResult<3> limit_analysis(const state::System<3>&, sem::ContactNetwork<3>, const LimitDef&);
+template LimitResult<2> limit_analysis(const state::System<2>&, const LimitDef&);
+template LimitResult<3> limit_analysis(const state::System<3>&, const LimitDef&);
 
-}  // namespace staircase::sem
+}  // namespace staircase::limit

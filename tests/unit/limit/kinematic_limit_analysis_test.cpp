@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "staircase/dynamics/integrator.hpp"
-#include "staircase/sem/kinematic_limit_analysis.hpp"
+#include "staircase/limit/kinematic_limit_analysis.hpp"
 
 #include "walled_box.hpp"
 
@@ -18,43 +18,33 @@ namespace {
 
 constexpr double kRadius = 0.5, kOverlap = 1e-4, kPressure = 1.0;
 
-dynamics::System<2> walled_box(double width, double height, double mu, double wall_mu) {
-  auto s = sem::testing::walled_box(width, height);
-  s.contact.elastic = contact::LinearSpring{1e5, 5e4};
-  s.contact.friction_coefficient = mu;
-  s.contact.wall_friction_coefficient = wall_mu;
-  s.neighbors.skin = 0.1;
-  s.time_step = 1e-3;
-  return s;
-}
-
 // Both LPs on the network of every touching grain (no rattler removal), the load DOFs numbered.
 struct BothBounds {
   sem::ContactNetwork<2> network;
-  sem::LimitResult<2> statics;
-  sem::KinematicLimitResult<2> kinematics;
+  limit::LimitResult<2> statics;
+  limit::KinematicLimitResult<2> kinematics;
 };
 
-BothBounds solve(dynamics::System<2>& s) {
+BothBounds solve(state::System<2>& s) {
   dynamics::prepare(s);
   sem::NetworkOptions options;
   options.remove_rattlers = false;
   BothBounds b;
   b.network = sem::build_network(s, options);
-  sem::complete_load_dofs(s, b.network);
-  sem::LimitDef def;
+  limit::complete_load_dofs(s, b.network);
+  limit::LimitDef def;
   def.pressure = kPressure;
-  b.statics = sem::limit_analysis<2>(s, b.network, def);
-  b.kinematics = sem::kinematic_limit_analysis<2>(s, b.network, def);
+  b.statics = limit::limit_analysis<2>(s, b.network, def);
+  b.kinematics = limit::kinematic_limit_analysis<2>(s, b.network, def);
   return b;
 }
 
 void expect_both(const BothBounds& b, double expected, const std::string& what) {
-  ASSERT_EQ(b.statics.status, sem::LimitStatus::optimal) << b.statics.reason;
-  ASSERT_EQ(b.kinematics.status, sem::LimitStatus::optimal) << b.kinematics.reason;
+  ASSERT_EQ(b.statics.status, limit::LimitStatus::optimal) << b.statics.reason;
+  ASSERT_EQ(b.kinematics.status, limit::LimitStatus::optimal) << b.kinematics.reason;
   EXPECT_NEAR(b.statics.q_u / kPressure, expected, 1e-8 * std::abs(expected)) << what;
   EXPECT_NEAR(b.kinematics.q_u / kPressure, expected, 1e-8 * std::abs(expected)) << what;
-  EXPECT_LT(sem::duality_gap(b.statics, b.kinematics), 1e-8) << what;
+  EXPECT_LT(limit::duality_gap(b.statics, b.kinematics), 1e-8) << what;
   EXPECT_LT(b.kinematics.flow_violation, 1e-9) << what;
 }
 
@@ -67,7 +57,7 @@ void expect_both(const BothBounds& b, double expected, const std::string& what) 
 TEST(KinematicLimitAnalysis, DiskWedgedBetweenFrictionalWalls) {
   for (double wall_mu : {0.1, 0.3, 0.45}) {
     const double width = 2.0 * (kRadius - kOverlap), height = 5.0;
-    auto s = walled_box(width, height, 0.0, wall_mu);
+    auto s = scenarios::frictional_walled_box(width, height, 0.0, wall_mu);
     s.particles.add(Vec<2>(0.5 * width, height - kRadius + kOverlap), kRadius, 1.0);
     const auto b = solve(s);
     expect_both(b, 2.0 * wall_mu * height / width - 1.0, fmt::format("mu_w = {}", wall_mu));
@@ -88,7 +78,7 @@ TEST(KinematicLimitAnalysis, TwoDiskColumnBetweenFrictionalWalls) {
     const Vec<2> a(kRadius - kOverlap, kRadius - kOverlap);
     const Vec<2> b = a + (2.0 * kRadius - kOverlap) * Vec<2>(std::cos(alpha), std::sin(alpha));
     const double width = b[0] + kRadius - kOverlap, height = b[1] + kRadius - kOverlap;
-    auto s = walled_box(width, height, 0.0, wall_mu);
+    auto s = scenarios::frictional_walled_box(width, height, 0.0, wall_mu);
     s.particles.add(a, kRadius, 1.0);
     s.particles.add(b, kRadius, 1.0);
     expect_both(solve(s), height / width * ((1.0 + wall_mu) * std::tan(alpha) - wall_mu) - 1.0,
@@ -104,7 +94,7 @@ TEST(KinematicLimitAnalysis, SymmetricRhombusFollowsTheFrictionAngle) {
     const double d = (2.0 * kRadius - kOverlap) * std::cos(alpha);
     const double c = kRadius - kOverlap + d;
     const double side = 2.0 * c;
-    auto s = walled_box(side, side, mu, 0.0);
+    auto s = scenarios::frictional_walled_box(side, side, mu, 0.0);
     s.particles.add(Vec<2>(c - d, c), kRadius, 1.0);
     s.particles.add(Vec<2>(c + d, c), kRadius, 1.0);
     s.particles.add(Vec<2>(c, c + d), kRadius, 1.0);
@@ -117,12 +107,12 @@ TEST(KinematicLimitAnalysis, SymmetricRhombusFollowsTheFrictionAngle) {
 // unbounded, its dual infeasible).
 TEST(KinematicLimitAnalysis, DirectColumnHasNoMechanism) {
   const double side = 2.0 * (kRadius - kOverlap);
-  auto s = walled_box(side, side, 0.3, 0.0);
+  auto s = scenarios::frictional_walled_box(side, side, 0.3, 0.0);
   s.particles.add(Vec<2>(0.5 * side, 0.5 * side), kRadius, 1.0);
   const auto b = solve(s);
-  EXPECT_EQ(b.statics.status, sem::LimitStatus::unbounded) << b.statics.reason;
-  EXPECT_EQ(b.kinematics.status, sem::LimitStatus::unbounded) << b.kinematics.reason;
-  EXPECT_TRUE(std::isnan(sem::duality_gap(b.statics, b.kinematics)));
+  EXPECT_EQ(b.statics.status, limit::LimitStatus::unbounded) << b.statics.reason;
+  EXPECT_EQ(b.kinematics.status, limit::LimitStatus::unbounded) << b.kinematics.reason;
+  EXPECT_TRUE(std::isnan(limit::duality_gap(b.statics, b.kinematics)));
 }
 
 }  // namespace

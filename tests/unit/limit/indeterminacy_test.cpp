@@ -7,7 +7,7 @@
 
 #include "square_lattice.hpp"
 #include "staircase/dynamics/integrator.hpp"
-#include "staircase/sem/indeterminacy.hpp"
+#include "staircase/limit/indeterminacy.hpp"
 
 namespace staircase {
 namespace {
@@ -24,7 +24,7 @@ contact::ContactModel linear_model(double mu) {
 // misses its centre: no self-stress (h = 0); the 6 contact constraints are independent and leave
 // the 3 rigid motions of the triangle (k = 3).
 TEST(Indeterminacy, TriangleOfThreeDisks) {
-  dynamics::System<2> s;
+  state::System<2> s;
   s.cell.h = Mat<2>::Identity() * 10.0;
   s.cell.h_start = s.cell.h;
   s.cell.boundary.fill(geometry::AxisBoundary::walls);
@@ -36,7 +36,7 @@ TEST(Indeterminacy, TriangleOfThreeDisks) {
   s.neighbors.skin = 0.1;
   s.time_step = 1e-3;
   dynamics::prepare(s);
-  const auto h = sem::indeterminacy(s);
+  const auto h = limit::indeterminacy(s);
   EXPECT_EQ(h.contacts, 3);
   EXPECT_EQ(h.unknowns, 6);
   EXPECT_EQ(h.dofs, 9);
@@ -52,7 +52,7 @@ TEST(Indeterminacy, FrictionlessSquareLattice) {
   for (int n : {4, 5}) {
     auto s = scenarios::square_lattice<2>({n, 0.5, 0.01, 1.0, 0.0, false}, linear_model(0.0));
     dynamics::prepare(s);
-    const auto h = sem::indeterminacy(s);
+    const auto h = limit::indeterminacy(s);
     EXPECT_EQ(h.unknowns, 2 * n * n);
     EXPECT_EQ(h.dofs, 2 * n * n - 2);
     EXPECT_EQ(h.degree, 2 * n) << n;
@@ -67,7 +67,7 @@ TEST(Indeterminacy, FrictionalSquareLattice) {
   for (int n : {4, 5}) {
     auto s = scenarios::square_lattice<2>({n, 0.5, 0.01, 1.0, 0.0, false}, linear_model(0.5));
     dynamics::prepare(s);
-    const auto h = sem::indeterminacy(s);
+    const auto h = limit::indeterminacy(s);
     const int grains = n * n, gear = n % 2 == 0 ? 1 : 0;
     EXPECT_EQ(h.mechanisms, gear) << n;
     EXPECT_EQ(h.degree, 4 * grains - (3 * grains - 2) + gear) << n;
@@ -79,7 +79,7 @@ TEST(Indeterminacy, FrictionlessCubicLattice) {
   const int n = 3;
   auto s = scenarios::square_lattice<3>({n, 0.5, 0.01, 1.0, 0.0, false}, linear_model(0.0));
   dynamics::prepare(s);
-  const auto h = sem::indeterminacy(s);
+  const auto h = limit::indeterminacy(s);
   EXPECT_EQ(h.degree, 3 * n * n);
   EXPECT_EQ(h.mechanisms, 3 * n * n - 3);
 }
@@ -92,7 +92,7 @@ void check_random_networks(bool stress_controlled) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int trial = 0; trial < 6; ++trial) {
-    dynamics::System<D> s;
+    state::System<D> s;
     const double size = D == 2 ? 5.0 : 3.0;
     s.cell.h = Mat<D>::Identity() * size;
     s.cell.h_start = s.cell.h;
@@ -116,8 +116,8 @@ void check_random_networks(bool stress_controlled) {
       net.slide_sign[c] = unit(rng) < 0.5 ? -1.0 : 1.0;
       if constexpr (D == 3) net.tangential_force_3d[c] = Vec<D>::Random();
     }
-    auto m = sem::equilibrium_matrix(s, net);
-    const auto h = sem::indeterminacy(s, net);
+    auto m = limit::equilibrium_matrix(s, net);
+    const auto h = limit::indeterminacy(s, net);
     ASSERT_GT(h.contacts, 0);
     const long long unknowns = D * (h.contacts - h.sliding) + h.sliding;
     const bool frictional = s.contact.friction_coefficient > 0.0;

@@ -20,7 +20,7 @@
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/io/config.hpp"
 #include "staircase/io/system_builder.hpp"
-#include "staircase/sem/indeterminacy.hpp"
+#include "staircase/limit/indeterminacy.hpp"
 
 namespace staircase {
 namespace {
@@ -32,7 +32,7 @@ TEST(Indeterminacy3dTiming, Orderings) {
   auto s = io::build_system<3>(config);
   dynamics::prepare(s);
   const auto net = sem::build_network(s);
-  auto h = sem::equilibrium_matrix(s, net);
+  auto h = limit::equilibrium_matrix(s, net);
   std::printf("H^T %ld x %ld, nnz %ld\n", h.transpose.rows(), h.transpose.cols(), h.transpose.nonZeros());
   const char* which = std::getenv("ORDERINGS");
   for (int ordering : {SPQR_ORDERING_METIS, SPQR_ORDERING_CHOLMOD, SPQR_ORDERING_AMD, SPQR_ORDERING_BEST}) {
@@ -40,7 +40,7 @@ TEST(Indeterminacy3dTiming, Orderings) {
     auto a = h.transpose;
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
-    const long long rank = sem::sparse_rank(a, 1e-9, ordering);
+    const long long rank = limit::sparse_rank(a, 1e-9, ordering);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     std::printf("ordering %d: rank %lld, h = %lld, %.2f s (processor %.2f s)\n", ordering, rank,

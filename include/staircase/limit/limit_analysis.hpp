@@ -27,7 +27,7 @@
 
 #include "staircase/sem/contact_network.hpp"
 
-namespace staircase::sem {
+namespace staircase::limit {
 
 struct LimitDef {
   double pressure = 0.0;       // P: the lateral stress, and the unit of q
@@ -43,7 +43,7 @@ struct LimitResult {
   LimitStatus status = LimitStatus::failed;
   std::string reason;           // a sentence for the summary
   double q_u = 0.0;             // the limit deviator [stress] (when optimal)
-  ContactNetwork<D> network;    // the network the forces belong to
+  sem::ContactNetwork<D> network;    // the network the forces belong to
   std::vector<Vec<D>> force;          // the force of every network contact on j (or on the wall) [force]
   std::vector<double> normal_force;   // F_N = F . n [force]
   std::vector<double> tangential_force;  // 2D: F_T along t = (-n_y, n_x), signed; 3D: |F_T| [force]
@@ -63,19 +63,19 @@ struct LimitResult {
 // wall in 2D (stress-controlled for the analysis whatever its driver), the strain DOFs of a periodic
 // cell (one grain's translation pinned). Throws for a cell that mixes walls and periodic axes.
 template <int D>
-void complete_load_dofs(const dynamics::System<D>& system, ContactNetwork<D>& network);
+void complete_load_dofs(const state::System<D>& system, sem::ContactNetwork<D>& network);
 
 // The network of the current state that the analysis uses: sem::build_network (force-carrying
 // contacts, rattlers removed) with the load DOFs.
 template <int D>
-ContactNetwork<D> limit_network(const dynamics::System<D>& system);
+sem::ContactNetwork<D> limit_network(const state::System<D>& system);
 
 // On a given network (its DOF layout is completed with the load DOFs if it lacks them).
 template <int D>
-LimitResult<D> limit_analysis(const dynamics::System<D>& system, ContactNetwork<D> network, const LimitDef& def);
+LimitResult<D> limit_analysis(const state::System<D>& system, sem::ContactNetwork<D> network, const LimitDef& def);
 
 // On the network of the current state (sem::build_network: force-carrying contacts, rattlers removed).
 template <int D>
-LimitResult<D> limit_analysis(const dynamics::System<D>& system, const LimitDef& def);
+LimitResult<D> limit_analysis(const state::System<D>& system, const LimitDef& def);
 
-}  // namespace staircase::sem
+}  // namespace staircase::limit
