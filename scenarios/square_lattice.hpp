@@ -19,6 +19,13 @@ struct SquareLatticeDef {
   bool walls = false;      // walls on every axis instead of periodic images
 };
 
+// The soft linear springs of the lattice tests: K_N = 1e3, K_T = K_N / 2, no friction, no damping.
+inline contact::ContactModel soft_springs() {
+  contact::ContactModel model;
+  model.elastic = contact::LinearSpring{1e3, 500.0};
+  return model;
+}
+
 template <int D>
 state::System<D> square_lattice(const SquareLatticeDef& def, const contact::ContactModel& model) {
   if (def.cells_per_side < (def.walls ? 1 : 3))

@@ -834,11 +834,18 @@ class PathFollower {
     const std::vector<ContactStatus> saved_status = net_.status;
     const std::vector<double> saved_sign = net_.slide_sign, saved_force = net_.tangential_force;
     const std::vector<double> saved_plastic = net_.plastic_overlap;
+    // A round prunes the grains that its solution leaves without enough contacts: a failed round's
+    // pruning goes with its statuses, or the next round would skip closed contacts of grains it
+    // holds pinned out of the network.
+    const std::vector<bool> saved_in_network = net_.in_network;
+    const std::vector<double> saved_failed_rejoin = failed_rejoin_q_;
     auto restore_statuses = [&] {
       net_.status = saved_status;
       net_.slide_sign = saved_sign;
       net_.tangential_force = saved_force;
       net_.plastic_overlap = saved_plastic;
+      net_.in_network = saved_in_network;
+      failed_rejoin_q_ = saved_failed_rejoin;
     };
     std::vector<std::uint8_t> released(net_.size(), 0);
     for (int round = 0;; ++round) {

@@ -17,8 +17,7 @@ namespace {
 
 template <int D>
 state::System<D> lattice(bool walls = false) {
-  contact::ContactModel model;
-  model.elastic = contact::LinearSpring{1e3, 500.0};
+  contact::ContactModel model = scenarios::soft_springs();
   model.friction_coefficient = 0.3;
   scenarios::SquareLatticeDef def;
   def.cells_per_side = 3;

@@ -19,8 +19,7 @@ namespace {
 
 // A compressed 4 x 4 square lattice of disks (stiffness 1e3, overlap 0.02), walled or periodic.
 state::System<2> lattice(bool walls) {
-  contact::ContactModel model;
-  model.elastic = contact::LinearSpring{1e3, 500.0};
+  const contact::ContactModel model = scenarios::soft_springs();
   scenarios::SquareLatticeDef def;
   def.cells_per_side = 4;
   def.radius = 0.5;

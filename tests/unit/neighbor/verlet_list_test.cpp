@@ -32,8 +32,7 @@ state::System<D> gas(std::uint64_t seed, int grains, double solid_fraction = 0.3
   def.solid_fraction = solid_fraction;
   def.skin = 0.2;
   def.seed = seed;
-  contact::ContactModel model;
-  model.elastic = contact::LinearSpring{1e3, 500.0};
+  const contact::ContactModel model = scenarios::soft_springs();
   return scenarios::random_gas_periodic<D>(def, model);
 }
 
@@ -138,8 +137,7 @@ TEST(VerletList, FreezeRestrictsCandidatesToContactsTouchingThen) {
   // A compressed square lattice: every neighbour pair touches. Freeze, then push a grain towards a
   // diagonal neighbour it does not touch: after a rebuild the new pair is not a candidate, those
   // touching at freeze() and still within the skin are; unfreeze brings the new pair in.
-  contact::ContactModel model;
-  model.elastic = contact::LinearSpring{1e3, 500.0};
+  const contact::ContactModel model = scenarios::soft_springs();
   scenarios::SquareLatticeDef def;
   def.cells_per_side = 4;
   def.overlap = 0.01;
@@ -174,8 +172,7 @@ TEST(VerletList, FreezeRestrictsCandidatesToContactsTouchingThen) {
 }
 
 TEST(VerletList, FreezeAlsoRestrictsWallContacts) {
-  contact::ContactModel model;
-  model.elastic = contact::LinearSpring{1e3, 500.0};
+  const contact::ContactModel model = scenarios::soft_springs();
   scenarios::SquareLatticeDef def;
   def.cells_per_side = 3;
   def.overlap = 0.01;
