@@ -208,6 +208,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       extra["status_lcp_solves"] = outcome.lcp_solves;
       extra["weak_grains_released"] = outcome.weak_grains_released;
       extra["low_rank_updates"] = outcome.low_rank_updates;
+      extra["rebased_updates"] = outcome.rebased_updates;
       extra["sem_solves"] = outcome.solves;
       extra["sem_corrections"] = outcome.corrections;
       extra["status_iterations"] = outcome.status_iterations;

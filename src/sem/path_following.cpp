@@ -295,11 +295,30 @@ class PathFollower {
   // leave and rejoin hundreds of times on a path of thousands of disks; a factorization each time was
   // most of the factorizations.
   bool factor() {
-    bool refactor = !pattern_ready_ || refactor_pending_ || !factor_ok_ || solver_.rank() > kMaxLowRank || events_ - factored_at_event_ > kMaxFactorAge;
+    bool refactor = !pattern_ready_ || refactor_pending_ || !factor_ok_ || events_ - factored_at_event_ > kMaxFactorAge;
     auto same = [&](std::size_t c) {
       return solver_status_[c] == net_.status[c] && (net_.status[c] != ContactStatus::sliding || solver_sign_[c] == net_.slide_sign[c]);
     };
     auto pinned_alike = [&](std::size_t g) { return solver_pinned_[g] == !net_.in_network[g] || !has_dofs(g); };
+    if (!refactor && solver_.rank() > kMaxLowRank) {
+      // The status iterations flip contacts back and forth, and every flip added its rank: the net
+      // change of K against K0 (the contacts and pins that differ from K0's) is often a fraction of
+      // it. The solver goes back to K0 and takes that net change below, unless it is large too.
+      int net_rank = 0;
+      for (std::size_t c = 0; c < net_.size() && !refactor; ++c) {
+        const bool like_k0 = k0_status_[c] == net_.status[c] && (net_.status[c] != ContactStatus::sliding || k0_sign_[c] == net_.slide_sign[c]);
+        refactor = !like_k0 && (net_rank += 2) > kMaxLowRank / 2;
+      }
+      for (std::size_t g = 0; g < k0_pinned_.size() && !refactor; ++g)
+        refactor = k0_pinned_[g] != !net_.in_network[g] && has_dofs(g) && (net_rank += 3) > kMaxLowRank / 2;
+      if (!refactor) {
+        solver_.drop_updates();
+        solver_status_ = k0_status_;
+        solver_sign_ = k0_sign_;
+        solver_pinned_ = k0_pinned_;
+        ++rebased_updates_;
+      }
+    }
     if (!refactor) {
       // Many changes at once (a complementarity solution, an enumeration's first trial): each update
       // refreshes the dense capacitance, O(rank^3), so past the rank limit a factorization is cheaper.
@@ -392,6 +411,9 @@ class PathFollower {
     solver_sign_ = net_.slide_sign;
     solver_pinned_.resize(s_.particles.size());
     for (std::size_t g = 0; g < solver_pinned_.size(); ++g) solver_pinned_[g] = !net_.in_network[g];
+    k0_status_ = solver_status_;
+    k0_sign_ = solver_sign_;
+    k0_pinned_ = solver_pinned_;
     factored_at_event_ = events_;
     return ok;
   }
@@ -1699,6 +1721,7 @@ class PathFollower {
     out.refactorizations = solver_.refactorizations();
     out.reused_factorizations = solver_.reused_factorizations();
     out.low_rank_updates = low_rank_updates_;
+    out.rebased_updates = rebased_updates_;
     out.solves = solver_.solves();
     out.corrections = corrections_;
     out.status_iterations = status_iterations_;
@@ -1737,7 +1760,11 @@ class PathFollower {
   std::vector<ContactStatus> solver_status_;  // the statuses (and slide signs) of the solver's operator
   std::vector<double> solver_sign_;
   std::vector<std::uint8_t> solver_pinned_;  // the grains the solver's operator pins (out of the network)
+  std::vector<ContactStatus> k0_status_;      // the same for the factorized K0 alone
+  std::vector<double> k0_sign_;
+  std::vector<std::uint8_t> k0_pinned_;
   long long factored_at_event_ = 0, low_rank_updates_ = 0;
+  long long rebased_updates_ = 0;  // low-rank parts dropped for the net change against K0
   double q_ = 0.0;
   double last_recorded_q_ = -1.0;
   double diameter_ = 0.0, mean_radius_ = 0.0, mean_normal_stiffness_ = 1.0, mean_normal_force_ = 0.0, mean_overlap_ = 0.0;

@@ -206,6 +206,12 @@ bool TangentSolver::update(const int* dofs, int count, const Eigen::MatrixXd& bl
   return refresh_capacitance();
 }
 
+void TangentSolver::drop_updates() {
+  v_columns_.clear();
+  implicit_columns_.clear();
+  capacitance_.resize(0, 0);
+}
+
 bool TangentSolver::refresh_capacitance() {
   if (capacitance_.rows() == 0) return true;
   capacitance_lu_.compute(capacitance_);

@@ -78,6 +78,7 @@ struct SemOutcome {
   long long refactorizations = 0;  // of which reused the pivots of the previous one (klu_refactor)
   long long reused_factorizations = 0;  // of which took back the factors of the one before (the same K0)
   long long low_rank_updates = 0;  // contact status changes applied as low-rank updates of K
+  long long rebased_updates = 0;   // times the low-rank part was replaced by the net change against K0
   long long solves = 0;            // sparse solves with the factorized K (responses, corrections, updates)
   long long corrections = 0;       // of which Newton corrections of the out-of-balance forces
   long long status_iterations = 0; // solves of the consistency iteration (one per trial set of statuses)

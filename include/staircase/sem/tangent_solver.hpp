@@ -53,6 +53,11 @@ class TangentSolver {
   // after a low-rank update the response costs the Woodbury correction alone, no sparse solve.
   Eigen::VectorXd solve_unit(int dof, double scale);
 
+  // Drops the low-rank part: the operator is K0 again (its factors and K0^-1 e_unit are kept). The
+  // caller then adds the net change of K against K0, which after many status flips that went back
+  // is of a much lower rank than the updates that accumulated.
+  void drop_updates();
+
   int rank() const { return static_cast<int>(v_columns_.size()); }
   long long factorizations() const { return factorizations_; }
   long long refactorizations() const { return refactorizations_; }  // of which reused the pivots

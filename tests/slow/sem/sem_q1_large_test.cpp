@@ -1,6 +1,6 @@
 // SEM's q1 against the first stair of SIC DEM on a sample of the study's middle size: 3025 disks,
-// seed 21, prepared by cell steps (the gas following the walls, theory 9.1). The SEM ends on a
-// diverging axial compliance near q/P = 0.744; the DEM's increment after 0.747 is a rearrangement
+// seed 21, prepared by cell steps (the gas following the walls, theory 9.1). The SEM ends near
+// q/P = 0.743, where its axial compliance diverges; the DEM's increment after 0.747 is a rearrangement
 // so slow that it does not reach equilibrium within its budget, its strain 75 times the steps
 // before when the budget runs out: the stair, unfinished (analysis/stair_detection.hpp). Slow
 // (about a quarter of an hour on two threads: the preparation and the DEM), not in CI.
