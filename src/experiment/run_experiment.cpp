@@ -76,6 +76,16 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
   const std::vector<double> unload_at = unload_points(c);
   if (kind == "biaxial_sic" && !s.cell.any_walls() && D == 2)
     throw core::InputError("test.kind = \"biaxial_sic\" in 2D needs walls (sample.boundary = \"walls\")");
+  if (kind == "biaxial_sic" && c.real("test.start_q_over_p") > 0.0) {
+    // The increments go on from the load the state carries: it must be the one the key says.
+    dynamics::prepare(s);
+    const auto stress = dynamics::axis_stress(s);
+    const double p = c.real("sample.pressure"), carried = (stress[D - 1] - p) / p;
+    if (!(std::abs(carried - c.real("test.start_q_over_p")) <= 1e-3))
+      throw core::InputError(fmt::format("key 'test.start_q_over_p' = {} but sample.from carries q/P = {:.6g} (axial stress "
+                                         "{:.6g} P): give the load it was saved under", c.real("test.start_q_over_p"),
+                                         carried, stress[D - 1] / p));
+  }
   if (kind == "set_pressure") {
     dynamics::prepare(s);
     pressure_before = dynamics::axis_stress(s).mean();
@@ -248,6 +258,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
           def.pressure = pressure;
           def.dq = c.real("test.dq_over_p") * pressure;
           def.max_q = c.real("test.max_q_over_p") * pressure;
+          def.start_q = c.real("test.start_q_over_p") * pressure;
           def.max_axial_strain = c.real("test.sic_max_axial_strain");
           for (double u : unload_at) def.unload_at.push_back(u * pressure);
           def.unload_by = c.real("test.unload_by") * pressure;

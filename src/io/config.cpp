@@ -234,7 +234,13 @@ void Config::validate() const {
     // The program's length in double: an integer count overflows for a tiny dq (and gave an empty
     // program reported complete), and a huge one is built in memory before the first increment.
     const double dq = real("test.dq_over_p");
-    double increments = real("test.max_q_over_p") / dq;
+    const double start = real("test.start_q_over_p");
+    if (!(start < real("test.max_q_over_p")))
+      throw core::InputError(fmt::format("key 'test.start_q_over_p' = {} must be below test.max_q_over_p = {}", start,
+                                         real("test.max_q_over_p")));
+    if (start > 0.0 && text("sample.from").empty())
+      throw core::InputError("key 'test.start_q_over_p' needs sample.from: a state saved under that load");
+    double increments = (real("test.max_q_over_p") - start) / dq;
     const std::string& unload = text("test.unload_at");
     if (!unload.empty())
       increments += 2.0 * static_cast<double>(1 + std::count(unload.begin(), unload.end(), ',')) *

@@ -116,6 +116,10 @@ const std::vector<KeyInfo>& config_schema() {
        "biaxial_sic: deviator increment dq / P (at most 1e6 increments up to test.max_q_over_p, unloading branches "
        "included); sem: interval of q / P between rows of curve.csv", {}, true},
       {"test.max_q_over_p", T::real, "-", 1.0, 1.0, "biaxial_sic, sem: the test ends when q / P reaches this", {}, true},
+      {"test.start_q_over_p", T::real, "-", 0.0, 0.0,
+       "biaxial_sic: the deviator q / P that sample.from already carries (a state saved under load, e.g. the "
+       "final.sample of a SIC test): the increments go on from it, so that a test can be continued with a finer "
+       "test.dq_over_p near q1 (the sample's q must match to 1e-3)", {}, false, true},
       {"test.sic_max_axial_strain", T::real, "-", 0.0, 0.0,
        "biaxial_sic: the test also ends, complete, at the first equilibrium state whose axial strain reaches this "
        "(a strain range for ensembles, before any peak; 0: only test.max_q_over_p ends it)", {}, false, true},

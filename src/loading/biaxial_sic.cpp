@@ -11,23 +11,28 @@ namespace staircase::loading {
 
 std::vector<std::pair<double, bool>> sic_load_program(const SicDef& def) {
   if (!(def.dq > 0.0) || !(def.max_q > 0.0)) throw std::invalid_argument("SIC: dq and max_q must be > 0");
-  if (!(def.max_q / def.dq < 1e9)) throw std::invalid_argument(fmt::format("SIC: max_q / dq = {:.3g} increments", def.max_q / def.dq));
-  // Integer multiples of dq, so that no rounding accumulates along the path.
+  if (!(def.start_q >= 0.0) || !(def.start_q < def.max_q))
+    throw std::invalid_argument("SIC: the start deviator must lie in [0, max_q)");
+  const double span = def.max_q - def.start_q;
+  if (!(span / def.dq < 1e9)) throw std::invalid_argument(fmt::format("SIC: (max_q - start_q) / dq = {:.3g} increments", span / def.dq));
+  // Integer multiples of dq above start_q, so that no rounding accumulates along the path.
   std::vector<std::pair<double, bool>> program;
+  auto load = [&](long long l) { return def.start_q + static_cast<double>(l) * def.dq; };
   long long level = 0;
-  const long long top = static_cast<long long>(std::ceil(def.max_q / def.dq - 1e-9));
+  const long long top = static_cast<long long>(std::ceil(span / def.dq - 1e-9));
   std::size_t next_unload = 0;
+  while (next_unload < def.unload_at.size() && def.unload_at[next_unload] <= def.start_q) ++next_unload;  // passed already
   while (level < top) {
     ++level;
-    program.emplace_back(std::min(static_cast<double>(level) * def.dq, def.max_q), false);
-    if (next_unload < def.unload_at.size() && static_cast<double>(level) * def.dq >= def.unload_at[next_unload] - 1e-12 * def.dq) {
+    program.emplace_back(std::min(load(level), def.max_q), false);
+    if (next_unload < def.unload_at.size() && load(level) >= def.unload_at[next_unload] - 1e-12 * def.dq) {
       ++next_unload;
-      // In double first: an unload_by beyond any level (down to q = 0) must not overflow.
+      // In double first: an unload_by beyond any level (down to the start) must not overflow.
       const double down_levels = std::min(def.unload_by / def.dq, static_cast<double>(level));
       const long long down = std::max(1LL, static_cast<long long>(std::llround(down_levels)));
       const long long bottom = level - std::min(down, level);
-      for (long long l = level - 1; l >= bottom; --l) program.emplace_back(static_cast<double>(l) * def.dq, true);
-      for (long long l = bottom + 1; l < level; ++l) program.emplace_back(static_cast<double>(l) * def.dq, false);
+      for (long long l = level - 1; l >= bottom; --l) program.emplace_back(load(l), true);
+      for (long long l = bottom + 1; l < level; ++l) program.emplace_back(load(l), false);
     }
   }
   return program;
@@ -43,9 +48,12 @@ SicOutcome run_sic_test(state::System<D>& s, const SicDef& def, const SicObserve
     s.cell.driver[a].control = geometry::AxisControl::stress;
     s.cell.driver[a].target_stress = def.pressure;
   }
+  s.cell.driver[D - 1].target_stress = def.pressure + def.start_q;
   dynamics::RelaxationDef relax = def.relaxation;
   relax.criterion.reference_pressure = def.pressure;
   SicPoint point;
+  point.q = def.start_q;
+  out.last_equilibrium_q = def.start_q;
   if (resume_from) {
     if (resume_from->increment < 0 || static_cast<std::size_t>(resume_from->increment) > program.size())
       throw std::invalid_argument(fmt::format("SIC: cannot resume after increment {} of a program of {}",

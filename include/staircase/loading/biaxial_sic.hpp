@@ -19,6 +19,7 @@ struct SicDef {
   double pressure = 0.0;               // lateral stress P
   double dq = 0.0;                     // load increment (> 0)
   double max_q = 0.0;                  // the test ends when q reaches it
+  double start_q = 0.0;                // the deviator the system carries at the start: q = start_q + k dq
   double max_axial_strain = 0.0;       // > 0: it also ends (complete) at the first equilibrium state
                                        // whose axial strain reaches this
   std::vector<double> unload_at;       // values of q, ascending, where the load is reversed

@@ -51,6 +51,22 @@ TEST(SicLoadProgram, AnUnloadingBranchLongerThanTheLoadEndsAtZero) {
   EXPECT_DOUBLE_EQ(program[5].first, 0.3);
 }
 
+TEST(SicLoadProgram, GoesOnFromTheLoadTheSampleCarries) {
+  SicDef def = definition(0.1, 0.8);
+  def.start_q = 0.5;
+  def.unload_at = {0.3, 0.7};  // 0.3 is behind the start: passed already
+  def.unload_by = 0.1;
+  const auto program = sic_load_program(def);
+  const std::vector<std::pair<double, bool>> expected = {{0.6, false}, {0.7, false}, {0.6, true}, {0.8, false}};
+  ASSERT_EQ(program.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_NEAR(program[k].first, expected[k].first, 1e-15) << "increment " << k;
+    EXPECT_EQ(program[k].second, expected[k].second) << "increment " << k;
+  }
+  def.start_q = 0.8;  // nothing left to load
+  EXPECT_THROW(sic_load_program(def), std::invalid_argument);
+}
+
 TEST(SicLoadProgram, RefusesARatioThatWouldOverflow) {
   EXPECT_THROW(sic_load_program(definition(1e-20, 1.0)), std::invalid_argument);
 }
