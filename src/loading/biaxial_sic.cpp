@@ -31,8 +31,9 @@ std::vector<std::pair<double, bool>> sic_load_program(const SicDef& def) {
       const double down_levels = std::min(def.unload_by / def.dq, static_cast<double>(level));
       const long long down = std::max(1LL, static_cast<long long>(std::llround(down_levels)));
       const long long bottom = level - std::min(down, level);
+      // Down to the bottom, and back up through the reversal level itself: every step is one dq.
       for (long long l = level - 1; l >= bottom; --l) program.emplace_back(load(l), true);
-      for (long long l = bottom + 1; l < level; ++l) program.emplace_back(load(l), false);
+      for (long long l = bottom + 1; l <= level; ++l) program.emplace_back(load(l), false);
     }
   }
   return program;

@@ -1,7 +1,9 @@
 // The load program of the SIC test: integer multiples of dq up to max_q, unloading branches that
-// go down by unload_by (to q = 0 at most) and back, and no overflow whatever the ratios.
+// go down by unload_by (to q = 0 at most) and back through the reversal level, every step one dq,
+// and no overflow whatever the ratios.
 #include "staircase/loading/biaxial_sic.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
@@ -30,8 +32,9 @@ TEST(SicLoadProgram, UnloadsByUnloadByAndComesBack) {
   def.unload_at = {0.3};
   def.unload_by = 0.2;
   const auto program = sic_load_program(def);
-  const std::vector<std::pair<double, bool>> expected = {{0.1, false}, {0.2, false}, {0.3, false}, {0.2, true},
-                                                         {0.1, true},  {0.2, false}, {0.4, false}, {0.5, false}};
+  const std::vector<std::pair<double, bool>> expected = {{0.1, false}, {0.2, false}, {0.3, false},
+                                                         {0.2, true},  {0.1, true},  {0.2, false},
+                                                         {0.3, false}, {0.4, false}, {0.5, false}};
   ASSERT_EQ(program.size(), expected.size());
   for (std::size_t k = 0; k < expected.size(); ++k) {
     EXPECT_NEAR(program[k].first, expected[k].first, 1e-15) << "increment " << k;
@@ -44,11 +47,14 @@ TEST(SicLoadProgram, AnUnloadingBranchLongerThanTheLoadEndsAtZero) {
   def.unload_at = {0.2};
   def.unload_by = 1e300;  // beyond any level: down to q = 0, no overflow
   const auto program = sic_load_program(def);
-  // 0.1, 0.2, then down 0.1, 0.0, up 0.1, then 0.3.
-  ASSERT_EQ(program.size(), 6u);
+  // 0.1, 0.2, then down 0.1, 0.0, up 0.1, 0.2, then 0.3.
+  ASSERT_EQ(program.size(), 7u);
   EXPECT_DOUBLE_EQ(program[3].first, 0.0);
   EXPECT_TRUE(program[3].second);
-  EXPECT_DOUBLE_EQ(program[5].first, 0.3);
+  EXPECT_DOUBLE_EQ(program[5].first, 0.2);
+  EXPECT_DOUBLE_EQ(program[6].first, 0.3);
+  for (std::size_t k = 1; k < program.size(); ++k)  // every step one dq
+    EXPECT_NEAR(std::abs(program[k].first - program[k - 1].first), 0.1, 1e-12) << "increment " << k;
 }
 
 TEST(SicLoadProgram, GoesOnFromTheLoadTheSampleCarries) {
@@ -57,7 +63,7 @@ TEST(SicLoadProgram, GoesOnFromTheLoadTheSampleCarries) {
   def.unload_at = {0.3, 0.7};  // 0.3 is behind the start: passed already
   def.unload_by = 0.1;
   const auto program = sic_load_program(def);
-  const std::vector<std::pair<double, bool>> expected = {{0.6, false}, {0.7, false}, {0.6, true}, {0.8, false}};
+  const std::vector<std::pair<double, bool>> expected = {{0.6, false}, {0.7, false}, {0.6, true}, {0.7, false}, {0.8, false}};
   ASSERT_EQ(program.size(), expected.size());
   for (std::size_t k = 0; k < expected.size(); ++k) {
     EXPECT_NEAR(program[k].first, expected[k].first, 1e-15) << "increment " << k;
