@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "prepared_sample.hpp"
 #include "staircase/experiment/protocol_config.hpp"
 #include "staircase/io/config.hpp"
 #include "staircase/io/system_builder.hpp"
@@ -22,13 +23,7 @@ namespace staircase {
 namespace {
 
 state::System<2> prepared(int n, double kappa) {
-  const auto config = io::Config::parse(
-      "", "test", {"sample.n=" + std::to_string(n), fmt::format("contact.kappa={}", kappa), "sample.seed=3"});
-  auto s = io::build_system<2>(config);
-  const auto outcome = prep::run_protocol<2>(s, experiment::protocol_from<2>(config, s));
-  if (!outcome.converged) throw std::runtime_error("preparation failed: " + outcome.reason);
-  s.cell.h_start = s.cell.h;
-  return s;
+  return scenarios::prepared_sample<2>({"sample.n=" + std::to_string(n), fmt::format("contact.kappa={}", kappa), "sample.seed=3"});
 }
 
 double q1_over_qu(const state::System<2>& sample, double q_u, sem::SlidingRule rule) {

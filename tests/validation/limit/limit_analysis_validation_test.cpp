@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "prepared_sample.hpp"
 #include "staircase/experiment/protocol_config.hpp"
 #include "staircase/io/config.hpp"
 #include "staircase/io/system_builder.hpp"
@@ -18,18 +19,8 @@
 namespace staircase {
 namespace {
 
-template <int D>
-state::System<D> prepared(std::vector<std::string> settings) {
-  const auto config = io::Config::parse("", "test", settings);
-  auto s = io::build_system<D>(config);
-  const auto outcome = prep::run_protocol<D>(s, experiment::protocol_from<D>(config, s));
-  if (!outcome.converged) throw std::runtime_error("preparation failed: " + outcome.reason);
-  s.cell.h_start = s.cell.h;
-  return s;
-}
-
 const state::System<2>& sample_100() {
-  static const auto s = prepared<2>({"sample.n=100", "contact.kappa=1e5", "sample.seed=2"});
+  static const auto s = scenarios::prepared_sample<2>({"sample.n=100", "contact.kappa=1e5", "sample.seed=2"});
   return s;
 }
 
@@ -132,7 +123,7 @@ sem::SemOutcome path_to_failure(state::System<2>& sample, sem::SlidingRule rule)
 // the path ends well below (measured 0.843 q_u): the lower-bound theorem holds, the limit is not
 // reached.
 TEST(LimitAnalysisSem, AssociatedPathEndsAtTheLimitLoadOfItsGeometry) {
-  const auto sample = prepared<2>({"sample.n=60", "contact.kappa=1e5", "sample.seed=3"});
+  const auto sample = scenarios::prepared_sample<2>({"sample.n=60", "contact.kappa=1e5", "sample.seed=3"});
   const auto limit = limit::limit_analysis<2>(sample, limit_definition());
   ASSERT_EQ(limit.status, limit::LimitStatus::optimal) << limit.reason;
   auto associated = sample;
@@ -160,7 +151,7 @@ TEST(LimitAnalysisSem, AssociatedPathEndsAtTheLimitLoadOfItsGeometry) {
 // 0.7 to 1.8 % on other samples at kappa = 1e5, shrinking like 1 / kappa (slow test). Bound: 2 %.
 // The non-associated path, with the same statuses up to the first sliding, ends strictly below.
 TEST(LimitAnalysisSem, AssociatedPathReachesTheLimitLoadThroughContactsAtTheApex) {
-  const auto sample = prepared<2>({"sample.n=100", "contact.kappa=1e5", "sample.seed=2"});
+  const auto sample = scenarios::prepared_sample<2>({"sample.n=100", "contact.kappa=1e5", "sample.seed=2"});
   const auto limit = limit::limit_analysis<2>(sample, limit_definition());
   ASSERT_EQ(limit.status, limit::LimitStatus::optimal) << limit.reason;
   auto associated = sample;
@@ -180,7 +171,7 @@ TEST(LimitAnalysisSem, AssociatedPathReachesTheLimitLoadThroughContactsAtTheApex
 // of faces doubles (nested pyramids) and stays below the circumscribed pyramid's, which brackets
 // the cone's q_u; the bracket closes like 1 - cos(pi / M).
 TEST(LimitAnalysis3D, PyramidBoundRisesWithFacesBelowTheCone) {
-  const auto s = prepared<3>({"sample.dim=3", "sample.n=60", "sample.seed=2", "sample.boundary=periodic"});
+  const auto s = scenarios::prepared_sample<3>({"sample.dim=3", "sample.n=60", "sample.seed=2", "sample.boundary=periodic"});
   double previous_lower = -1e300, previous_upper = 1e300, first_gap = 0.0, gap = 0.0;
   for (int faces : {4, 8, 16, 32}) {
     limit::LimitDef def;

@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "prepared_sample.hpp"
 #include "staircase/experiment/protocol_config.hpp"
 #include "staircase/io/config.hpp"
 #include "staircase/io/system_builder.hpp"
@@ -21,16 +22,6 @@ namespace staircase {
 namespace {
 
 constexpr double kAgreement = 1e-7;
-
-template <int D>
-state::System<D> prepared(std::vector<std::string> settings) {
-  const auto config = io::Config::parse("", "test", settings);
-  auto s = io::build_system<D>(config);
-  const auto outcome = prep::run_protocol<D>(s, experiment::protocol_from<D>(config, s));
-  if (!outcome.converged) throw std::runtime_error("preparation failed: " + outcome.reason);
-  s.cell.h_start = s.cell.h;
-  return s;
-}
 
 struct Sample2D {
   int n, seed;
@@ -73,7 +64,7 @@ TEST_P(LimitDuality2D, StaticAndKinematicOptimaAgree) {
   const Sample2D sample = GetParam();
   // Prepared between frictionless walls, then analysed with the walls' friction, as the CLI does for
   // sample.from with contact.wall_friction set: the same geometry, only the walls' cones differ.
-  auto s = prepared<2>({fmt::format("sample.n={}", sample.n), fmt::format("sample.seed={}", sample.seed),
+  auto s = scenarios::prepared_sample<2>({fmt::format("sample.n={}", sample.n), fmt::format("sample.seed={}", sample.seed),
                         "contact.kappa=1e5"});
   s.contact.wall_friction_coefficient = sample.wall_friction;
   limit::LimitDef def;
@@ -128,7 +119,7 @@ INSTANTIATE_TEST_SUITE_P(SmallPackings, LimitDuality2D,
 // 3D periodic cell, triaxial load with zero shear stresses: the duality holds for each pyramid (the
 // flow rule written on the same pyramid), inscribed and circumscribed.
 TEST(LimitDuality3D, StaticAndKinematicOptimaAgreeOnBothPyramids) {
-  const auto s = prepared<3>({"sample.dim=3", "sample.n=60", "sample.seed=2", "sample.boundary=periodic"});
+  const auto s = scenarios::prepared_sample<3>({"sample.dim=3", "sample.n=60", "sample.seed=2", "sample.boundary=periodic"});
   for (bool circumscribed : {false, true}) {
     limit::LimitDef def;
     def.pressure = 1.0e5;

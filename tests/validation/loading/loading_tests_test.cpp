@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "prepared_sample.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/experiment/protocol_config.hpp"
 #include "staircase/io/config.hpp"
@@ -23,14 +24,8 @@ namespace {
 
 // 200 frictionless-prepared disks at kappa = 1e4, friction 0.25: prepared once for the whole file.
 const state::System<2>& prepared_disks() {
-  static const state::System<2> sample = [] {
-    const auto config = io::Config::parse("", "test", {"sample.n=200", "contact.kappa=1e4", "sample.seed=11"});
-    auto s = io::build_system<2>(config);
-    const auto outcome = prep::run_protocol<2>(s, experiment::protocol_from<2>(config, s));
-    if (!outcome.converged) throw std::runtime_error("preparation failed: " + outcome.reason);
-    s.cell.h_start = s.cell.h;
-    return s;
-  }();
+  static const state::System<2> sample =
+      scenarios::prepared_sample<2>({"sample.n=200", "contact.kappa=1e4", "sample.seed=11"});
   return sample;
 }
 

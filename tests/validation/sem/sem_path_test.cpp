@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <map>
 
+#include "prepared_sample.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/dynamics/relaxation.hpp"
 #include "staircase/experiment/protocol_config.hpp"
@@ -21,14 +22,8 @@ namespace staircase {
 namespace {
 
 state::System<2> prepared(double kappa, int n = 150, int seed = 5) {
-  const auto config = io::Config::parse("", "test",
-                                        {"sample.n=" + std::to_string(n), "contact.kappa=" + std::to_string(kappa),
-                                         "sample.seed=" + std::to_string(seed)});
-  auto s = io::build_system<2>(config);
-  const auto outcome = prep::run_protocol<2>(s, experiment::protocol_from<2>(config, s));
-  if (!outcome.converged) throw std::runtime_error("preparation failed: " + outcome.reason);
-  s.cell.h_start = s.cell.h;
-  return s;
+  return scenarios::prepared_sample<2>({"sample.n=" + std::to_string(n), "contact.kappa=" + std::to_string(kappa),
+                                        "sample.seed=" + std::to_string(seed)});
 }
 
 sem::SemDef sem_definition(double max_q) {

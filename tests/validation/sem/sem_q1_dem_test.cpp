@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "prepared_sample.hpp"
 #include "staircase/analysis/stair_detection.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/experiment/protocol_config.hpp"
@@ -24,12 +25,7 @@ constexpr int kDisks = 100;
 constexpr int kSeed = 4;
 
 state::System<2> prepared(int disks, int seed) {
-  const auto config = io::Config::parse("", "test", {"sample.n=" + std::to_string(disks), "sample.seed=" + std::to_string(seed)});
-  auto s = io::build_system<2>(config);
-  const auto outcome = prep::run_protocol<2>(s, experiment::protocol_from<2>(config, s));
-  if (!outcome.converged) throw std::runtime_error("preparation failed: " + outcome.reason);
-  s.cell.h_start = s.cell.h;
-  return s;
+  return scenarios::prepared_sample<2>({"sample.n=" + std::to_string(disks), "sample.seed=" + std::to_string(seed)});
 }
 
 const state::System<2>& sample() {

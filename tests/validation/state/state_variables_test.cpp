@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "prepared_sample.hpp"
 #include "staircase/analysis/state_measures.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/experiment/protocol_config.hpp"
@@ -19,22 +20,13 @@
 namespace staircase {
 namespace {
 
-state::System<2> prepared(std::vector<std::string> overrides) {
-  const auto config = io::Config::parse("", "test", overrides);
-  auto s = io::build_system<2>(config);
-  const auto outcome = prep::run_protocol<2>(s, experiment::protocol_from<2>(config, s));
-  if (!outcome.converged) throw std::runtime_error("preparation failed: " + outcome.reason);
-  s.cell.h_start = s.cell.h;
-  return s;
-}
-
 // Frictionless disks between two stress-controlled walls at kappa = 1e5 (as in
 // Preparation.FrictionlessDisksAreIsostatic): isostatic, so h = k = 0 but for the excess contacts
 // of a finite stiffness (Delta z ~ kappa^-1/2, under one contact in 150 grains) and the grains at
 // the threshold of the rattler rule: a couple of units, well below the 5 to 15 % of the equations
 // that a frictional packing has.
 TEST(StateVariables, FrictionlessPackingIsIsostatic) {
-  const auto s = prepared({"sample.n=150", "contact.kappa=1e5", "contact.friction=0", "sample.seed=4"});
+  const auto s = scenarios::prepared_sample<2>({"sample.n=150", "contact.kappa=1e5", "contact.friction=0", "sample.seed=4"});
   const auto h = limit::indeterminacy(s);
   RecordProperty("indeterminacy", std::to_string(h.degree));
   RecordProperty("mechanisms", std::to_string(h.mechanisms));
@@ -46,7 +38,7 @@ TEST(StateVariables, FrictionlessPackingIsIsostatic) {
 
 // The same sample with friction: strongly hyperstatic, and without mechanisms.
 TEST(StateVariables, FrictionalPackingIsHyperstatic) {
-  const auto s = prepared({"sample.n=200", "contact.kappa=1e4", "sample.seed=11"});
+  const auto s = scenarios::prepared_sample<2>({"sample.n=200", "contact.kappa=1e4", "sample.seed=11"});
   const auto h = limit::indeterminacy(s);
   EXPECT_GT(h.degree, 0.05 * static_cast<double>(h.dofs));
   EXPECT_EQ(h.mechanisms, 0);
@@ -56,7 +48,7 @@ TEST(StateVariables, FrictionalPackingIsHyperstatic) {
 // of the walls equals the elastic energy change plus the frictional and viscous dissipation and
 // the kinetic energy to 1e-3 of the work; friction and damping dissipate, and loading has d2W > 0.
 TEST(StateVariables, SicEnergyBalance) {
-  auto s = prepared({"sample.n=200", "contact.kappa=1e4", "sample.seed=11"});
+  auto s = scenarios::prepared_sample<2>({"sample.n=200", "contact.kappa=1e4", "sample.seed=11"});
   s.energy = {};
   dynamics::prepare(s);
   experiment::StateColumns<2> columns(false);
