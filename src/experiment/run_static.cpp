@@ -206,6 +206,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
       extra["status_enumerations"] = outcome.status_enumerations;
       extra["ambiguous_statuses"] = outcome.ambiguous_statuses;
       extra["status_lcp_solves"] = outcome.lcp_solves;
+      extra["status_lcp_warm_solves"] = outcome.lcp_warm_solves;
       extra["weak_grains_released"] = outcome.weak_grains_released;
       extra["low_rank_updates"] = outcome.low_rank_updates;
       extra["rebased_updates"] = outcome.rebased_updates;

@@ -4,10 +4,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
+
+#include <Eigen/LU>
 
 namespace staircase::sem {
 namespace {
+
+// A warm path longer than this is no longer the few pivots from a good guess that it is for: the
+// updates of its revised form would cost more than the dense tableau's pivots.
+constexpr int kWarmPivots = 64;
+// The smallest ratio of the pivots of the LU of M_SS for a usable warm basis.
+constexpr double kSmallestPivotRatio = 1e-12;
+// A warm solution whose complementarity residual exceeds this is given up for the cold start.
+constexpr double kWarmResidual = 1e-9;
 
 // Variables of the tableau: w_0..w_{m-1}, z_0..z_{m-1}, then z0. The tableau is kept condensed:
 // the columns of the m + 1 non-basic variables only (a basic variable's column is a unit vector),
@@ -29,6 +40,13 @@ class Tableau {
 
   int artificial() const { return 2 * n_; }
   int complement(int variable) const { return variable < n_ ? variable + n_ : variable - n_; }
+
+  int most_negative_row() const {
+    int row = 0;
+    for (int i = 1; i < n_; ++i)
+      if (rhs_[i] < rhs_[row]) row = i;
+    return row;
+  }
 
   // The entry of row i in the column of a variable of the full tableau.
   double entry(int i, int variable) const {
@@ -132,6 +150,146 @@ class Tableau {
   std::vector<int> column_of_;    // each variable's column in t_, -1 while basic
 };
 
+// Lemke's path from the complementary basis of a guessed set S (z_S basic, w basic elsewhere), in
+// revised form: the basis is B = B0 E_1^-1 ... E_k^-1, B0 = [e_N, -M_:S] held by a dense LU of
+// M_SS, each E an elementary column (the entering column in the previous basis), so a column of
+// the tableau is B^-1 a (one LU solve and k updates of O(m)) and a pivot costs O(m) besides. The
+// path is meant to be short (a good guess is a few pivots from the solution); one that is not, a
+// tie of the ratio test, or a ray, is given up (nullopt), and the caller starts cold. (Principal
+// pivots by Murty's least-index rule instead cycled on the SEM's problems, whose M is no P-matrix.)
+class WarmPath {
+ public:
+  WarmPath(const Eigen::MatrixXd& m, const Eigen::VectorXd& q, const std::vector<std::uint8_t>& guess)
+      : m_(m), n_(static_cast<int>(q.size())) {
+    for (int k = 0; k < n_; ++k) (guess[static_cast<std::size_t>(k)] ? in_s_ : in_n_).push_back(k);
+    lu_.compute(m_(in_s_, in_s_));
+    m_ns_ = m_(in_n_, in_s_);
+    basic_.resize(n_);
+    for (int k = 0; k < n_; ++k) basic_[k] = guess[static_cast<std::size_t>(k)] ? n_ + k : k;
+    x_ = basis_solve(q);
+  }
+
+  // A nearly singular M_SS gives a basis that rounding spoils (the pivots of its LU tell it at no
+  // cost; an estimate of the condition number would cost as much as the factorization).
+  bool usable() const {
+    if (in_s_.empty()) return true;
+    const Eigen::VectorXd pivots = lu_.matrixLU().diagonal().cwiseAbs();
+    return pivots.minCoeff() > kSmallestPivotRatio * pivots.maxCoeff();
+  }
+
+  std::optional<Eigen::VectorXd> solve(int max_pivots, double pivot_tolerance, int& pivots) {
+    pivots = 0;
+    if (x_.minCoeff() >= 0.0) return basic_z();
+    // The covering vector d = B0 1: every basic variable of B0 grows with z0. (Lifting the
+    // infeasible rows only, or those more than the rest, solved no more of the SEM's problems and
+    // gave up later where the guess was not enough.)
+    Eigen::VectorXd a = -Eigen::VectorXd::Ones(n_);  // B0^-1 (-d)
+    int entering = artificial();
+    int row = 0;
+    for (int i = 1; i < n_; ++i)
+      if (x_[i] < x_[row]) row = i;
+    while (pivots < max_pivots) {
+      const int left = pivot(row, entering, a);
+      ++pivots;
+      if (left == artificial()) return basic_z();
+      entering = left < n_ ? left + n_ : left - n_;
+      a = column(entering);
+      row = leaving_row(a, pivot_tolerance);
+      if (row < 0) return std::nullopt;  // a ray, or a tie: the cold start decides
+    }
+    return std::nullopt;
+  }
+
+ private:
+  int artificial() const { return 2 * n_; }
+
+  // The row whose basic variable leaves when a variable of column a (in the current basis) enters,
+  // by the minimum ratio; -1 for a ray, or for a tie, which the lexicographic rule of the cold path
+  // would need the rows of B^-1 to break.
+  int leaving_row(const Eigen::VectorXd& a, double tolerance) const {
+    const double scale = a.cwiseAbs().maxCoeff();
+    if (!(scale > 0.0)) return -1;
+    int best_row = -1, ties = 0;
+    double best = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      if (!(a[i] > tolerance * scale)) continue;
+      const double ratio = x_[i] / a[i];
+      if (best_row < 0 || ratio < best - 1e-12 * (1.0 + std::abs(best))) {
+        best_row = i;
+        best = ratio;
+        ties = 0;
+      } else if (ratio <= best + 1e-12 * (1.0 + std::abs(best))) {
+        if (basic_[i] == artificial()) best_row = i;  // z0 leaves: the path ends on a solution
+        ++ties;
+      }
+    }
+    if (ties > 0 && basic_[best_row] != artificial()) return -1;
+    return best_row;
+  }
+
+  // B0^-1 r: y_S = -M_SS^-1 r_S, y_N = r_N + M_NS y_S, then the elementary updates in order.
+  Eigen::VectorXd basis_solve(const Eigen::VectorXd& r) const {
+    Eigen::VectorXd y(n_);
+    const Eigen::VectorXd y_s = in_s_.empty() ? Eigen::VectorXd() : Eigen::VectorXd(-lu_.solve(r(in_s_)));
+    Eigen::VectorXd y_n = r(in_n_);
+    if (!in_s_.empty()) y_n.noalias() += m_ns_ * y_s;
+    y(in_s_) = y_s;
+    y(in_n_) = y_n;
+    for (std::size_t e = 0; e < eta_rows_.size(); ++e) apply_eta(e, y);
+    return y;
+  }
+
+  void apply_eta(std::size_t e, Eigen::VectorXd& y) const {
+    const int r = eta_rows_[e];
+    const Eigen::VectorXd& a = eta_columns_[e];
+    const double yr = y[r] / a[r];
+    y.noalias() -= yr * a;
+    y[r] = yr;
+  }
+
+  // B^-1 times the column of a variable in [I, -M, -d].
+  Eigen::VectorXd column(int variable) const {
+    if (variable < n_) return basis_solve(Eigen::VectorXd::Unit(n_, variable));
+    return basis_solve(-m_.col(variable - n_));
+  }
+
+  int pivot(int row, int variable, const Eigen::VectorXd& a) {
+    eta_rows_.push_back(row);
+    eta_columns_.push_back(a);
+    apply_eta(eta_rows_.size() - 1, x_);
+    const int left = basic_[row];
+    basic_[row] = variable;
+    return left;
+  }
+
+  Eigen::VectorXd basic_z() const {
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(n_);
+    for (int i = 0; i < n_; ++i)
+      if (basic_[i] >= n_ && basic_[i] < 2 * n_) z[basic_[i] - n_] = std::max(0.0, x_[i]);
+    return z;
+  }
+
+  const Eigen::MatrixXd& m_;
+  int n_;
+  std::vector<int> in_s_, in_n_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  Eigen::MatrixXd m_ns_;
+  std::vector<int> basic_;
+  Eigen::VectorXd x_;  // the basic values
+  std::vector<int> eta_rows_;
+  std::vector<Eigen::VectorXd> eta_columns_;
+};
+
+// The largest |min(w_i, z_i |M_:i|)|, relative to the scale of q (w = q + M z computed afresh).
+double complementarity_residual(const Eigen::MatrixXd& m, const Eigen::VectorXd& q, const Eigen::VectorXd& z,
+                                const Eigen::VectorXd& w) {
+  const double scale = q.cwiseAbs().maxCoeff() + 1e-300;
+  double residual = 0.0;
+  for (Eigen::Index i = 0; i < q.size(); ++i)
+    residual = std::max(residual, std::abs(std::min(w[i], z[i] * m.col(i).cwiseAbs().maxCoeff())));
+  return residual / scale;
+}
+
 }  // namespace
 
 const char* to_string(LcpStatus status) {
@@ -157,13 +315,34 @@ LcpResult solve_lcp_lemke(const Eigen::MatrixXd& m, const Eigen::VectorXd& q, co
   for (int i = 0; i < n; ++i) s[i] = m(i, i) > 0.0 ? 1.0 / std::sqrt(m(i, i)) : 1.0;
   const Eigen::MatrixXd scaled = s.asDiagonal() * m * s.asDiagonal();
   const Eigen::VectorXd scaled_q = s.cwiseProduct(q);
+  const int max_pivots = options.max_pivots > 0 ? options.max_pivots : 50 * n + 100;
+
+  if (options.start.size() == static_cast<std::size_t>(n) &&
+      std::any_of(options.start.begin(), options.start.end(), [](std::uint8_t g) { return g != 0; })) {
+    WarmPath warm(scaled, scaled_q, options.start);
+    int pivots = 0;
+    const std::optional<Eigen::VectorXd> z =
+        warm.usable() ? warm.solve(std::min(max_pivots, kWarmPivots), options.pivot_tolerance, pivots) : std::nullopt;
+    if (z) {
+      const Eigen::VectorXd candidate = s.cwiseProduct(*z);
+      const Eigen::VectorXd w = q + m * candidate;
+      const double residual = complementarity_residual(m, q, candidate, w);
+      if (residual <= kWarmResidual) {  // rounding along the updates checked, as a cold path is not
+        result.status = LcpStatus::solved;
+        result.warm_started = true;
+        result.pivots = pivots;
+        result.z = candidate;
+        result.w = w;
+        result.residual = residual;
+        return result;
+      }
+    }
+    result.abandoned_pivots = pivots;
+  }
 
   Tableau t(scaled, scaled_q, options.threads);
-  const int max_pivots = options.max_pivots > 0 ? options.max_pivots : 50 * n + 100;
   // First pivot: z0 enters at the row of the most negative q, the smallest z0 that makes every w >= 0.
-  int row = 0;
-  for (int i = 1; i < n; ++i)
-    if (scaled_q[i] < scaled_q[row]) row = i;
+  int row = t.most_negative_row();
   int entering = t.complement(t.pivot(row, t.artificial()));
   result.pivots = 1;
   result.status = LcpStatus::iteration_limit;
@@ -185,10 +364,7 @@ LcpResult solve_lcp_lemke(const Eigen::MatrixXd& m, const Eigen::VectorXd& q, co
   if (result.status != LcpStatus::solved) return result;
   result.z = s.cwiseProduct(t.z());
   result.w = q + m * result.z;
-  const double scale = q.cwiseAbs().maxCoeff() + 1e-300;
-  double residual = 0.0;
-  for (int i = 0; i < n; ++i) residual = std::max(residual, std::abs(std::min(result.w[i], result.z[i] * m.col(i).cwiseAbs().maxCoeff())));
-  result.residual = residual / scale;
+  result.residual = complementarity_residual(m, q, result.z, result.w);
   return result;
 }
 

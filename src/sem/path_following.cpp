@@ -852,7 +852,9 @@ class PathFollower {
   // opening keeps the tangential spring that a real opening drops: the solution's response is then
   // not the tangent's, and other contacts come out inconsistent. Such contacts are opened outright
   // and the LCP solved again without them; their own check then says whether they may stay open.
-  bool complementarity_response(double direction, Eigen::VectorXd& u, std::string& note) {
+  // flipped: how often the iteration flipped each contact (the warm start leaves those out of its
+  // guess).
+  bool complementarity_response(double direction, const std::vector<int>& flipped, Eigen::VectorXd& u, std::string& note) {
     const std::vector<ContactStatus> saved_status = net_.status;
     const std::vector<double> saved_sign = net_.slide_sign, saved_force = net_.tangential_force;
     const std::vector<double> saved_plastic = net_.plastic_overlap;
@@ -872,7 +874,7 @@ class PathFollower {
     std::vector<std::uint8_t> released(net_.size(), 0);
     for (int round = 0;; ++round) {
       std::vector<std::size_t> opened_apex;
-      if (complementarity_round(direction, released, u, note, opened_apex)) return true;
+      if (complementarity_round(direction, released, flipped, u, note, opened_apex)) return true;
       restore_statuses();
       if (opened_apex.empty() || round + 1 >= kMaxApexReleaseRounds) return false;
       for (std::size_t c : opened_apex) released[c] = 1;
@@ -882,9 +884,11 @@ class PathFollower {
   // One LCP solution with the apex contacts marked in released opened beforehand. True with u and
   // the statuses of a consistent solution; else false, the statuses left to the caller to restore,
   // and opened_apex the apex contacts that the solution opened with their tangential spring kept.
-  bool complementarity_round(double direction, const std::vector<std::uint8_t>& released, Eigen::VectorXd& u,
-                             std::string& note, std::vector<std::size_t>& opened_apex) {
+  bool complementarity_round(double direction, const std::vector<std::uint8_t>& released, const std::vector<int>& flipped,
+                             Eigen::VectorXd& u, std::string& note, std::vector<std::size_t>& opened_apex) {
     ++lcp_solves_;
+    const std::vector<ContactStatus> prior_status = net_.status;
+    const std::vector<double> prior_sign = net_.slide_sign;
     std::vector<RateVariable> variables;
     std::vector<std::size_t> apex;
     for (std::size_t c = 0; c < net_.size(); ++c) {
@@ -935,7 +939,24 @@ class PathFollower {
                                           [&](const Eigen::VectorXd& r) { return solver_.solve(r); });
     LcpOptions lcp_options;
     lcp_options.threads = serial_.saved();  // the caller's threads: the path itself runs on one
+    // The warm start's guess: the variables of contacts that slide on that face, or are open, in
+    // the statuses the iteration left, but for those it flipped. Lemke's path from the guess
+    // brings in what it misses in a few pivots, but seldom takes out a variable it should not
+    // hold (a contact the iteration made slide where it sticks), and the contacts it flipped are
+    // where it is wrong.
+    if (def_.warm_lcp) {
+      lcp_options.start.reserve(variables.size());
+      for (const RateVariable& v : variables) {
+        const ContactStatus before = prior_status[v.contact];
+        const bool slides_on_face =
+            before == ContactStatus::sliding && (prior_sign[v.contact] > 0.0) == (v.mode == RateMode::slide_positive);
+        const bool guessed = v.mode == RateMode::open ? before == ContactStatus::open : slides_on_face;
+        const bool was_flipped = v.contact < flipped.size() && flipped[v.contact] > 0;
+        lcp_options.start.push_back(guessed && !was_flipped);
+      }
+    }
     const LcpResult solution = solve_lcp_lemke(lcp.m, lcp.q, lcp_options);
+    if (solution.warm_started) ++lcp_warm_solves_;
     if (solution.status != LcpStatus::solved) {
       if (solution.status == LcpStatus::ray) {
         // The ray's multipliers: lambda >= 0 on the contacts it makes slide or open, along which the
@@ -1014,7 +1035,7 @@ class PathFollower {
     for (int iteration = 0; iteration < kMaxStatusIterations; ++iteration) {
       if (!factor()) {
         std::string note;
-        if (complementarity_response(direction, u, note)) return true;
+        if (complementarity_response(direction, flipped, u, note)) return true;
         failure = "singular consistent system (the factorization found no pivot)" + note;
         return false;
       }
@@ -1022,7 +1043,7 @@ class PathFollower {
       ++status_iterations_;
       if (!u.allFinite()) {
         std::string note;
-        if (complementarity_response(direction, u, note)) return true;
+        if (complementarity_response(direction, flipped, u, note)) return true;
         failure = "singular consistent system (non-finite response)" + note;
         return false;
       }
@@ -1111,7 +1132,7 @@ class PathFollower {
         prune_rattlers();
     }
     std::string note;
-    if (complementarity_response(direction, u, note)) return true;
+    if (complementarity_response(direction, flipped, u, note)) return true;
     failure = fmt::format("no consistent set of contact statuses after {} iterations{}{}", kMaxStatusIterations, cycle_note, note);
     return false;
   }
@@ -1731,6 +1752,7 @@ class PathFollower {
     out.status_enumerations = status_enumerations_;
     out.ambiguous_statuses = ambiguous_statuses_;
     out.lcp_solves = lcp_solves_;
+    out.lcp_warm_solves = lcp_warm_solves_;
     out.weak_grains_released = rescued_grains_;
     out.stiffness_history.assign(stiffness_history_.begin(), stiffness_history_.end());
     out.q_history.assign(q_history_.begin(), q_history_.end());
@@ -1777,6 +1799,7 @@ class PathFollower {
   long long corrections_ = 0;
   long long events_ = 0, status_flips_ = 0, status_iterations_ = 0, flicker_openings_ = 0;
   long long status_enumerations_ = 0, ambiguous_statuses_ = 0, expelled_grains_ = 0, lcp_solves_ = 0;
+  long long lcp_warm_solves_ = 0;
   long long rescued_grains_ = 0;
   // The grains of the last consistency iteration for which no combination of their contacts'
   // statuses was consistent (expel_weak_grains), and that stayed in the network.

@@ -43,6 +43,8 @@ struct SemDef {
   bool wedged_rattlers = false;    // with gap_pairs: grains outside the network (rattlers, departed grains) keep
                                    // DOFs and their gap pairs, are pushed out of the network's way at every
                                    // step, and rejoin it when it wedges them (track_detached_grains)
+  bool warm_lcp = true;            // status LCPs started from the iteration's statuses (lemke.hpp); false:
+                                   // every one solved cold (the same solutions where both solve; a check)
   double max_step = 0.0;           // largest change of q in one linear step (0: none; steps cut finer
                                    // than the events, for the step-length dependence of the energy balance)
   bool equilibrium_correction = false; // every state of the path brought to equilibrium, to the rounding
@@ -88,6 +90,7 @@ struct SemOutcome {
   long long status_enumerations = 0;  // cycles of the iteration resolved by trying every combination of the cycling contacts
   long long ambiguous_statuses = 0;   // of which more than one combination was consistent (a non-unique response)
   long long lcp_solves = 0;           // status problems solved as complementarity problems (Lemke's method)
+  long long lcp_warm_solves = 0;      // of those, solved from the iteration's statuses (no cold path)
   long long weak_grains_released = 0;  // grains of nearly no force taken out of the network instead of ending the path
   std::vector<double> stiffness_history;  // path stiffness of the last segments before the end (oldest first)
   std::vector<double> q_history;          // the q of those segments

@@ -149,5 +149,97 @@ TEST(Lemke, ThreadsChangeNoBitOfTheSolution) {
   EXPECT_TRUE(one.z == two.z);
 }
 
+// A P-matrix problem of n variables with a known solution whose support is the first half: the
+// warm start from a guess that differs from it on a few variables finds it in a few pivots.
+struct PlantedProblem {
+  Eigen::MatrixXd m;
+  Eigen::VectorXd q, z;
+};
+
+PlantedProblem planted_problem(int n, std::uint64_t seed) {
+  std::mt19937_64 random(seed);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> positive(0.1, 1.0);
+  Eigen::MatrixXd a(n, n), skew(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      a(i, j) = normal(random) / std::sqrt(n);
+      skew(i, j) = 0.3 * normal(random) / std::sqrt(n);
+    }
+  PlantedProblem p;
+  p.m = a * a.transpose() + Eigen::MatrixXd::Identity(n, n) + (skew - skew.transpose());
+  p.z = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i) (i < n / 2 ? p.z : w)[i] = positive(random);
+  p.q = w - p.m * p.z;  // w = q + M z with w . z = 0
+  return p;
+}
+
+TEST(Lemke, WarmStartFromTheExactSupportNeedsNoPivot) {
+  const PlantedProblem p = planted_problem(80, 3);
+  LcpOptions options;
+  options.start.assign(80, 0);
+  for (int i = 0; i < 40; ++i) options.start[i] = 1;
+  const LcpResult r = solve_lcp_lemke(p.m, p.q, options);
+  expect_complementary(p.m, p.q, r);
+  EXPECT_TRUE(r.warm_started);
+  EXPECT_EQ(r.pivots, 0);
+  EXPECT_LT((r.z - p.z).cwiseAbs().maxCoeff(), 1e-10);
+}
+
+TEST(Lemke, WarmStartFromANearGuessFindsTheColdSolutionInFewPivots) {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const int n = 120;
+    const PlantedProblem p = planted_problem(n, seed);
+    const LcpResult cold = solve_lcp_lemke(p.m, p.q);
+    LcpOptions options;
+    options.start.assign(n, 0);
+    for (int i = 0; i < n / 2; ++i) options.start[i] = 1;
+    // Three of the support missed, three variables outside it guessed.
+    for (int k = 0; k < 3; ++k) {
+      options.start[static_cast<std::size_t>(5 * k + static_cast<int>(seed))] = 0;
+      options.start[static_cast<std::size_t>(n / 2 + 7 * k + static_cast<int>(seed))] = 1;
+    }
+    const LcpResult warm = solve_lcp_lemke(p.m, p.q, options);
+    expect_complementary(p.m, p.q, warm);
+    EXPECT_TRUE(warm.warm_started) << "seed " << seed;
+    EXPECT_GT(warm.pivots, 0) << "seed " << seed;
+    EXPECT_LE(warm.pivots, 20) << "seed " << seed;
+    EXPECT_GT(cold.pivots, n / 2);
+    // A P-matrix: one solution, the cold path's and the planted one.
+    EXPECT_LT((warm.z - cold.z).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT((warm.z - p.z).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST(Lemke, WarmStartGivesUpForTheColdRayWhereNoSolutionExists) {
+  // The problem of EndsOnARayWhenACopositivePlusProblemHasNoSolution, from every guess: the result
+  // is the cold path's ray, the evidence that a warm path (not copositive-plus covered) cannot give.
+  Eigen::MatrixXd m(2, 2);
+  m << 0.0, 1.0, -1.0, 0.0;
+  const Eigen::Vector2d q(-1.0, -1.0);
+  for (const std::vector<std::uint8_t>& guess : {std::vector<std::uint8_t>{1, 0}, {0, 1}, {1, 1}}) {
+    LcpOptions options;
+    options.start = guess;
+    const LcpResult r = solve_lcp_lemke(m, q, options);
+    EXPECT_EQ(r.status, LcpStatus::ray);
+    EXPECT_FALSE(r.warm_started);
+    EXPECT_GE(r.ray.minCoeff(), 0.0);
+    EXPECT_GT(r.ray.maxCoeff(), 0.0);
+  }
+}
+
+TEST(Lemke, WarmStartFromASingularBasisFallsBackToTheColdPath) {
+  // M_SS singular for S = {0, 1}: the warm basis does not exist; the cold path solves it.
+  Eigen::MatrixXd m(3, 3);
+  m << 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 2.0;
+  const Eigen::Vector3d q(-1.0, 1.0, -1.0);
+  LcpOptions options;
+  options.start = {1, 1, 0};
+  const LcpResult r = solve_lcp_lemke(m, q, options);
+  expect_complementary(m, q, r);
+  EXPECT_FALSE(r.warm_started);
+}
+
 }  // namespace
 }  // namespace staircase::sem

@@ -38,8 +38,9 @@ struct Path {
   std::vector<double> q, eps_1;
 };
 
-Path sem_path(state::System<2> s, bool wedged_rattlers = true) {
+Path sem_path(state::System<2> s, bool wedged_rattlers = true, bool warm_lcp = true) {
   sem::SemDef def;
+  def.warm_lcp = warm_lcp;
   def.pressure = 1.0;
   def.max_q = 2.0;
   def.record_dq = 0.01;
@@ -147,6 +148,21 @@ TEST(SemQ1, DoesNotMoveWithRoundingOnAFewHundredDisks) {
     for (std::uint64_t seed : {11u, 12u})
       EXPECT_NEAR(sem_path(jittered(s, size, seed)).outcome.q1, path.outcome.q1, 0.01)
           << "positions moved by " << size << " a, seed " << seed;
+}
+
+// The status LCPs started from the iteration's statuses: on a path whose statuses need them, the
+// warm starts solve some and the path is that of cold starts to the bit (the same solutions, so the
+// same statuses), up to the same q1.
+TEST(SemQ1, WarmStartedStatusProblemsFollowTheColdPath) {
+  const auto s = prepared(256, 2);
+  const Path warm = sem_path(s), cold = sem_path(s, true, false);
+  std::printf("256 disks, seed 2: %lld status LCPs, %lld warm\n", warm.outcome.lcp_solves, warm.outcome.lcp_warm_solves);
+  EXPECT_GT(warm.outcome.lcp_warm_solves, 0);
+  EXPECT_EQ(cold.outcome.lcp_warm_solves, 0);
+  EXPECT_EQ(warm.outcome.lcp_solves, cold.outcome.lcp_solves);
+  EXPECT_EQ(warm.outcome.q1, cold.outcome.q1);
+  EXPECT_EQ(warm.q, cold.q);
+  EXPECT_EQ(warm.eps_1, cold.eps_1);
 }
 
 }  // namespace
