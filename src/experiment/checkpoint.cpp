@@ -20,12 +20,15 @@ nlohmann::json exact_array(const std::vector<double>& xs) {
   return out;
 }
 
-// "section.key" -> value text, from the lines "key = value  # [unit] doc" of Config::resolved_toml().
+// "section.key" -> value text, from the lines "key = value  # [unit] (default) doc" of
+// Config::resolved_toml().
+struct ResolvedValue {
+  std::string value;
+  bool is_default = false;  // the resolved file marks a key the configuration left at its default
+};
 
-}  // namespace
-
-std::map<std::string, std::string> resolved_values(const std::string& toml) {
-  std::map<std::string, std::string> values;
+std::map<std::string, ResolvedValue> resolved_entries(const std::string& toml) {
+  std::map<std::string, ResolvedValue> values;
   std::istringstream in(toml);
   std::string line;
   std::string section;
@@ -37,10 +40,23 @@ std::map<std::string, std::string> resolved_values(const std::string& toml) {
     }
     const auto eq = line.find(" = ");
     if (eq == std::string::npos) continue;
-    std::string value = line.substr(eq + 3);
-    if (const auto comment = value.find("  # ["); comment != std::string::npos) value.erase(comment);
-    values[section + "." + line.substr(0, eq)] = value;
+    ResolvedValue v;
+    v.value = line.substr(eq + 3);
+    if (const auto comment = v.value.find("  # ["); comment != std::string::npos) {
+      const auto unit_end = v.value.find("] ", comment);
+      v.is_default = unit_end != std::string::npos && v.value.compare(unit_end + 2, 9, "(default)") == 0;
+      v.value.erase(comment);
+    }
+    values[section + "." + line.substr(0, eq)] = v;
   }
+  return values;
+}
+
+}  // namespace
+
+std::map<std::string, std::string> resolved_values(const std::string& toml) {
+  std::map<std::string, std::string> values;
+  for (const auto& [key, entry] : resolved_entries(toml)) values[key] = entry.value;
   return values;
 }
 
@@ -126,8 +142,8 @@ Checkpoint parse_checkpoint(const std::string& text, const std::string& source) 
 }
 
 std::string config_differences(const std::string& before_toml, const std::string& now_toml, const std::string& label) {
-  const auto before = resolved_values(before_toml);
-  const auto now = resolved_values(now_toml);
+  const auto before = resolved_entries(before_toml);
+  const auto now = resolved_entries(now_toml);
   std::string differences;
   int count = 0;
   auto note = [&](const std::string& key, const std::string& was, const std::string& is) {
@@ -136,11 +152,16 @@ std::string config_differences(const std::string& before_toml, const std::string
   };
   for (const auto& [key, value] : now) {
     const auto it = before.find(key);
-    if (it == before.end()) note(key, "absent", value);
-    else if (it->second != value) note(key, it->second, value);
+    // A key absent before and at its default now came with a later version, whose defaults keep
+    // the behaviour of the versions before it: the same configuration.
+    if (it == before.end()) {
+      if (!value.is_default) note(key, "absent", value.value);
+    } else if (it->second.value != value.value) {
+      note(key, it->second.value, value.value);
+    }
   }
   for (const auto& [key, value] : before)
-    if (!now.count(key)) note(key, value, "absent");
+    if (!now.count(key)) note(key, value.value, "absent");
   if (count > 8) differences += fmt::format(" and {} more", count - 8);
   return differences;
 }
