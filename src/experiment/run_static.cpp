@@ -16,6 +16,7 @@
 #include "staircase/experiment/protocol_config.hpp"
 #include "staircase/experiment/run_experiment.hpp"
 #include "staircase/experiment/state_summary.hpp"
+#include "staircase/experiment/test_kind.hpp"
 #include "staircase/experiment/unload_points.hpp"
 #include "staircase/core/errors.hpp"
 #include "staircase/io/json_summary.hpp"
@@ -76,15 +77,15 @@ sem::SemDef sem_definition(const io::Config& c, double pressure, const std::vect
 template <int D>
 int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   const auto start = Clock::now();
-  const std::string& kind = c.text("test.kind");
+  const TestKind kind = test_kind(c);
   state::System<D> s = io::build_system<D>(c);
-  if (kind == "sem" && (D != 2 || !s.cell.all_walled()))
+  if (kind == TestKind::sem && (D != 2 || !s.cell.all_walled()))
     throw core::InputError("test.kind = \"sem\" follows the biaxial path of a 2D sample with walls "
                          "(sample.dim = 2, sample.boundary = \"walls\")");
-  if (kind == "yield" && (D == 2 ? !s.cell.all_walled() : s.cell.any_walls()))
+  if (kind == TestKind::yield && (D == 2 ? !s.cell.all_walled() : s.cell.any_walls()))
     throw core::InputError("test.kind = \"yield\" loads a 2D sample with walls (sample.boundary = \"walls\") or a 3D "
                          "periodic cell (sample.boundary = \"periodic\")");
-  if (kind == "yield" && D == 3 && c.integer("test.pyramid_faces") < 3)
+  if (kind == TestKind::yield && D == 3 && c.integer("test.pyramid_faces") < 3)
     throw core::InputError(fmt::format("test.pyramid_faces = {}: the pyramid inscribed in the Coulomb cone needs at least 3 faces",
                                      c.integer("test.pyramid_faces")));
   const bool prepare_first = c.text("sample.from").empty();
@@ -113,7 +114,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   s.energy = {};
   dynamics::prepare(s);
 
-  if (complete && kind == "moduli") {
+  if (complete && kind == TestKind::moduli) {
     const auto t0 = Clock::now();
     try {
       const nlohmann::json moduli = moduli_json(sem::elastic_moduli<D>(s));
@@ -124,7 +125,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
     }
     extra["moduli_seconds"] = seconds_since(t0);
     if (complete) reason = "moduli computed";
-  } else if (complete && kind == "yield") {
+  } else if (complete && kind == TestKind::yield) {
     limit::LimitDef def;
     def.pressure = pressure;
     def.pyramid_faces = static_cast<int>(c.integer("test.pyramid_faces"));
@@ -150,7 +151,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
     }
     complete = result.status == limit::LimitStatus::optimal;
     reason = complete ? "limit load computed" : "limit analysis: " + result.reason;
-  } else if (complete && kind == "sem") {
+  } else if (complete && kind == TestKind::sem) {
     if constexpr (D == 2) {
       ProgressLine progress(c.text("output.progress"));
       StateColumns<2> state_columns(c.boolean("output.indeterminacy"), false);  // theory 13
@@ -234,7 +235,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   const auto measures = analysis::measure_state(s, criterion);
   if (c.boolean("output.save_sample")) io::save_sample(out / "final.sample", s);
   nlohmann::json summary = summary_of(s, measures, c, pressure);
-  summary["test"] = kind;
+  summary["test"] = std::string(to_string(kind));
   if (c.boolean("output.indeterminacy")) add_indeterminacy(summary, s);
   for (const auto& [key, value] : extra.items()) summary[key] = value;
   summary["complete"] = complete;
