@@ -137,6 +137,34 @@ double physical_memory_bytes() {
 
 }  // namespace
 
+void Config::apply_override(const std::string& item) {
+  const auto eq = item.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw core::InputError(fmt::format("--set '{}': expected section.key=value", item));
+  const std::string key = item.substr(0, eq);
+  const std::string text = item.substr(eq + 1);
+  const KeyInfo* info = find_key(key);
+  if (!info) throw core::InputError(unknown_key_message(key, "--set"));
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + text);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{{"v", text}};  // a bare word is a string: --set test.kind=measure
+  }
+  // A text key takes the words as written when they parse as something else: --set test.unload_at=0.2,0.4
+  // or --set test.unload_at=0.2 are lists of numbers in text, not a number.
+  if (info->type == ValueType::text && !parsed.get("v")->is_string()) parsed = toml::table{{"v", text}};
+  explicit_[key] = convert(*parsed.get("v"), *info, "--set");
+  check_range(*info, explicit_[key], "--set");
+}
+
+Config Config::with_overrides(const std::vector<std::string>& overrides) const {
+  Config cfg = *this;
+  for (const auto& item : overrides) cfg.apply_override(item);
+  cfg.validate();
+  return cfg;
+}
+
 Config Config::parse(const std::string& toml_text, const std::string& origin, const std::vector<std::string>& overrides) {
   Config cfg;
   toml::table root;
@@ -161,26 +189,7 @@ Config Config::parse(const std::string& toml_text, const std::string& origin, co
       check_range(*info, cfg.explicit_[full], where);
     }
   }
-  for (const auto& item : overrides) {
-    const auto eq = item.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw core::InputError(fmt::format("--set '{}': expected section.key=value", item));
-    const std::string key = item.substr(0, eq);
-    const std::string text = item.substr(eq + 1);
-    const KeyInfo* info = find_key(key);
-    if (!info) throw core::InputError(unknown_key_message(key, "--set"));
-    toml::table parsed;
-    try {
-      parsed = toml::parse("v = " + text);
-    } catch (const toml::parse_error&) {
-      parsed = toml::table{{"v", text}};  // a bare word is a string: --set test.kind=measure
-    }
-    // A text key takes the words as written when they parse as something else: --set test.unload_at=0.2,0.4
-    // or --set test.unload_at=0.2 are lists of numbers in text, not a number.
-    if (info->type == ValueType::text && !parsed.get("v")->is_string()) parsed = toml::table{{"v", text}};
-    cfg.explicit_[key] = convert(*parsed.get("v"), *info, "--set");
-    check_range(*info, cfg.explicit_[key], "--set");
-  }
+  for (const auto& item : overrides) cfg.apply_override(item);
   cfg.validate();
   return cfg;
 }

@@ -62,6 +62,9 @@ class Config {
   static Config parse(const std::string& toml_text, const std::string& origin,
                       const std::vector<std::string>& overrides = {});
   static Config from_file(const std::string& path, const std::vector<std::string>& overrides = {});
+  // This configuration with more "section.key=value" overrides, applied after those it has (the
+  // TOML text is not read again), and validated again.
+  Config with_overrides(const std::vector<std::string>& overrides) const;
 
   int dim() const { return static_cast<int>(integer("sample.dim")); }
   bool is_set(const std::string& key) const { return explicit_.count(key) > 0; }
@@ -77,6 +80,7 @@ class Config {
   std::map<std::string, ConfigValue> explicit_;
   const ConfigValue& value(const std::string& key, ValueType type) const;
   ConfigValue default_for(const KeyInfo& info) const;
+  void apply_override(const std::string& item);
   void validate() const;
 };
 
