@@ -8,8 +8,15 @@
 # proportion of the time steps taken to the stair) and in all.
 #   bench/q1_dem_check.sh [build-dir] N seed [seed ...]
 #   MARGIN=0.06 (how far past q1 the DEM goes), OUT=out/q1-dem, THREADS=1, REUSE_DEM=1 (keep the DEM
-#   runs already in OUT: the SEM alone is run again), PRESSURE_CONTROL=cell_steps (prepare with
+#   runs already in OUT, the fine one too: the SEM alone is run again), PRESSURE_CONTROL=cell_steps (prepare with
 #   sample.pressure_control = cell_steps instead of the default, docs/theory.md 9.1)
+#   FINE=1: the DEM also refined around q1, where a rearrangement smaller than the elastic step of
+#   one increment hides in the coarse test (docs/theory.md 10.3.3): run to the last 1e-3 P at least
+#   WINDOW (0.001) below q1, its state saved, then continued from it (test.start_q_over_p) with
+#   dq = FINE_DQ (1e-5 P) at test.tolerance = FINE_TOL (1e-7) to WINDOW above q1; prints where its
+#   strain step first exceeds FINE_RATIO (20) times the median and where it is largest, and their
+#   distances to q1 (a fine increment's compliance also steps up by a few times where the tangent
+#   softens, which the ratio 5 of the coarse test would count).
 set -euo pipefail
 build=${1:-build}
 n=${2:-256}
@@ -63,5 +70,37 @@ if stair is not None:
 print(f"{int(n):6d} {int(seed):6d} {q1:8.4f} {stair if stair is not None else float('nan'):10.4f} "
       f"{(stair - q1) if stair is not None else float('nan'):8.4f} {(e_sem - e_dem) / e_dem:10.2e} "
       f"{sem['sem_seconds']:9.2f} {to_stair:12.1f} {sic['wall_seconds']:9.1f}  {sem['q1_reason'][:90]}")
+EOF
+  [ "${FINE:-0}" = 1 ] || continue
+  window=${WINDOW:-0.001}
+  read -r q_below q_above <<< "$(/usr/bin/python3 -c "import math; print(math.floor(($q1 - $window) * 1000) / 1000, math.ceil(($q1 + $window) * 1e5) / 1e5)")"
+  below="$out/sic-$tag-to-$q_below"
+  if [ ! -f "$below/final.sample" ]; then
+    "$bin" run examples/biaxial-sic-2d.toml --out "$below" --set sample.from="$sample" --set test.max_q_over_p="$q_below" \
+        --set integration.threads="$threads" --set output.progress=off > /dev/null || true
+  fi
+  if [ "${REUSE_DEM:-0}" != 1 ] || [ ! -f "$out/sic-fine-$tag/summary.json" ]; then
+    "$bin" run examples/biaxial-sic-2d.toml --out "$out/sic-fine-$tag" --set sample.from="$below/final.sample" \
+        --set test.start_q_over_p="$q_below" --set test.max_q_over_p="$q_above" --set test.dq_over_p="${FINE_DQ:-1e-5}" \
+        --set test.tolerance="${FINE_TOL:-1e-7}" --set integration.threads="$threads" --set output.progress=off > /dev/null || true
+  fi
+  /usr/bin/python3 - "$out/sic-fine-$tag" "$q1" "$q_below" "$q_above" "${FINE_RATIO:-20}" <<'EOF'
+import csv, json, statistics, sys
+folder, q1, lo, hi, ratio = sys.argv[1], float(sys.argv[2]), sys.argv[3], sys.argv[4], float(sys.argv[5])
+fine = json.load(open(folder + "/summary.json"))
+rows = [r for r in csv.DictReader(open(folder + "/curve.csv")) if r["stage"] == "loading"]
+q = [float(r["q_over_p"]) for r in rows]
+steps = [float(rows[k]["eps_1"]) - float(rows[k - 1]["eps_1"]) for k in range(1, len(rows))]
+median = statistics.median(steps)
+# A fine increment's compliance also steps up where the tangent softens (an event of the network),
+# by a few times: the stair is the first step of FINE_RATIO times the median, and the largest is shown.
+first = next((k for k, d in enumerate(steps) if d > ratio * median), None)
+largest = max(range(len(steps)), key=lambda k: steps[k])
+text = f"       q1 {q1:.5f}; fine DEM from {lo} to {hi} ({fine['wall_seconds']:.0f} s): "
+if first is None:
+    text += f"no step of {ratio:g} times the median"
+else:
+    text += f"first step of {ratio:g} times the median at {q[first + 1]:.5f} ({q[first + 1] - q1:+.5f} from q1)"
+print(text + f"; largest {steps[largest] / median:.3g} times the median at {q[largest + 1]:.5f} ({q[largest + 1] - q1:+.5f})")
 EOF
 done
