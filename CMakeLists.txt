@@ -54,11 +54,15 @@ endif()
 add_library(staircase_options INTERFACE)
 # -fno-math-errno -fno-trapping-math: sqrt never sets errno and a select may evaluate both sides, so
 # the branch-free contact loop vectorizes (we never read errno nor trap on floating-point exceptions).
-target_compile_options(staircase_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -fno-math-errno -fno-trapping-math)
+# -ffp-contract=off: no multiply-add is fused, so the kernels of every instruction-set level
+# (core/multiversion.hpp) give the same bits, as the baseline (which has no FMA) does.
+target_compile_options(staircase_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -fno-math-errno -fno-trapping-math
+                                                   -ffp-contract=off)
 # The internal invariants of core/assert.hpp: on in Debug and RelWithDebInfo (the sanitizer build), off in Release.
 target_compile_definitions(staircase_options INTERFACE $<$<CONFIG:Debug,RelWithDebInfo>:STAIRCASE_ASSERTIONS>)
 if(STAIRCASE_NATIVE)
   target_compile_options(staircase_options INTERFACE -march=native)
+  target_compile_definitions(staircase_options INTERFACE STAIRCASE_NATIVE_BUILD)
 endif()
 if(STAIRCASE_SANITIZE)
   target_compile_options(staircase_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

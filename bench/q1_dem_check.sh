@@ -14,7 +14,7 @@
 #   one increment hides in the coarse test (docs/theory.md 10.3.3): run to the last 1e-3 P at least
 #   WINDOW (0.001) below q1, its state saved, then continued from it (test.start_q_over_p) with
 #   dq = FINE_DQ (1e-5 P) at test.tolerance = FINE_TOL (1e-7) to WINDOW above q1; prints where its
-#   strain step first exceeds FINE_RATIO (20) times the median and where it is largest, and their
+#   strain step first exceeds FINE_RATIO (10) times the median and where it is largest, and their
 #   distances to q1 (a fine increment's compliance also steps up by a few times where the tangent
 #   softens, which the ratio 5 of the coarse test would count).
 set -euo pipefail
@@ -84,7 +84,7 @@ EOF
         --set test.start_q_over_p="$q_below" --set test.max_q_over_p="$q_above" --set test.dq_over_p="${FINE_DQ:-1e-5}" \
         --set test.tolerance="${FINE_TOL:-1e-7}" --set integration.threads="$threads" --set output.progress=off > /dev/null || true
   fi
-  /usr/bin/python3 - "$out/sic-fine-$tag" "$q1" "$q_below" "$q_above" "${FINE_RATIO:-20}" <<'EOF'
+  /usr/bin/python3 - "$out/sic-fine-$tag" "$q1" "$q_below" "$q_above" "${FINE_RATIO:-10}" <<'EOF'
 import csv, json, statistics, sys
 folder, q1, lo, hi, ratio = sys.argv[1], float(sys.argv[2]), sys.argv[3], sys.argv[4], float(sys.argv[5])
 fine = json.load(open(folder + "/summary.json"))

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "staircase/core/multiversion.hpp"
 #include "staircase/analysis/coordination.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/io/config.hpp"
@@ -67,6 +68,7 @@ int bench(const io::Config& config, const BenchArgs& args) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double n = static_cast<double>(s.particles.size());
   const auto coordination = analysis::coordination(s);
+  std::printf("kernels: %s\n", core::kernel_level());
   std::printf("particles: %zu\nsteps: %lld\nthreads: %d\ntime step: %.6g\n", s.particles.size(), args.steps,
               omp_get_max_threads(), s.time_step);
   std::printf("contacts per particle: %.4f\ncandidate pairs per particle: %.4f\nneighbour list builds: %lld\n",

@@ -8,6 +8,7 @@
 
 #include "staircase/dynamics/balanced_ranges.hpp"
 #include "staircase/contact/interaction.hpp"
+#include "staircase/core/multiversion.hpp"
 
 namespace staircase::dynamics {
 namespace {
@@ -18,6 +19,7 @@ struct PairScratch {
   std::array<std::vector<double>, D> force;                  // on j
   std::array<std::vector<double>, kRotationDofs<D>> moment;  // n x F_T
   std::vector<double> half_overlap;                          // levers are R - h/2 (centre to contact point)
+  std::vector<double> damping, friction;                     // energy dissipated by each pair in the step
   std::vector<std::array<double, 2>> block_dissipation;      // damping, friction per block of pairs
   BalancedRanges resolve_ranges;                              // blocks of pairs per thread
   BalancedRanges gather_ranges;                               // grains per thread
@@ -25,6 +27,8 @@ struct PairScratch {
     for (auto& a : force) a.resize(n);
     for (auto& a : moment) a.resize(n);
     half_overlap.resize(n);
+    damping.resize(n);
+    friction.resize(n);
   }
 };
 
@@ -74,6 +78,8 @@ struct PairArrays {
   double* stiffness;
   std::uint32_t* sliding;
   double* half_overlap;
+  double* damping;
+  double* friction;
 };
 
 template <int D>
@@ -97,7 +103,24 @@ PairArrays<D> pair_arrays(const geometry::Particles<D>& p, neighbor::PairList<D>
   a.stiffness = pairs.history.tangential_stiffness.data();
   a.sliding = pairs.history.sliding.data();
   a.half_overlap = out.half_overlap.data();
+  a.damping = out.damping.data();
+  a.friction = out.friction.data();
   return a;
+}
+
+// The sum of x[begin, end) in 8 interleaved partial sums added in a fixed order: the same bits at
+// every instruction-set level and vector width (a SIMD reduction adds in the order of its lanes),
+// vectorized all the same.
+[[gnu::always_inline]] inline double lane_sum(const double* x, std::size_t begin, std::size_t end) {
+  constexpr std::size_t kLanes = 8;
+  std::array<double, kLanes> partial{};
+  std::size_t c = begin;
+  for (; c + kLanes <= end; c += kLanes)
+    for (std::size_t k = 0; k < kLanes; ++k) partial[k] += x[c + k];
+  for (std::size_t k = 0; c < end; ++c, ++k) partial[k] += x[c];
+  double sum = 0.0;
+  for (double p : partial) sum += p;
+  return sum;
 }
 
 // The resolve pass: every candidate pair in [begin, end) in one branch-free loop over structure-of-
@@ -111,7 +134,7 @@ PairArrays<D> pair_arrays(const geometry::Particles<D>& p, neighbor::PairList<D>
 // rigid spin w would load the spring by K_T h |w| per unit time, which is of the order of F_T itself.
 // Returns the energy dissipated by damping and by friction during the step, summed over the pairs.
 template <int D, class Law, bool Periodic, bool Affine>
-std::array<double, 2> resolve_pairs(const Law law, const PairArrays<D> arr, const SmallMat<D> h, const SmallMat<D> grad,
+STAIRCASE_MULTIVERSION std::array<double, 2> resolve_pairs(const Law law, const PairArrays<D> arr, const SmallMat<D> h, const SmallMat<D> grad,
                                     const contact::ContactParameters common, const double dt, std::size_t begin,
                                     std::size_t end) {
   constexpr int R = kRotationDofs<D>;
@@ -130,11 +153,12 @@ std::array<double, 2> resolve_pairs(const Law law, const PairArrays<D> arr, cons
   double* stiffness = arr.stiffness;
   std::uint32_t* sliding = arr.sliding;
   double* half_overlap_out = arr.half_overlap;
-  double damping_sum = 0.0, friction_sum = 0.0;
+  double* damping_out = arr.damping;
+  double* friction_out = arr.friction;
   const double mu = common.friction_coefficient, zeta = common.damping_ratio;
   const bool clip = common.clip_attraction;
 
-#pragma omp simd reduction(+ : damping_sum, friction_sum)
+#pragma omp simd
   for (std::size_t c = begin; c < end; ++c) {
     const std::uint32_t i = pi[c], j = pj[c];
     KVec<D> l, vi, vj, ft;
@@ -189,10 +213,10 @@ std::array<double, 2> resolve_pairs(const Law law, const PairArrays<D> arr, cons
     stiffness[c] = touch ? k_t : 0.0;
     sliding[c] = (touch && res.sliding) ? 1 : 0;
     half_overlap_out[c] = half_overlap;
-    damping_sum += touch ? res.dissipated_damping : 0.0;
-    friction_sum += touch ? res.dissipated_friction : 0.0;
+    damping_out[c] = touch ? res.dissipated_damping : 0.0;
+    friction_out[c] = touch ? res.dissipated_friction : 0.0;
   }
-  return {damping_sum, friction_sum};
+  return {lane_sum(damping_out, begin, end), lane_sum(friction_out, begin, end)};
 }
 
 template <int D, class Law>
@@ -211,7 +235,7 @@ std::array<double, 2> resolve_pairs_dispatch(const Law& law, const KernelContext
 // cleared history where they still do not touch. Their scratch is left alone (only touching pairs'
 // is read). Returns how many touch now; touching_flag[c - begin] says which.
 template <int D, bool Periodic>
-std::size_t probe_pairs(const PairArrays<D> arr, const SmallMat<D> h, std::size_t begin, std::size_t end,
+STAIRCASE_MULTIVERSION std::size_t probe_pairs(const PairArrays<D> arr, const SmallMat<D> h, std::size_t begin, std::size_t end,
                         std::uint32_t* __restrict touching_flag) {
   const auto x = arr.x;
   const auto ft_store = arr.ft;
