@@ -134,9 +134,9 @@ PairArrays<D> pair_arrays(const geometry::Particles<D>& p, neighbor::PairList<D>
 // rigid spin w would load the spring by K_T h |w| per unit time, which is of the order of F_T itself.
 // Returns the energy dissipated by damping and by friction during the step, summed over the pairs.
 template <int D, class Law, bool Periodic, bool Affine>
-STAIRCASE_MULTIVERSION std::array<double, 2> resolve_pairs(const Law law, const PairArrays<D> arr, const SmallMat<D> h, const SmallMat<D> grad,
-                                    const contact::ContactParameters common, const double dt, std::size_t begin,
-                                    std::size_t end) {
+STAIRCASE_MULTIVERSION std::array<double, 2> resolve_pairs(const Law law, const PairArrays<D> arr, const SmallMat<D> h,
+                                                           const SmallMat<D> grad, const contact::ContactParameters common,
+                                                           const double dt, std::size_t begin, std::size_t end) {
   constexpr int R = kRotationDofs<D>;
   const auto x = arr.x, v = arr.v;
   const auto w = arr.w;

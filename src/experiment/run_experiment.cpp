@@ -284,9 +284,10 @@ TestEnd run_loading(RunContext<D>& run, state::System<D>& s, const std::optional
       const auto m = analysis::measure_state(sys, run.criterion);
       run.curve.add(sys, m, stage, history, run.state_columns.values(sys, m));
       run.curve.flush_if_stale();
-      run.progress.update(fmt::format("{} | {}", progress_text(sys, stage, m.equilibrium, run.criterion.tolerance, 0, 0, run.seconds()),
-                                      run.kind == TestKind::biaxial_sic ? fmt::format("q/P {:.4f}", shown)
-                                                                        : fmt::format("eps_1 {:.5f}", shown)));
+      const std::string shown_text =
+          run.kind == TestKind::biaxial_sic ? fmt::format("q/P {:.4f}", shown) : fmt::format("eps_1 {:.5f}", shown);
+      run.progress.update(fmt::format(
+          "{} | {}", progress_text(sys, stage, m.equilibrium, run.criterion.tolerance, 0, 0, run.seconds()), shown_text));
       run.snapshot_if_due(sys);
     };
     if (run.kind == TestKind::biaxial_sic) {
