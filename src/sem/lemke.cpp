@@ -20,6 +20,16 @@ constexpr double kSmallestPivotRatio = 1e-12;
 // A warm solution whose complementarity residual exceeds this is given up for the cold start.
 constexpr double kWarmResidual = 1e-9;
 
+// The z part of a basic solution: basic[i] is the variable of row i (w_0..w_{m-1}, z_0..z_{m-1},
+// then z0), values[i] its value; the non-basic ones are 0.
+Eigen::VectorXd z_part(const std::vector<int>& basic, const Eigen::VectorXd& values) {
+  const int n = static_cast<int>(basic.size());
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i)
+    if (basic[i] >= n && basic[i] < 2 * n) z[basic[i] - n] = std::max(0.0, values[i]);
+  return z;
+}
+
 // Variables of the tableau: w_0..w_{m-1}, z_0..z_{m-1}, then z0. The tableau is kept condensed:
 // the columns of the m + 1 non-basic variables only (a basic variable's column is a unit vector),
 // which halves the memory each pivot streams through. Its arithmetic is that of the full tableau,
@@ -134,12 +144,7 @@ class Tableau {
   }
 
   // The z part of the current basic solution.
-  Eigen::VectorXd z() const {
-    Eigen::VectorXd z = Eigen::VectorXd::Zero(n_);
-    for (int i = 0; i < n_; ++i)
-      if (basic_[i] >= n_ && basic_[i] < 2 * n_) z[basic_[i] - n_] = std::max(0.0, rhs_[i]);
-    return z;
-  }
+  Eigen::VectorXd z() const { return z_part(basic_, rhs_); }
 
  private:
   int n_;
@@ -262,12 +267,7 @@ class WarmPath {
     return left;
   }
 
-  Eigen::VectorXd basic_z() const {
-    Eigen::VectorXd z = Eigen::VectorXd::Zero(n_);
-    for (int i = 0; i < n_; ++i)
-      if (basic_[i] >= n_ && basic_[i] < 2 * n_) z[basic_[i] - n_] = std::max(0.0, x_[i]);
-    return z;
-  }
+  Eigen::VectorXd basic_z() const { return z_part(basic_, x_); }
 
   const Eigen::MatrixXd& m_;
   int n_;
