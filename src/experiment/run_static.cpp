@@ -74,11 +74,9 @@ sem::SemDef sem_definition(const io::Config& c, double pressure, const std::vect
   return def;
 }
 
+// The rules of kinds, dimensions and boundaries of the static tests.
 template <int D>
-int run_dimension(const io::Config& c, const std::filesystem::path& out) {
-  const auto start = Clock::now();
-  const TestKind kind = test_kind(c);
-  state::System<D> s = io::build_system<D>(c);
+void check_static_start(const io::Config& c, TestKind kind, const state::System<D>& s) {
   if (kind == TestKind::sem && (D != 2 || !s.cell.all_walled()))
     throw core::InputError("test.kind = \"sem\" follows the biaxial path of a 2D sample with walls "
                          "(sample.dim = 2, sample.boundary = \"walls\")");
@@ -88,6 +86,149 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   if (kind == TestKind::yield && D == 3 && c.integer("test.pyramid_faces") < 3)
     throw core::InputError(fmt::format("test.pyramid_faces = {}: the pyramid inscribed in the Coulomb cone needs at least 3 faces",
                                      c.integer("test.pyramid_faces")));
+}
+
+// How a static test ended; its results go to the summary's extra keys.
+struct StaticEnd {
+  bool complete = true;
+  std::string reason;
+};
+
+template <int D>
+StaticEnd run_moduli(state::System<D>& s, nlohmann::json& extra) {
+  const auto t0 = Clock::now();
+  StaticEnd end{true, "moduli computed"};
+  try {
+    const nlohmann::json moduli = moduli_json(sem::elastic_moduli<D>(s));
+    for (const auto& [key, value] : moduli.items()) extra[key] = value;
+  } catch (const std::runtime_error& e) {
+    end = {false, e.what()};
+  }
+  extra["moduli_seconds"] = seconds_since(t0);
+  return end;
+}
+
+template <int D>
+StaticEnd run_yield(const io::Config& c, state::System<D>& s, double pressure, const std::filesystem::path& out,
+                    nlohmann::json& extra) {
+  limit::LimitDef def;
+  def.pressure = pressure;
+  def.pyramid_faces = static_cast<int>(c.integer("test.pyramid_faces"));
+  const auto result = limit::limit_analysis<D>(s, def);
+  const nlohmann::json limit = limit_summary(result, pressure);
+  for (const auto& [key, value] : limit.items()) extra[key] = value;
+  write_limit_forces(out / "limit_forces.csv", result);
+  if (c.boolean("test.limit_check")) {
+    // The dual (kinematic) LP on the same network: its optimum must equal q_u.
+    const auto kinematic = limit::kinematic_limit_analysis<D>(s, result.network, def);
+    const nlohmann::json check = kinematic_limit_summary(result, kinematic, pressure);
+    for (const auto& [key, value] : check.items()) extra[key] = value;
+    write_limit_mechanism(out / "limit_mechanism.csv", result, kinematic);
+  }
+  if constexpr (D == 3) {
+    // The circumscribed pyramid contains the cone: with the inscribed one it brackets q_u of the cone.
+    def.circumscribed = true;
+    const auto upper = limit::limit_analysis<D>(s, def);
+    extra["pyramid_faces"] = def.pyramid_faces;
+    extra["qu_over_p_upper"] =
+        upper.status == limit::LimitStatus::optimal ? nlohmann::json(upper.q_u / pressure) : nlohmann::json(nullptr);
+    extra["limit_seconds_upper"] = upper.seconds;
+  }
+  const bool optimal = result.status == limit::LimitStatus::optimal;
+  return {optimal, optimal ? "limit load computed" : "limit analysis: " + result.reason};
+}
+
+// The counters and the energy ledger of a SEM path, under their summary keys (docs/formats.md).
+void add_sem_outcome(const sem::SemOutcome& outcome, double pressure, state::System<2>& s, nlohmann::json& extra) {
+  extra["q1_over_p"] = outcome.q1 / pressure;
+  extra["q1_reached"] = !outcome.reached_max_q;
+  extra["q1_reason"] = outcome.reason;
+  extra["events"] = outcome.events;
+  extra["sliding_contacts"] = outcome.sliding;
+  extra["open_contacts"] = outcome.open;
+  extra["factorizations"] = outcome.factorizations;
+  extra["refactorizations"] = outcome.refactorizations;
+  extra["reused_factorizations"] = outcome.reused_factorizations;
+  extra["status_flips"] = outcome.status_flips;
+  extra["status_enumerations"] = outcome.status_enumerations;
+  extra["ambiguous_statuses"] = outcome.ambiguous_statuses;
+  extra["status_lcp_solves"] = outcome.lcp_solves;
+  extra["status_lcp_warm_solves"] = outcome.lcp_warm_solves;
+  extra["weak_grains_released"] = outcome.weak_grains_released;
+  extra["low_rank_updates"] = outcome.low_rank_updates;
+  extra["rebased_updates"] = outcome.rebased_updates;
+  extra["sem_solves"] = outcome.solves;
+  extra["sem_corrections"] = outcome.corrections;
+  extra["status_iterations"] = outcome.status_iterations;
+  extra["sem_factor_seconds"] = outcome.factor_seconds;
+  extra["sem_solve_seconds"] = outcome.solve_seconds;
+  // The ledger of the path in the DEM's places (summary "energy", reset at the start of the test).
+  s.energy.boundary_work = outcome.energy.boundary_work;
+  s.energy.friction_dissipation = outcome.energy.friction_dissipation;
+  extra["elastic_energy"] = outcome.energy.elastic_energy;
+  extra["energy_residual"] = outcome.energy.residual;
+  extra["energy_released"] = outcome.energy.released;
+  nlohmann::json history = nlohmann::json::array();
+  for (std::size_t k = 0; k < outcome.stiffness_history.size(); ++k)
+    history.push_back({{"q_over_p", outcome.q_history[k] / pressure}, {"min_eigenvalue", outcome.stiffness_history[k]}});
+  extra["min_eigenvalue_history"] = history;
+}
+
+StaticEnd run_sem(const io::Config& c, state::System<2>& s, const sem::SemDef& def,
+                  const dynamics::EquilibriumCriterion& criterion, const std::filesystem::path& out, nlohmann::json& extra) {
+  const double pressure = def.pressure;
+  ProgressLine progress(c.text("output.progress"));
+  StateColumns<2> state_columns(c.boolean("output.indeterminacy"), false);  // theory 13
+  state_columns.start(s);
+  // The energy ledger of the path (theory 13.5; no viscous dissipation in statics): the DEM's names.
+  std::vector<std::string> columns = {"events", "sliding_contacts", "open_contacts", "min_eigenvalue",
+                                      "second_order_work", "out_of_balance", "boundary_work",
+                                      "friction_dissipation", "energy_residual"};
+  for (const auto& name : state_columns.names()) columns.push_back(name);
+  CurveTable<2> curve(out / "curve.csv", pressure, columns);
+  const auto t0 = Clock::now();
+  double sem_only = 0.0;  // wall time without the measurements of the recorded states
+  auto last = Clock::now();
+  // The DEM's view of the path's states: a grain out of balance there (beyond test.tolerance) carries
+  // a contact the network lacks, as a rattler that the network's motion pinches.
+  nlohmann::json first_unbalanced = nullptr;
+  const auto outcome = sem::follow_path(s, def, [&](state::System<2>& sys, const sem::SemPoint& point) {
+    sem_only += seconds_since(last);
+    auto m = analysis::measure_state(sys, criterion);
+    if (first_unbalanced.is_null() && m.equilibrium.max_force > criterion.tolerance) first_unbalanced = point.q / pressure;
+    // The springs of the network, F_el(h - h_p), which the energy balance uses: the DEM's view
+    // ignores the dilation h_p of associated sliding and, near q1, counts the overlaps of grains
+    // that the path lets interpenetrate without a contact (theory 13.5).
+    m.elastic_energy = point.energy.elastic_energy;
+    std::vector<double> values = {static_cast<double>(point.events), static_cast<double>(point.sliding),
+                                  static_cast<double>(point.open), point.path_stiffness, point.second_order_work,
+                                  point.residual, point.energy.boundary_work, point.energy.friction_dissipation,
+                                  point.energy.residual};
+    for (double v : state_columns.values(sys, m)) values.push_back(v);
+    curve.add(sys, m, point.unloading ? "unloading" : "loading", {}, values);
+    curve.flush_if_stale();
+    progress.update(fmt::format("sem | q/P {:.4f} | events {} | sliding {} | open {}", point.q / pressure,
+                                point.events, point.sliding, point.open));
+    last = Clock::now();
+  });
+  sem_only += seconds_since(last);
+  progress.finish();
+  curve.flush();
+  extra["sem_seconds"] = sem_only;
+  extra["sem_wall_seconds"] = seconds_since(t0);
+  extra["dem_unbalanced_q_over_p"] = first_unbalanced;
+  add_sem_outcome(outcome, pressure, s, extra);
+  extra["sliding_rule"] = c.text("test.sliding_rule");
+  return {outcome.reached_max_q || outcome.reason.find("budget") == std::string::npos,
+          outcome.reached_max_q ? outcome.reason : "q1: " + outcome.reason};
+}
+
+template <int D>
+int run_dimension(const io::Config& c, const std::filesystem::path& out) {
+  const auto start = Clock::now();
+  const TestKind kind = test_kind(c);
+  state::System<D> s = io::build_system<D>(c);
+  check_static_start<D>(c, kind, s);
   const bool prepare_first = c.text("sample.from").empty();
   std::optional<prep::ProtocolDef> protocol;
   if (prepare_first) protocol = protocol_from<D>(c, s);
@@ -100,135 +241,24 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   criterion.tolerance = c.real("test.tolerance");
   criterion.reference_pressure = pressure;
   nlohmann::json extra = nlohmann::json::object();
-  bool complete = true;
-  std::string reason;
+  StaticEnd end;
   if (protocol) {
     const PreparationRecord prepared = prepare_for_test<D>(c, s, *protocol, out);
     extra["preparation"] = prepared.summary;
-    if (!prepared.converged) {
-      complete = false;
-      reason = prepared.reason;
-    }
+    if (!prepared.converged) end = {false, prepared.reason};
   }
   s.cell.h_start = s.cell.h;
   s.energy = {};
   dynamics::prepare(s);
 
-  if (complete && kind == TestKind::moduli) {
-    const auto t0 = Clock::now();
-    try {
-      const nlohmann::json moduli = moduli_json(sem::elastic_moduli<D>(s));
-      for (const auto& [key, value] : moduli.items()) extra[key] = value;
-    } catch (const std::runtime_error& e) {
-      complete = false;
-      reason = e.what();
-    }
-    extra["moduli_seconds"] = seconds_since(t0);
-    if (complete) reason = "moduli computed";
-  } else if (complete && kind == TestKind::yield) {
-    limit::LimitDef def;
-    def.pressure = pressure;
-    def.pyramid_faces = static_cast<int>(c.integer("test.pyramid_faces"));
-    const auto result = limit::limit_analysis<D>(s, def);
-    const nlohmann::json limit = limit_summary(result, pressure);
-    for (const auto& [key, value] : limit.items()) extra[key] = value;
-    write_limit_forces(out / "limit_forces.csv", result);
-    if (c.boolean("test.limit_check")) {
-      // The dual (kinematic) LP on the same network: its optimum must equal q_u.
-      const auto kinematic = limit::kinematic_limit_analysis<D>(s, result.network, def);
-      const nlohmann::json check = kinematic_limit_summary(result, kinematic, pressure);
-      for (const auto& [key, value] : check.items()) extra[key] = value;
-      write_limit_mechanism(out / "limit_mechanism.csv", result, kinematic);
-    }
-    if constexpr (D == 3) {
-      // The circumscribed pyramid contains the cone: with the inscribed one it brackets q_u of the cone.
-      def.circumscribed = true;
-      const auto upper = limit::limit_analysis<D>(s, def);
-      extra["pyramid_faces"] = def.pyramid_faces;
-      extra["qu_over_p_upper"] =
-          upper.status == limit::LimitStatus::optimal ? nlohmann::json(upper.q_u / pressure) : nlohmann::json(nullptr);
-      extra["limit_seconds_upper"] = upper.seconds;
-    }
-    complete = result.status == limit::LimitStatus::optimal;
-    reason = complete ? "limit load computed" : "limit analysis: " + result.reason;
-  } else if (complete && kind == TestKind::sem) {
-    if constexpr (D == 2) {
-      ProgressLine progress(c.text("output.progress"));
-      StateColumns<2> state_columns(c.boolean("output.indeterminacy"), false);  // theory 13
-      state_columns.start(s);
-      // The energy ledger of the path (theory 13.5; no viscous dissipation in statics): the DEM's names.
-      std::vector<std::string> columns = {"events", "sliding_contacts", "open_contacts", "min_eigenvalue",
-                                          "second_order_work", "out_of_balance", "boundary_work",
-                                          "friction_dissipation", "energy_residual"};
-      for (const auto& name : state_columns.names()) columns.push_back(name);
-      CurveTable<2> curve(out / "curve.csv", pressure, columns);
-      const sem::SemDef def = sem_definition(c, pressure, unload_at);
-      const auto t0 = Clock::now();
-      double sem_only = 0.0;  // wall time without the measurements of the recorded states
-      auto last = Clock::now();
-      // The DEM's view of the path's states: a grain out of balance there (beyond test.tolerance) carries
-      // a contact the network lacks, as a rattler that the network's motion pinches.
-      nlohmann::json first_unbalanced = nullptr;
-      const auto outcome = sem::follow_path(s, def, [&](state::System<2>& sys, const sem::SemPoint& point) {
-        sem_only += seconds_since(last);
-        auto m = analysis::measure_state(sys, criterion);
-        if (first_unbalanced.is_null() && m.equilibrium.max_force > criterion.tolerance) first_unbalanced = point.q / pressure;
-        // The springs of the network, F_el(h - h_p), which the energy balance uses: the DEM's view
-        // ignores the dilation h_p of associated sliding and, near q1, counts the overlaps of grains
-        // that the path lets interpenetrate without a contact (theory 13.5).
-        m.elastic_energy = point.energy.elastic_energy;
-        std::vector<double> values = {static_cast<double>(point.events), static_cast<double>(point.sliding),
-                                      static_cast<double>(point.open), point.path_stiffness, point.second_order_work,
-                                      point.residual, point.energy.boundary_work, point.energy.friction_dissipation,
-                                      point.energy.residual};
-        for (double v : state_columns.values(sys, m)) values.push_back(v);
-        curve.add(sys, m, point.unloading ? "unloading" : "loading", {}, values);
-        curve.flush_if_stale();
-        progress.update(fmt::format("sem | q/P {:.4f} | events {} | sliding {} | open {}", point.q / pressure,
-                                    point.events, point.sliding, point.open));
-        last = Clock::now();
-      });
-      sem_only += seconds_since(last);
-      progress.finish();
-      curve.flush();
-      extra["sem_seconds"] = sem_only;
-      extra["sem_wall_seconds"] = seconds_since(t0);
-      extra["q1_over_p"] = outcome.q1 / pressure;
-      extra["q1_reached"] = !outcome.reached_max_q;
-      extra["q1_reason"] = outcome.reason;
-      extra["dem_unbalanced_q_over_p"] = first_unbalanced;
-      extra["events"] = outcome.events;
-      extra["sliding_contacts"] = outcome.sliding;
-      extra["open_contacts"] = outcome.open;
-      extra["factorizations"] = outcome.factorizations;
-      extra["refactorizations"] = outcome.refactorizations;
-      extra["reused_factorizations"] = outcome.reused_factorizations;
-      extra["status_flips"] = outcome.status_flips;
-      extra["status_enumerations"] = outcome.status_enumerations;
-      extra["ambiguous_statuses"] = outcome.ambiguous_statuses;
-      extra["status_lcp_solves"] = outcome.lcp_solves;
-      extra["status_lcp_warm_solves"] = outcome.lcp_warm_solves;
-      extra["weak_grains_released"] = outcome.weak_grains_released;
-      extra["low_rank_updates"] = outcome.low_rank_updates;
-      extra["rebased_updates"] = outcome.rebased_updates;
-      extra["sem_solves"] = outcome.solves;
-      extra["sem_corrections"] = outcome.corrections;
-      extra["status_iterations"] = outcome.status_iterations;
-      extra["sem_factor_seconds"] = outcome.factor_seconds;
-      extra["sem_solve_seconds"] = outcome.solve_seconds;
-      extra["sliding_rule"] = c.text("test.sliding_rule");
-      // The ledger of the path in the DEM's places (summary "energy", reset at the start of the test).
-      s.energy.boundary_work = outcome.energy.boundary_work;
-      s.energy.friction_dissipation = outcome.energy.friction_dissipation;
-      extra["elastic_energy"] = outcome.energy.elastic_energy;
-      extra["energy_residual"] = outcome.energy.residual;
-      extra["energy_released"] = outcome.energy.released;
-      nlohmann::json history = nlohmann::json::array();
-      for (std::size_t k = 0; k < outcome.stiffness_history.size(); ++k)
-        history.push_back({{"q_over_p", outcome.q_history[k] / pressure}, {"min_eigenvalue", outcome.stiffness_history[k]}});
-      extra["min_eigenvalue_history"] = history;
-      complete = outcome.reached_max_q || outcome.reason.find("budget") == std::string::npos;
-      reason = outcome.reached_max_q ? outcome.reason : "q1: " + outcome.reason;
+  if (end.complete) {
+    switch (kind) {
+      case TestKind::moduli: end = run_moduli<D>(s, extra); break;
+      case TestKind::yield: end = run_yield<D>(c, s, pressure, out, extra); break;
+      case TestKind::sem:
+        if constexpr (D == 2) end = run_sem(c, s, sem_definition(c, pressure, unload_at), criterion, out, extra);
+        break;
+      default: break;  // the dynamic tests: run_experiment
     }
   }
 
@@ -238,11 +268,11 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   summary["test"] = std::string(to_string(kind));
   if (c.boolean("output.indeterminacy")) add_indeterminacy(summary, s);
   for (const auto& [key, value] : extra.items()) summary[key] = value;
-  summary["complete"] = complete;
-  if (!reason.empty()) summary["reason"] = reason;
+  summary["complete"] = end.complete;
+  if (!end.reason.empty()) summary["reason"] = end.reason;
   summary["wall_seconds"] = seconds_since(start);
   io::write_json_file(out / "summary.json", summary);
-  return complete ? 0 : kRunIncomplete;
+  return end.complete ? 0 : kRunIncomplete;
 }
 
 }  // namespace
