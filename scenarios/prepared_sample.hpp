@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "staircase/experiment/protocol_config.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/io/config.hpp"
-#include "staircase/io/system_builder.hpp"
 #include "staircase/prep/protocol.hpp"
 
 namespace staircase::scenarios {
@@ -16,7 +16,7 @@ namespace staircase::scenarios {
 template <int D>
 state::System<D> prepared_sample(const std::vector<std::string>& settings) {
   const auto config = io::Config::parse("", "test", settings);
-  auto s = io::build_system<D>(config);
+  auto s = experiment::build_system<D>(config);
   const auto outcome = prep::run_protocol<D>(s, experiment::protocol_from<D>(config, s));
   if (!outcome.converged) throw std::runtime_error("preparation failed: " + outcome.reason);
   s.cell.h_start = s.cell.h;

@@ -12,8 +12,8 @@
 #include "staircase/analysis/coordination.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/io/config.hpp"
-#include "staircase/io/sample_loader.hpp"
-#include "staircase/io/system_builder.hpp"
+#include "staircase/experiment/sample_loader.hpp"
+#include "staircase/experiment/system_builder.hpp"
 
 namespace staircase::cli {
 namespace {
@@ -56,7 +56,7 @@ std::size_t state_bytes(const state::System<D>& s) {
 
 template <int D>
 int bench(const io::Config& config, const BenchArgs& args) {
-  state::System<D> s = io::build_system<D>(config);
+  state::System<D> s = experiment::build_system<D>(config);
   if (args.time_step > 0.0) s.time_step = args.time_step;
   for (int k = 0; k < D; ++k) {
     s.cell.driver[k].control = geometry::AxisControl::strain_rate;
@@ -88,7 +88,7 @@ int bench_dem_command(const BenchArgs& args) {
   sets.insert(sets.begin(), "sample.from=" + args.sample);
   bool dim_given = false;
   for (const auto& s : args.sets) dim_given |= s.rfind("sample.dim=", 0) == 0;
-  if (!dim_given) sets.insert(sets.begin(), "sample.dim=" + std::to_string(io::detect_sample_dimension(args.sample)));
+  if (!dim_given) sets.insert(sets.begin(), "sample.dim=" + std::to_string(experiment::detect_sample_dimension(args.sample)));
   const io::Config config = io::Config::parse("", "<bench>", sets);
   if (args.threads == 0 && config.integer("integration.threads") > 0)
     omp_set_num_threads(static_cast<int>(config.integer("integration.threads")));

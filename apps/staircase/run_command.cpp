@@ -3,8 +3,8 @@
 
 #include "commands.hpp"
 #include "staircase/experiment/run_experiment.hpp"
+#include "staircase/experiment/sample_loader.hpp"
 #include "staircase/io/config.hpp"
-#include "staircase/io/sample_loader.hpp"
 
 namespace staircase::cli {
 
@@ -25,7 +25,7 @@ int run_command(const RunArgs& args) {
       }
     }
     // The file decides the dimension unless the experiment says it (and with it the defaults).
-    if (!config.is_set("sample.dim")) resolved.push_back("sample.dim=" + std::to_string(io::detect_sample_dimension(from)));
+    if (!config.is_set("sample.dim")) resolved.push_back("sample.dim=" + std::to_string(experiment::detect_sample_dimension(from)));
     if (!resolved.empty()) config = config.with_overrides(resolved);
   }
   const std::string out = !args.resume.empty() && !args.out_given ? args.resume : args.out;

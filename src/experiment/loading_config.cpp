@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "staircase/io/system_builder.hpp"
+#include "staircase/experiment/system_builder.hpp"
 
 namespace staircase::experiment {
 namespace {
@@ -10,7 +10,7 @@ namespace {
 // sqrt(P / m) in 2D, sqrt(a P / m) in 3D: the strain rate of inertial number 1.
 template <int D>
 double unit_inertial_rate(const state::System<D>& s, double pressure) {
-  const double m = io::mean_grain_mass(s), a = io::largest_diameter(s);
+  const double m = experiment::mean_grain_mass(s), a = experiment::largest_diameter(s);
   return D == 2 ? std::sqrt(pressure / m) : std::sqrt(a * pressure / m);
 }
 

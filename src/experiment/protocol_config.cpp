@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 
 #include "staircase/core/errors.hpp"
-#include "staircase/io/system_builder.hpp"
+#include "staircase/experiment/system_builder.hpp"
 
 namespace staircase::experiment {
 
@@ -25,8 +25,8 @@ prep::ProtocolDef protocol_from(const io::Config& c, const state::System<D>& s) 
     throw core::InputError(fmt::format("test.pressure_ratio = {} must be greater than 1", def.pressure_ratio));
   def.dilation = c.real("sample.dilation");
   if (!(def.dilation < 0.5)) throw core::InputError(fmt::format("sample.dilation = {} must be below 0.5", def.dilation));
-  const double m = io::mean_grain_mass(s);
-  const double a = io::largest_diameter(s);
+  const double m = experiment::mean_grain_mass(s);
+  const double a = experiment::largest_diameter(s);
   const double density = s.particles.mass[0] / geometry::Particles<D>::grain_volume(s.particles.radius[0]);
   def.agitation_speed = c.real("sample.agitation_speed") * std::sqrt(low / density);
   def.agitation_duration = c.real("sample.agitation_time") * a / def.agitation_speed;

@@ -38,7 +38,7 @@
 #include "staircase/io/json_summary.hpp"
 #include "staircase/io/lammps_data.hpp"
 #include "staircase/io/sample_file.hpp"
-#include "staircase/io/system_builder.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/io/vtk_writer.hpp"
 
 namespace staircase::experiment {
@@ -317,7 +317,7 @@ TestEnd run_loading(RunContext<D>& run, state::System<D>& s, const std::optional
         src_resume.unloading = resume->runner.at("unloading").get<bool>();
         src_resume.reverse_at = parse_exact_double(resume->runner.at("reverse_at"), "runner.reverse_at");
       } else {
-        io::set_boundary_inertia(s, c.real("test.boundary_mass_factor"), c.real("test.boundary_damping_ratio"), run.pressure);
+        experiment::set_boundary_inertia(s, c.real("test.boundary_mass_factor"), c.real("test.boundary_damping_ratio"), run.pressure);
       }
       const auto outcome = loading::run_src_test<D>(
           s, def,
@@ -373,7 +373,7 @@ int run_dimension(const io::Config& c, TestKind kind, const std::filesystem::pat
   const auto start = Clock::now() - std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>(resume ? resume->wall_seconds : 0.0));
   // Bad input (a sample that cannot be built or is inconsistent) is rejected before anything is written.
-  state::System<D> s = io::build_system<D>(c);
+  state::System<D> s = experiment::build_system<D>(c);
   std::optional<prep::ProtocolDef> protocol;
   if (is_preparation_test(kind) || (is_loading_test(kind) && c.text("sample.from").empty())) protocol = protocol_from<D>(c, s);
   const std::vector<double> unload_at = unload_points(c);

@@ -21,7 +21,7 @@
 #include "staircase/core/errors.hpp"
 #include "staircase/io/json_summary.hpp"
 #include "staircase/io/sample_file.hpp"
-#include "staircase/io/system_builder.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/sem/elastic_moduli.hpp"
 #include "staircase/limit/kinematic_limit_analysis.hpp"
 #include "staircase/limit/limit_analysis.hpp"
@@ -227,7 +227,7 @@ template <int D>
 int run_dimension(const io::Config& c, const std::filesystem::path& out) {
   const auto start = Clock::now();
   const TestKind kind = test_kind(c);
-  state::System<D> s = io::build_system<D>(c);
+  state::System<D> s = experiment::build_system<D>(c);
   check_static_start<D>(c, kind, s);
   const bool prepare_first = c.text("sample.from").empty();
   std::optional<prep::ProtocolDef> protocol;

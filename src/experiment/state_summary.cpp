@@ -6,7 +6,7 @@
 
 #include "staircase/analysis/bulk_measures.hpp"
 #include "staircase/dynamics/forces.hpp"
-#include "staircase/io/system_builder.hpp"
+#include "staircase/experiment/system_builder.hpp"
 
 namespace staircase::experiment {
 
@@ -28,7 +28,7 @@ nlohmann::json vector_json(const Vec<D>& v) {
 template <int D>
 nlohmann::json summary_of(state::System<D>& s, const analysis::StateMeasures<D>& m, const io::Config& c,
                           double pressure) {
-  const double a = io::largest_diameter(s);
+  const double a = experiment::largest_diameter(s);
   nlohmann::json j;
   j["dim"] = D;
   j["n"] = s.particles.size();

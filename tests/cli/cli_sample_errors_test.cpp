@@ -6,9 +6,9 @@
 #include <limits>
 
 #include "cli_harness.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/io/config.hpp"
 #include "staircase/io/sample_file.hpp"
-#include "staircase/io/system_builder.hpp"
 
 namespace staircase::cli::testing {
 namespace {
@@ -52,7 +52,7 @@ class CliSampleErrors : public CliTest {
   // A small valid 2D walled sample (the generated gas), to be damaged by the test.
   static state::System<2> walled_sample() {
     const io::Config c = io::Config::parse("", "<test>", {"sample.dim=2", "sample.n=20", "sample.boundary=\"walls\""});
-    return io::build_system<2>(c);
+    return experiment::build_system<2>(c);
   }
 };
 

@@ -2,13 +2,13 @@
 // for, with diameters in [ratio a, a], inside the cell. Exit 0 when it holds.
 #include <cstdio>
 
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/io/config.hpp"
-#include "staircase/io/system_builder.hpp"
 
 int main() {
   using namespace staircase;
   const auto config = io::Config::parse("", "consumer", {"sample.n=50", "sample.seed=3"});
-  const auto s = io::build_system<2>(config);
+  const auto s = experiment::build_system<2>(config);
   if (s.particles.size() != 50) return 1;
   for (std::size_t g = 0; g < s.particles.size(); ++g) {
     const double d = 2.0 * s.particles.radius[g];

@@ -18,8 +18,8 @@
 
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/io/config.hpp"
-#include "staircase/io/system_builder.hpp"
 #include "staircase/limit/indeterminacy.hpp"
 
 namespace staircase {
@@ -29,7 +29,7 @@ TEST(Indeterminacy3dTiming, Orderings) {
   const std::string source = STAIRCASE_SOURCE_DIR;
   const auto config = io::Config::from_file(source + "/examples/measure.toml",
                                             {"sample.from=" + source + "/bench/data/pack3d_N4000.data"});
-  auto s = io::build_system<3>(config);
+  auto s = experiment::build_system<3>(config);
   dynamics::prepare(s);
   const auto net = sem::build_network(s);
   auto h = limit::equilibrium_matrix(s, net);

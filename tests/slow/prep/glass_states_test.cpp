@@ -8,8 +8,8 @@
 
 #include "staircase/analysis/coordination.hpp"
 #include "staircase/experiment/protocol_config.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/io/config.hpp"
-#include "staircase/io/system_builder.hpp"
 #include "staircase/prep/protocol.hpp"
 
 namespace staircase {
@@ -24,7 +24,7 @@ struct GlassState {
 GlassState prepare_state(const std::string& state) {
   const auto config = io::Config::from_file(std::string(STAIRCASE_SOURCE_DIR) + "/examples/prepare-3d-" + state + ".toml",
                                             {"sample.n=1000", "sample.seed=5"});
-  auto s = io::build_system<3>(config);
+  auto s = experiment::build_system<3>(config);
   const auto def = experiment::protocol_from<3>(config, s);
   const auto outcome = prep::run_protocol<3>(s, def);
   EXPECT_TRUE(outcome.converged) << state << ": " << outcome.reason;

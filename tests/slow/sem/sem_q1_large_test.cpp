@@ -13,8 +13,8 @@
 
 #include "staircase/analysis/stair_detection.hpp"
 #include "staircase/experiment/protocol_config.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/io/config.hpp"
-#include "staircase/io/system_builder.hpp"
 #include "staircase/loading/biaxial_sic.hpp"
 #include "staircase/prep/protocol.hpp"
 #include "staircase/sem/path_following.hpp"
@@ -24,7 +24,7 @@ namespace {
 
 TEST(SemQ1Large, EndsWhereSicDemMeetsItsFirstStairOn3025Disks) {
   const auto config = io::Config::parse("", "test", {"sample.n=3025", "sample.seed=21", "sample.pressure_control=cell_steps"});
-  auto sample = io::build_system<2>(config);
+  auto sample = experiment::build_system<2>(config);
   const auto prepared = prep::run_protocol<2>(sample, experiment::protocol_from<2>(config, sample));
   ASSERT_TRUE(prepared.converged) << prepared.reason;
   sample.cell.h_start = sample.cell.h;

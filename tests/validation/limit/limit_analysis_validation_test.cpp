@@ -11,7 +11,7 @@
 #include "prepared_sample.hpp"
 #include "staircase/experiment/protocol_config.hpp"
 #include "staircase/io/config.hpp"
-#include "staircase/io/system_builder.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/prep/protocol.hpp"
 #include "staircase/limit/limit_analysis.hpp"
 #include "staircase/sem/path_following.hpp"

@@ -12,8 +12,8 @@
 #include "prepared_sample.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/experiment/protocol_config.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/io/config.hpp"
-#include "staircase/io/system_builder.hpp"
 #include "staircase/loading/biaxial_sic.hpp"
 #include "staircase/loading/triaxial_src.hpp"
 #include "staircase/prep/protocol.hpp"
@@ -130,7 +130,7 @@ std::vector<Row> src_rows(state::System<2> s, bool ncc, double max_strain, doubl
     dynamics::prepare(s);
     s.neighbors.freeze(s.pairs, s.wall_contacts);
   }
-  io::set_boundary_inertia(s, 0.01, 0.1, 1.0);
+  experiment::set_boundary_inertia(s, 0.01, 0.1, 1.0);
   loading::SrcDef def;
   def.pressure = 1.0;
   def.strain_rate = rate;

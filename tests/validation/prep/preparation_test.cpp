@@ -13,9 +13,9 @@
 #include "staircase/dynamics/equilibrium.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/experiment/protocol_config.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/io/config.hpp"
 #include "staircase/io/sample_file.hpp"
-#include "staircase/io/system_builder.hpp"
 #include "staircase/prep/protocol.hpp"
 
 namespace staircase {
@@ -29,7 +29,7 @@ struct Prepared {
 
 Prepared prepare_disks(std::vector<std::string> overrides) {
   const auto config = io::Config::parse("", "test", overrides);
-  Prepared p{io::build_system<2>(config), {}, {}};
+  Prepared p{experiment::build_system<2>(config), {}, {}};
   p.def = experiment::protocol_from<2>(config, p.system);
   p.outcome = prep::run_protocol<2>(p.system, p.def);
   return p;
@@ -42,7 +42,7 @@ struct PreparedBeads {
 
 PreparedBeads prepare_beads(const std::string& example, std::vector<std::string> overrides) {
   const auto config = io::Config::from_file(std::string(STAIRCASE_SOURCE_DIR) + "/examples/" + example, overrides);
-  PreparedBeads p{io::build_system<3>(config), {}};
+  PreparedBeads p{experiment::build_system<3>(config), {}};
   p.outcome = prep::run_protocol<3>(p.system, experiment::protocol_from<3>(config, p.system));
   return p;
 }

@@ -14,8 +14,8 @@
 
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/experiment/protocol_config.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/io/config.hpp"
-#include "staircase/io/system_builder.hpp"
 #include "staircase/prep/protocol.hpp"
 #include "staircase/sem/path_following.hpp"
 
@@ -26,7 +26,7 @@ namespace {
 const state::System<2>& sample() {
   static const state::System<2> s = [] {
     const auto config = io::Config::parse("", "test", {"sample.n=100", "contact.kappa=1e5", "sample.seed=3"});
-    auto system = io::build_system<2>(config);
+    auto system = experiment::build_system<2>(config);
     const auto outcome = prep::run_protocol<2>(system, experiment::protocol_from<2>(config, system));
     if (!outcome.converged) throw std::runtime_error("preparation failed: " + outcome.reason);
     system.cell.h_start = system.cell.h;

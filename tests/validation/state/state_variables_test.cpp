@@ -12,7 +12,7 @@
 #include "staircase/experiment/protocol_config.hpp"
 #include "staircase/experiment/state_columns.hpp"
 #include "staircase/io/config.hpp"
-#include "staircase/io/system_builder.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/loading/biaxial_sic.hpp"
 #include "staircase/prep/protocol.hpp"
 #include "staircase/limit/indeterminacy.hpp"

@@ -1,15 +1,15 @@
-#include "staircase/io/sample_loader.hpp"
+#include "staircase/experiment/sample_loader.hpp"
 
 #include <random>
 
 #include <fmt/format.h>
 
 #include "staircase/core/errors.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/io/lammps_data.hpp"
 #include "staircase/io/sample_file.hpp"
-#include "staircase/io/system_builder.hpp"
 
-namespace staircase::io {
+namespace staircase::experiment {
 namespace {
 
 bool is_sample_file(const std::string& path) {
@@ -19,14 +19,14 @@ bool is_sample_file(const std::string& path) {
 }  // namespace
 
 int detect_sample_dimension(const std::string& path) {
-  if (is_sample_file(path)) return sample_dimension(path);
-  const LammpsData data = read_lammps_data(path);
+  if (is_sample_file(path)) return io::sample_dimension(path);
+  const io::LammpsData data = io::read_lammps_data(path);
   for (const auto& x : data.position)
     if (x[2] != 0.0) return 3;
   return 2;
 }
 
-contact::ContactModel apply_contact_overrides(contact::ContactModel base, const Config& c) {
+contact::ContactModel apply_contact_overrides(contact::ContactModel base, const io::Config& c) {
   const contact::ContactModel fresh = contact_model_from(c);
   if (c.is_set("contact.law") && fresh.elastic.index() != base.elastic.index()) {
     base.elastic = fresh.elastic;  // another law: every elastic parameter from the experiment
@@ -49,16 +49,16 @@ contact::ContactModel apply_contact_overrides(contact::ContactModel base, const 
 }
 
 template <int D>
-void load_sample_into(const std::string& path, const Config& c, state::System<D>& s) {
+void load_sample_into(const std::string& path, const io::Config& c, state::System<D>& s) {
   const int dim = detect_sample_dimension(path);
   if (dim != D)
     throw core::InputError(fmt::format("sample.from = \"{}\": the file holds a {}D sample but the experiment is {}D "
                                  "(sample.dim)", path, dim, D));
   if (is_sample_file(path)) {
-    s = load_sample<D>(path);
+    s = io::load_sample<D>(path);
     s.contact = apply_contact_overrides(s.contact, c);
   } else {
-    s = system_from_lammps<D>(read_lammps_data(path));
+    s = system_from_lammps<D>(io::read_lammps_data(path));
     s.contact = contact_model_from(c);
   }
   // A perturbation at the level of rounding: what a result must not depend on (docs/theory.md 7).
@@ -71,7 +71,7 @@ void load_sample_into(const std::string& path, const Config& c, state::System<D>
   }
 }
 
-template void load_sample_into(const std::string&, const Config&, state::System<2>&);
-template void load_sample_into(const std::string&, const Config&, state::System<3>&);
+template void load_sample_into(const std::string&, const io::Config&, state::System<2>&);
+template void load_sample_into(const std::string&, const io::Config&, state::System<3>&);
 
-}  // namespace staircase::io
+}  // namespace staircase::experiment

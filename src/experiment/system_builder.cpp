@@ -1,18 +1,18 @@
-#include "staircase/io/system_builder.hpp"
+#include "staircase/experiment/system_builder.hpp"
 
 #include <cmath>
 
 #include <fmt/format.h>
 
-#include "staircase/dynamics/integrator.hpp"
 #include "staircase/core/errors.hpp"
-#include "staircase/io/sample_loader.hpp"
+#include "staircase/dynamics/integrator.hpp"
+#include "staircase/experiment/sample_loader.hpp"
 #include "staircase/io/system_validation.hpp"
 #include "staircase/prep/random_gas.hpp"
 
-namespace staircase::io {
+namespace staircase::experiment {
 
-contact::ContactModel contact_model_from(const Config& c) {
+contact::ContactModel contact_model_from(const io::Config& c) {
   contact::ContactModel m;
   const int dim = c.dim();
   if (c.text("contact.law") == "linear") {
@@ -60,7 +60,7 @@ namespace {
 // integrated: a density or a stiffness that overflows, or a law so soft that grains pass through
 // one another at P, would only show later as a NaN state.
 template <int D>
-void check_plausible_scales(const Config& c, const state::System<D>& s) {
+void check_plausible_scales(const io::Config& c, const state::System<D>& s) {
   const auto& p = s.particles;
   double total_mass = 0.0, total_inertia = 0.0;
   for (std::size_t g = 0; g < p.size(); ++g) {
@@ -78,21 +78,21 @@ void check_plausible_scales(const Config& c, const state::System<D>& s) {
                                    s.cell.driver[a].damping));
   const double a = largest_diameter(s);
   const double overlap = reference_overlap(s.contact, D, c.real("sample.pressure"), a);
-  if (!(overlap <= kMaxReferenceOverlap * a)) {
+  if (!(overlap <= io::kMaxReferenceOverlap * a)) {
     const bool linear = c.text("contact.law") == "linear";
     const std::string key = !linear ? "contact.young_modulus"
                             : c.real("contact.normal_stiffness") > 0.0 ? "contact.normal_stiffness"
                                                                         : "contact.kappa";
     throw core::InputError(fmt::format("key '{}' = {:.3g}: the contact law is too soft for sample.pressure = {:.3g}: a "
                                  "contact carrying P a^(d-1) would be deflected by {:.3g} a (at most {} a)",
-                                 key, c.real(key), c.real("sample.pressure"), overlap / a, kMaxReferenceOverlap));
+                                 key, c.real(key), c.real("sample.pressure"), overlap / a, io::kMaxReferenceOverlap));
   }
 }
 
 }  // namespace
 
 template <int D>
-state::System<D> build_system(const Config& c) {
+state::System<D> build_system(const io::Config& c) {
   state::System<D> s;
   const std::string& from = c.text("sample.from");
   if (from.empty()) {
@@ -112,7 +112,7 @@ state::System<D> build_system(const Config& c) {
   const double pressure = c.real("sample.pressure");
   s.neighbors.skin = c.real("integration.skin") * largest_diameter(s);
   // The state as a whole (grains inside the walls, cell wide enough...), before anything uses it.
-  validate_system(s, from.empty() ? std::string("the generated sample") : fmt::format("sample.from = \"{}\"", from));
+  io::validate_system(s, from.empty() ? std::string("the generated sample") : fmt::format("sample.from = \"{}\"", from));
   set_boundary_inertia(s, c.real("boundary.mass_factor"), c.real("boundary.damping_ratio"), pressure);
   check_plausible_scales(c, s);
   // Non-linear laws stiffen with overlap: take the period at three typical deflections.
@@ -124,16 +124,16 @@ state::System<D> build_system(const Config& c) {
   const bool given = c.real("integration.time_step") > 0.0;
   s.time_step = given ? c.real("integration.time_step") : c.real("integration.time_step_fraction") * period;
   const std::string step_key = given ? "integration.time_step" : "integration.time_step_fraction";
-  if (!(s.time_step <= kMaxTimeStepFraction * period))
+  if (!(s.time_step <= io::kMaxTimeStepFraction * period))
     throw core::InputError(fmt::format("key '{}' = {:.3g}: the time step {:.3g} is {:.3g} of the shortest contact period "
                                  "{:.3g}, beyond the {} that the integration stays stable at",
                                  step_key, c.real(step_key), s.time_step, s.time_step / period, period,
-                                 kMaxTimeStepFraction));
+                                 io::kMaxTimeStepFraction));
   const double fire_factor = c.real("test.fire_time_step_factor");
-  if (!(fire_factor * s.time_step <= kMaxFireTimeStepFraction * period))
+  if (!(fire_factor * s.time_step <= io::kMaxFireTimeStepFraction * period))
     throw core::InputError(fmt::format("key 'test.fire_time_step_factor' = {:.3g}: FIRE's longest step would be {:.3g} of the "
                                  "shortest contact period, beyond {} (with {} = {:.3g})",
-                                 fire_factor, fire_factor * s.time_step / period, kMaxFireTimeStepFraction, step_key,
+                                 fire_factor, fire_factor * s.time_step / period, io::kMaxFireTimeStepFraction, step_key,
                                  c.real(step_key)));
   return s;
 }
@@ -167,9 +167,9 @@ double mean_grain_mass(const state::System<D>& s) {
 
 template double mean_grain_mass(const state::System<2>&);
 template double mean_grain_mass(const state::System<3>&);
-template state::System<2> build_system(const Config&);
-template state::System<3> build_system(const Config&);
+template state::System<2> build_system(const io::Config&);
+template state::System<3> build_system(const io::Config&);
 template double largest_diameter(const state::System<2>&);
 template double largest_diameter(const state::System<3>&);
 
-}  // namespace staircase::io
+}  // namespace staircase::experiment

@@ -5,19 +5,19 @@
 // explicitly; a LAMMPS file gets the experiment's contact model (glass Hertz-Mindlin by default in 3D).
 #include <string>
 
-#include "staircase/state/system.hpp"
 #include "staircase/io/config.hpp"
+#include "staircase/state/system.hpp"
 
-namespace staircase::io {
+namespace staircase::experiment {
 
 // Space dimension of a sample or data file (a data file is 2D when every z is 0).
 int detect_sample_dimension(const std::string& path);
 
 template <int D>
-void load_sample_into(const std::string& path, const Config& config, state::System<D>& system);
+void load_sample_into(const std::string& path, const io::Config& config, state::System<D>& system);
 
 // The experiment's contact model with only its explicitly set keys applied over base (a different
 // contact.law replaces the elastic law with the experiment's parameters).
-contact::ContactModel apply_contact_overrides(contact::ContactModel base, const Config& config);
+contact::ContactModel apply_contact_overrides(contact::ContactModel base, const io::Config& config);
 
-}  // namespace staircase::io
+}  // namespace staircase::experiment

@@ -3,16 +3,16 @@
 // a sample or LAMMPS data file), the contact model, the boundary inertia and the time step.
 #include <string>
 
-#include "staircase/state/system.hpp"
 #include "staircase/io/config.hpp"
+#include "staircase/state/system.hpp"
 
-namespace staircase::io {
+namespace staircase::experiment {
 
 template <int D>
-state::System<D> build_system(const Config& config);
+state::System<D> build_system(const io::Config& config);
 
 // Contact model of the experiment (theory 1.1, 1.2 defaults per dimension).
-contact::ContactModel contact_model_from(const Config& config);
+contact::ContactModel contact_model_from(const io::Config& config);
 
 // Overlap at which the law's elastic force equals P a^(d-1): the typical deflection of a contact
 // at the experiment's pressure, used for the time step of a non-linear law and for the wall and
@@ -33,4 +33,4 @@ double mean_grain_mass(const state::System<D>& system);
 template <int D>
 double largest_diameter(const state::System<D>& system);
 
-}  // namespace staircase::io
+}  // namespace staircase::experiment
