@@ -65,6 +65,7 @@ std::string progress_text(const state::System<D>& s, const std::string& stage, c
 // The input checks a test needs beyond the schema's, done before anything is written.
 template <int D>
 void check_start(const io::Config& c, TestKind kind, state::System<D>& s) {
+  if (is_static_test(kind)) check_static_start<D>(c, kind, s);
   if (kind == TestKind::biaxial_sic && !s.cell.any_walls() && D == 2)
     throw core::InputError("test.kind = \"biaxial_sic\" in 2D needs walls (sample.boundary = \"walls\")");
   if (kind == TestKind::biaxial_sic && c.real("test.start_q_over_p") > 0.0) {
@@ -199,6 +200,18 @@ nlohmann::json first_stair_summary(const std::string& curve_text, double stair_r
           {"first_stair_unfinished", or_null(stair.unfinished)}};
 }
 
+// A generated gas prepared before a test: its stages are not rows of the test's curve, its
+// progress shows as "preparation:STAGE".
+template <int D>
+PreparationRecord prepare_with_progress(RunContext<D>& run, state::System<D>& s, const prep::ProtocolDef& def) {
+  ConvergenceEstimate estimate;
+  const auto show = [&](state::System<D>& sys, std::string_view stage, const dynamics::EquilibriumReport& r) {
+    run.progress.update(progress_text(sys, "preparation:" + std::string(stage), r, run.criterion.tolerance, 0, 0,
+                                      run.seconds(), &estimate));
+  };
+  return prepare_for_test<D>(run.c, s, def, run.out, show);
+}
+
 // biaxial_sic and triaxial_src: prepared first (protocol) or taken as given, or continued from a
 // checkpoint; rows of the test only.
 template <int D>
@@ -210,14 +223,7 @@ TestEnd run_loading(RunContext<D>& run, state::System<D>& s, const std::optional
   if (resume) {
     preparation = resume->preparation;  // done before the checkpoint, and prepared.sample saved then
   } else if (protocol) {
-    // A generated gas: prepare the sample first (its stages are not rows of the test's curve).
-    // Its progress shows as "preparation:STAGE" (the rows are not recorded).
-    ConvergenceEstimate preparation_estimate;
-    const auto show = [&](state::System<D>& sys, std::string_view stage, const dynamics::EquilibriumReport& r) {
-      run.progress.update(progress_text(sys, "preparation:" + std::string(stage), r, run.criterion.tolerance, 0, 0,
-                                        run.seconds(), &preparation_estimate));
-    };
-    const PreparationRecord prepared = prepare_for_test<D>(c, s, *protocol, run.out, show);
+    const PreparationRecord prepared = prepare_with_progress(run, s, *protocol);
     preparation = prepared.summary;
     if (!prepared.converged) {
       end.complete = false;
@@ -340,6 +346,30 @@ TestEnd run_loading(RunContext<D>& run, state::System<D>& s, const std::optional
   return end;
 }
 
+// sem, moduli and yield: prepared first (protocol) or taken as given, then the test on the state
+// at rest (run_static.hpp).
+template <int D>
+TestEnd run_static(RunContext<D>& run, state::System<D>& s, const std::optional<prep::ProtocolDef>& protocol,
+                   const std::vector<double>& unload_at) {
+  TestEnd end;
+  if (protocol) {
+    const PreparationRecord prepared = prepare_with_progress(run, s, *protocol);
+    end.extra["preparation"] = prepared.summary;
+    if (!prepared.converged) {
+      end.complete = false;
+      end.reason = prepared.reason;
+    }
+  }
+  s.cell.h_start = s.cell.h;  // strains from the state the test starts from
+  s.energy = {};
+  dynamics::prepare(s);
+  if (!end.complete) return end;
+  const StaticEnd result = run_static_test<D>(run.kind, run.c, s, unload_at, run.criterion, run.progress, run.out, end.extra);
+  end.complete = result.complete;
+  end.reason = result.reason;
+  return end;
+}
+
 // run: test.steps steps with the boundaries held, a row every test.check_interval.
 template <int D>
 TestEnd run_steps(RunContext<D>& run, state::System<D>& s) {
@@ -375,7 +405,8 @@ int run_dimension(const io::Config& c, TestKind kind, const std::filesystem::pat
   // Bad input (a sample that cannot be built or is inconsistent) is rejected before anything is written.
   state::System<D> s = experiment::build_system<D>(c);
   std::optional<prep::ProtocolDef> protocol;
-  if (is_preparation_test(kind) || (is_loading_test(kind) && c.text("sample.from").empty())) protocol = protocol_from<D>(c, s);
+  if (is_preparation_test(kind) || ((is_loading_test(kind) || is_static_test(kind)) && c.text("sample.from").empty()))
+    protocol = protocol_from<D>(c, s);
   const std::vector<double> unload_at = unload_points(c);
   check_start(c, kind, s);
   const double pressure_before = kind == TestKind::set_pressure ? carried_pressure(s) : 0.0;
@@ -400,14 +431,15 @@ int run_dimension(const io::Config& c, TestKind kind, const std::filesystem::pat
       case TestKind::run: end = run_steps(run, s); break;
       case TestKind::sem:
       case TestKind::moduli:
-      case TestKind::yield: break;  // run_static_experiment
+      case TestKind::yield: end = run_static(run, s, protocol, unload_at); break;
     }
   } catch (const dynamics::StateBlowUp& e) {
     blown = e;
   }
   run.progress.finish();
   const std::string kind_name(to_string(kind));
-  const bool has_curve = kind != TestKind::measure;  // every dynamic test but measure writes rows
+  // Every dynamic test but measure writes its rows here; sem writes its own (run_static.hpp).
+  const bool has_curve = kind != TestKind::measure && !is_static_test(kind);
   if (blown) {
     if (has_curve) run.curve.flush();
     nlohmann::json summary = {{"test", kind_name}, {"complete", false}, {"reason", blown->what()},
@@ -464,7 +496,6 @@ int run_experiment(const io::Config& c, const std::filesystem::path& out, const 
     check_same_config(*resume, c, resume_dir);
   }
   if (c.integer("integration.threads") > 0) omp_set_num_threads(static_cast<int>(c.integer("integration.threads")));
-  if (is_static_test(kind)) return run_static_experiment(c, out);
   const Checkpoint* from = resume ? &*resume : nullptr;
   return c.dim() == 2 ? run_dimension<2>(c, kind, out, from) : run_dimension<3>(c, kind, out, from);
 }

@@ -74,26 +74,6 @@ sem::SemDef sem_definition(const io::Config& c, double pressure, const std::vect
   return def;
 }
 
-// The rules of kinds, dimensions and boundaries of the static tests.
-template <int D>
-void check_static_start(const io::Config& c, TestKind kind, const state::System<D>& s) {
-  if (kind == TestKind::sem && (D != 2 || !s.cell.all_walled()))
-    throw core::InputError("test.kind = \"sem\" follows the biaxial path of a 2D sample with walls "
-                         "(sample.dim = 2, sample.boundary = \"walls\")");
-  if (kind == TestKind::yield && (D == 2 ? !s.cell.all_walled() : s.cell.any_walls()))
-    throw core::InputError("test.kind = \"yield\" loads a 2D sample with walls (sample.boundary = \"walls\") or a 3D "
-                         "periodic cell (sample.boundary = \"periodic\")");
-  if (kind == TestKind::yield && D == 3 && c.integer("test.pyramid_faces") < 3)
-    throw core::InputError(fmt::format("test.pyramid_faces = {}: the pyramid inscribed in the Coulomb cone needs at least 3 faces",
-                                     c.integer("test.pyramid_faces")));
-}
-
-// How a static test ended; its results go to the summary's extra keys.
-struct StaticEnd {
-  bool complete = true;
-  std::string reason;
-};
-
 template <int D>
 StaticEnd run_moduli(state::System<D>& s, nlohmann::json& extra) {
   const auto t0 = Clock::now();
@@ -175,9 +155,9 @@ void add_sem_outcome(const sem::SemOutcome& outcome, double pressure, state::Sys
 }
 
 StaticEnd run_sem(const io::Config& c, state::System<2>& s, const sem::SemDef& def,
-                  const dynamics::EquilibriumCriterion& criterion, const std::filesystem::path& out, nlohmann::json& extra) {
+                  const dynamics::EquilibriumCriterion& criterion, ProgressLine& progress, const std::filesystem::path& out,
+                  nlohmann::json& extra) {
   const double pressure = def.pressure;
-  ProgressLine progress(c.text("output.progress"));
   StateColumns<2> state_columns(c.boolean("output.indeterminacy"), false);  // theory 13
   state_columns.start(s);
   // The energy ledger of the path (theory 13.5; no viscous dissipation in statics): the DEM's names.
@@ -223,62 +203,45 @@ StaticEnd run_sem(const io::Config& c, state::System<2>& s, const sem::SemDef& d
           outcome.reached_max_q ? outcome.reason : "q1: " + outcome.reason};
 }
 
-template <int D>
-int run_dimension(const io::Config& c, const std::filesystem::path& out) {
-  const auto start = Clock::now();
-  const TestKind kind = test_kind(c);
-  state::System<D> s = experiment::build_system<D>(c);
-  check_static_start<D>(c, kind, s);
-  const bool prepare_first = c.text("sample.from").empty();
-  std::optional<prep::ProtocolDef> protocol;
-  if (prepare_first) protocol = protocol_from<D>(c, s);
-  const std::vector<double> unload_at = unload_points(c);
-
-  prepare_output(c, out);
-
-  const double pressure = c.real("sample.pressure");
-  dynamics::EquilibriumCriterion criterion;
-  criterion.tolerance = c.real("test.tolerance");
-  criterion.reference_pressure = pressure;
-  nlohmann::json extra = nlohmann::json::object();
-  StaticEnd end;
-  if (protocol) {
-    const PreparationRecord prepared = prepare_for_test<D>(c, s, *protocol, out);
-    extra["preparation"] = prepared.summary;
-    if (!prepared.converged) end = {false, prepared.reason};
-  }
-  s.cell.h_start = s.cell.h;
-  s.energy = {};
-  dynamics::prepare(s);
-
-  if (end.complete) {
-    switch (kind) {
-      case TestKind::moduli: end = run_moduli<D>(s, extra); break;
-      case TestKind::yield: end = run_yield<D>(c, s, pressure, out, extra); break;
-      case TestKind::sem:
-        if constexpr (D == 2) end = run_sem(c, s, sem_definition(c, pressure, unload_at), criterion, out, extra);
-        break;
-      default: break;  // the dynamic tests: run_experiment
-    }
-  }
-
-  const auto measures = analysis::measure_state(s, criterion);
-  if (c.boolean("output.save_sample")) io::save_sample(out / "final.sample", s);
-  nlohmann::json summary = summary_of(s, measures, c, pressure);
-  summary["test"] = std::string(to_string(kind));
-  if (c.boolean("output.indeterminacy")) add_indeterminacy(summary, s);
-  for (const auto& [key, value] : extra.items()) summary[key] = value;
-  summary["complete"] = end.complete;
-  if (!end.reason.empty()) summary["reason"] = end.reason;
-  summary["wall_seconds"] = seconds_since(start);
-  io::write_json_file(out / "summary.json", summary);
-  return end.complete ? 0 : kRunIncomplete;
-}
-
 }  // namespace
 
-int run_static_experiment(const io::Config& c, const std::filesystem::path& out) {
-  return c.dim() == 2 ? run_dimension<2>(c, out) : run_dimension<3>(c, out);
+template <int D>
+void check_static_start(const io::Config& c, TestKind kind, const state::System<D>& s) {
+  if (kind == TestKind::sem && (D != 2 || !s.cell.all_walled()))
+    throw core::InputError("test.kind = \"sem\" follows the biaxial path of a 2D sample with walls "
+                         "(sample.dim = 2, sample.boundary = \"walls\")");
+  if (kind == TestKind::yield && (D == 2 ? !s.cell.all_walled() : s.cell.any_walls()))
+    throw core::InputError("test.kind = \"yield\" loads a 2D sample with walls (sample.boundary = \"walls\") or a 3D "
+                         "periodic cell (sample.boundary = \"periodic\")");
+  if (kind == TestKind::yield && D == 3 && c.integer("test.pyramid_faces") < 3)
+    throw core::InputError(fmt::format("test.pyramid_faces = {}: the pyramid inscribed in the Coulomb cone needs at least 3 faces",
+                                     c.integer("test.pyramid_faces")));
 }
+
+template void check_static_start<2>(const io::Config&, TestKind, const state::System<2>&);
+template void check_static_start<3>(const io::Config&, TestKind, const state::System<3>&);
+
+template <int D>
+StaticEnd run_static_test(TestKind kind, const io::Config& c, state::System<D>& s, const std::vector<double>& unload_at,
+                          const dynamics::EquilibriumCriterion& criterion, ProgressLine& progress,
+                          const std::filesystem::path& out, nlohmann::json& extra) {
+  const double pressure = criterion.reference_pressure;
+  switch (kind) {
+    case TestKind::moduli: return run_moduli<D>(s, extra);
+    case TestKind::yield: return run_yield<D>(c, s, pressure, out, extra);
+    case TestKind::sem:
+      if constexpr (D == 2) return run_sem(c, s, sem_definition(c, pressure, unload_at), criterion, progress, out, extra);
+      break;
+    default: break;
+  }
+  throw std::logic_error(fmt::format("run_static_test: test.kind = \"{}\" is not a static test in {}D", to_string(kind), D));
+}
+
+template StaticEnd run_static_test<2>(TestKind, const io::Config&, state::System<2>&, const std::vector<double>&,
+                                      const dynamics::EquilibriumCriterion&, ProgressLine&, const std::filesystem::path&,
+                                      nlohmann::json&);
+template StaticEnd run_static_test<3>(TestKind, const io::Config&, state::System<3>&, const std::vector<double>&,
+                                      const dynamics::EquilibriumCriterion&, ProgressLine&, const std::filesystem::path&,
+                                      nlohmann::json&);
 
 }  // namespace staircase::experiment
