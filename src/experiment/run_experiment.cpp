@@ -13,33 +13,33 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "staircase/analysis/bulk_measures.hpp"
+#include "staircase/analysis/stair_detection.hpp"
 #include "staircase/analysis/state_measures.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/dynamics/state_guard.hpp"
 #include "staircase/experiment/checkpoint.hpp"
 #include "staircase/experiment/convergence_estimate.hpp"
 #include "staircase/experiment/curve_table.hpp"
-#include "staircase/loading/biaxial_sic.hpp"
-#include "staircase/loading/triaxial_src.hpp"
-#include "staircase/experiment/protocol_config.hpp"
-#include "staircase/analysis/bulk_measures.hpp"
-#include "staircase/experiment/progress_line.hpp"
-#include "staircase/analysis/stair_detection.hpp"
-#include "staircase/experiment/state_summary.hpp"
-#include "staircase/experiment/state_columns.hpp"
-#include "staircase/experiment/unload_points.hpp"
-#include "staircase/experiment/output_folder.hpp"
-#include "staircase/experiment/run_static.hpp"
+#include "staircase/experiment/experiment_definition.hpp"
 #include "staircase/experiment/loading_config.hpp"
+#include "staircase/experiment/output_folder.hpp"
+#include "staircase/experiment/progress_line.hpp"
+#include "staircase/experiment/protocol_config.hpp"
+#include "staircase/experiment/run_static.hpp"
+#include "staircase/experiment/state_columns.hpp"
+#include "staircase/experiment/state_summary.hpp"
+#include "staircase/experiment/system_builder.hpp"
 #include "staircase/experiment/test_kind.hpp"
 #include "staircase/io/atomic_file.hpp"
-#include "staircase/core/errors.hpp"
 #include "staircase/io/json_summary.hpp"
 #include "staircase/io/lammps_data.hpp"
 #include "staircase/io/sample_file.hpp"
-#include "staircase/experiment/system_builder.hpp"
 #include "staircase/io/vtk_writer.hpp"
+#include "staircase/loading/biaxial_sic.hpp"
+#include "staircase/loading/triaxial_src.hpp"
 
 namespace staircase::experiment {
 namespace {
@@ -102,20 +102,21 @@ double carried_pressure(state::System<D>& s) {
 // What every dynamic test has while it runs.
 template <int D>
 struct RunContext {
-  RunContext(const io::Config& config, const std::filesystem::path& out_dir, TestKind test_kind, Clock::time_point started)
+  RunContext(const io::Config& config, const ExperimentDef& definition, const std::filesystem::path& out_dir,
+             Clock::time_point started)
       : c(config),
+        def(definition),
         out(out_dir),
-        kind(test_kind),
+        kind(definition.kind),
         start(started),
-        pressure(config.real("sample.pressure")),
-        progress(config.text("output.progress")),
-        state_columns(config.boolean("output.indeterminacy")),  // theory 13: loading tests only
-        curve(out_dir / "curve.csv", pressure, is_loading_test(test_kind) ? state_columns.names() : std::vector<std::string>{}),
-        vtk_interval(config.integer("output.vtk_interval")),
+        pressure(definition.pressure),
+        criterion(definition.criterion),
+        progress(definition.output.progress),
+        state_columns(definition.output.indeterminacy),  // theory 13: loading tests only
+        curve(out_dir / "curve.csv", pressure, is_loading_test(kind) ? state_columns.names() : std::vector<std::string>{}),
+        vtk_interval(definition.output.vtk_interval),
         next_vtk(vtk_interval) {
-    criterion.tolerance = config.real("test.tolerance");
-    criterion.reference_pressure = pressure;
-    if (config.boolean("output.vtk")) vtk.emplace(out_dir / "vtk", "snapshots");
+    if (definition.output.vtk) vtk.emplace(out_dir / "vtk", "snapshots");
   }
 
   double seconds() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
@@ -135,7 +136,8 @@ struct RunContext {
     }
   }
 
-  const io::Config& c;
+  const io::Config& c;  // for the definitions that need the state (src_definition) and the checkpoints
+  const ExperimentDef& def;
   std::filesystem::path out;
   TestKind kind;
   Clock::time_point start;
@@ -245,10 +247,10 @@ TestEnd run_loading(RunContext<D>& run, state::System<D>& s, const std::optional
     } else {
       // The test: strains from here, its own damping, and NCC if asked.
       s.cell.h_start = s.cell.h;
-      s.contact.damping_ratio = c.real("test.damping");
+      s.contact.damping_ratio = run.def.test_damping;
       s.energy = {};
       dynamics::prepare(s);
-      if (c.boolean("test.ncc")) {
+      if (run.def.ncc) {
         s.neighbors.freeze(s.pairs, s.wall_contacts);
         dynamics::prepare(s);  // the rebuild that drops every other candidate
       }
@@ -259,7 +261,7 @@ TestEnd run_loading(RunContext<D>& run, state::System<D>& s, const std::optional
     // increment, SRC row) once that many steps have passed since the last one; deterministic, so
     // that a resumed run takes the same checkpoints (each rebuilds the neighbour list) as the
     // run it continues.
-    const long long checkpoint_interval = c.integer("output.checkpoint_interval");
+    const long long checkpoint_interval = run.def.output.checkpoint_interval;
     long long last_checkpoint = resume ? resume->steps : s.steps;
     const auto maybe_checkpoint = [&](state::System<D>& sys, nlohmann::json runner) {
       if (checkpoint_interval <= 0 || sys.steps - last_checkpoint < checkpoint_interval) return;
@@ -312,7 +314,7 @@ TestEnd run_loading(RunContext<D>& run, state::System<D>& s, const std::optional
       end.reason = outcome.reason;
       end.extra["increments"] = outcome.increments;
       end.extra["last_equilibrium_q_over_p"] = outcome.last_equilibrium_q / run.pressure;
-      const nlohmann::json stair = first_stair_summary(run.curve.text(), c.real("test.stair_ratio"), outcome, run.pressure);
+      const nlohmann::json stair = first_stair_summary(run.curve.text(), run.def.stair_ratio, outcome, run.pressure);
       for (const auto& [key, value] : stair.items()) end.extra[key] = value;
     } else {
       const loading::SrcDef def = src_definition(c, s, run.criterion, unload_at);
@@ -323,7 +325,7 @@ TestEnd run_loading(RunContext<D>& run, state::System<D>& s, const std::optional
         src_resume.unloading = resume->runner.at("unloading").get<bool>();
         src_resume.reverse_at = parse_exact_double(resume->runner.at("reverse_at"), "runner.reverse_at");
       } else {
-        experiment::set_boundary_inertia(s, c.real("test.boundary_mass_factor"), c.real("test.boundary_damping_ratio"), run.pressure);
+        set_boundary_inertia(s, run.def.boundary_mass_factor, run.def.boundary_damping_ratio, run.pressure);
       }
       const auto outcome = loading::run_src_test<D>(
           s, def,
@@ -380,8 +382,8 @@ TestEnd run_steps(RunContext<D>& run, state::System<D>& s) {
   }
   dynamics::prepare(s);
   run.snapshot(s);
-  const long long total = run.c.integer("test.steps");
-  const long long every = run.c.integer("test.check_interval");
+  const long long total = run.def.steps;
+  const long long every = run.def.check_interval;
   run.curve.add(s, analysis::measure_state(s, run.criterion), "run");
   for (long long k = 1; k <= total; ++k) {
     dynamics::step(s);
@@ -398,20 +400,22 @@ TestEnd run_steps(RunContext<D>& run, state::System<D>& s) {
 }
 
 template <int D>
-int run_dimension(const io::Config& c, TestKind kind, const std::filesystem::path& out, const Checkpoint* resume = nullptr) {
+int run_dimension(const io::Config& c, const std::filesystem::path& out, const Checkpoint* resume = nullptr) {
   // A resumed run counts the wall time of the sessions before its checkpoint.
   const auto start = Clock::now() - std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>(resume ? resume->wall_seconds : 0.0));
   // Bad input (a sample that cannot be built or is inconsistent) is rejected before anything is written.
   state::System<D> s = experiment::build_system<D>(c);
   std::optional<prep::ProtocolDef> protocol;
+  const TestKind kind = test_kind(c);
   if (is_preparation_test(kind) || ((is_loading_test(kind) || is_static_test(kind)) && c.text("sample.from").empty()))
     protocol = protocol_from<D>(c, s);
-  const std::vector<double> unload_at = unload_points(c);
+  const ExperimentDef def = experiment_definition(c);
+  const std::vector<double>& unload_at = def.unload_at;
   check_start(c, kind, s);
   const double pressure_before = kind == TestKind::set_pressure ? carried_pressure(s) : 0.0;
   prepare_output(c, out, resume != nullptr);
-  RunContext<D> run(c, out, kind, start);
+  RunContext<D> run(c, def, out, start);
   s.cell.h_start = s.cell.h;
 
   // A state that blows up ends the run at once: its rows so far and the reason are kept, nothing
@@ -454,11 +458,11 @@ int run_dimension(const io::Config& c, TestKind kind, const std::filesystem::pat
   const auto measures = analysis::measure_state(s, run.criterion);
   run.snapshot(s);
   if (has_curve) run.curve.flush();
-  if (c.boolean("output.save_sample")) io::save_sample(out / "final.sample", s);
-  if (c.boolean("output.lammps_data")) io::write_lammps_data(out / "final.data", s);
+  if (def.output.save_sample) io::save_sample(out / "final.sample", s);
+  if (def.output.lammps_data) io::write_lammps_data(out / "final.data", s);
   nlohmann::json summary = summary_of(s, measures, c, run.pressure);
   summary["test"] = kind_name;
-  if (c.boolean("output.indeterminacy")) add_indeterminacy(summary, s);
+  if (def.output.indeterminacy) add_indeterminacy(summary, s);
   if (!end.state.empty()) summary["state"] = end.state;
   for (const auto& [key, value] : end.extra.items()) summary[key] = value;
   summary["complete"] = end.complete;
@@ -497,7 +501,7 @@ int run_experiment(const io::Config& c, const std::filesystem::path& out, const 
   }
   if (c.integer("integration.threads") > 0) omp_set_num_threads(static_cast<int>(c.integer("integration.threads")));
   const Checkpoint* from = resume ? &*resume : nullptr;
-  return c.dim() == 2 ? run_dimension<2>(c, kind, out, from) : run_dimension<3>(c, kind, out, from);
+  return c.dim() == 2 ? run_dimension<2>(c, out, from) : run_dimension<3>(c, out, from);
 }
 
 }  // namespace staircase::experiment
