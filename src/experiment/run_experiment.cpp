@@ -351,8 +351,7 @@ TestEnd run_loading(RunContext<D>& run, state::System<D>& s, const std::optional
 // sem, moduli and yield: prepared first (protocol) or taken as given, then the test on the state
 // at rest (run_static.hpp).
 template <int D>
-TestEnd run_static(RunContext<D>& run, state::System<D>& s, const std::optional<prep::ProtocolDef>& protocol,
-                   const std::vector<double>& unload_at) {
+TestEnd run_static(RunContext<D>& run, state::System<D>& s, const std::optional<prep::ProtocolDef>& protocol) {
   TestEnd end;
   if (protocol) {
     const PreparationRecord prepared = prepare_with_progress(run, s, *protocol);
@@ -366,7 +365,7 @@ TestEnd run_static(RunContext<D>& run, state::System<D>& s, const std::optional<
   s.energy = {};
   dynamics::prepare(s);
   if (!end.complete) return end;
-  const StaticEnd result = run_static_test<D>(run.kind, run.c, s, unload_at, run.criterion, run.progress, run.out, end.extra);
+  const StaticEnd result = run_static_test<D>(run.def, run.c, s, run.progress, run.out, end.extra);
   end.complete = result.complete;
   end.reason = result.reason;
   return end;
@@ -435,7 +434,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
       case TestKind::run: end = run_steps(run, s); break;
       case TestKind::sem:
       case TestKind::moduli:
-      case TestKind::yield: end = run_static(run, s, protocol, unload_at); break;
+      case TestKind::yield: end = run_static(run, s, protocol); break;
     }
   } catch (const dynamics::StateBlowUp& e) {
     blown = e;

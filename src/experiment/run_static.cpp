@@ -11,6 +11,7 @@
 #include "staircase/experiment/curve_table.hpp"
 #include "staircase/experiment/limit_report.hpp"
 #include "staircase/experiment/state_columns.hpp"
+#include "staircase/experiment/static_config.hpp"
 #include "staircase/experiment/output_folder.hpp"
 #include "staircase/experiment/progress_line.hpp"
 #include "staircase/experiment/protocol_config.hpp"
@@ -52,28 +53,6 @@ nlohmann::json moduli_json(const sem::ElasticModuli& m) {
           {"network_contacts", m.contacts}};
 }
 
-sem::SemDef sem_definition(const io::Config& c, double pressure, const std::vector<double>& unload_at) {
-  sem::SemDef def;
-  def.pressure = pressure;
-  def.max_q = c.real("test.max_q_over_p") * pressure;
-  def.record_dq = c.real("test.dq_over_p") * pressure;
-  for (double u : unload_at) def.unload_at.push_back(u * pressure);
-  def.unload_by = c.real("test.unload_by") * pressure;
-  def.parts.spring = c.boolean("test.stiffness_spring");
-  def.parts.geometric = c.boolean("test.stiffness_geometric");
-  def.parts.load = c.boolean("test.stiffness_load");
-  def.parts.sliding_rule = c.text("test.sliding_rule") == "associated" ? sem::SlidingRule::associated
-                                                                       : sem::SlidingRule::non_associated;
-  def.tolerance = c.real("test.tolerance");
-  def.divergence_factor = c.real("test.sem_divergence");
-  def.gap_pairs = c.real("test.sem_gap_pairs");
-  def.wedged_rattlers = c.boolean("test.sem_wedged_rattlers");
-  def.max_events = c.integer("test.max_events");
-  def.equilibrium_correction = c.boolean("test.equilibrium_correction");
-  def.energy_step_budget = c.real("test.energy_step_budget");
-  return def;
-}
-
 template <int D>
 StaticEnd run_moduli(state::System<D>& s, nlohmann::json& extra) {
   const auto t0 = Clock::now();
@@ -89,16 +68,14 @@ StaticEnd run_moduli(state::System<D>& s, nlohmann::json& extra) {
 }
 
 template <int D>
-StaticEnd run_yield(const io::Config& c, state::System<D>& s, double pressure, const std::filesystem::path& out,
-                    nlohmann::json& extra) {
-  limit::LimitDef def;
-  def.pressure = pressure;
-  def.pyramid_faces = static_cast<int>(c.integer("test.pyramid_faces"));
+StaticEnd run_yield(const YieldDef& yield, state::System<D>& s, const std::filesystem::path& out, nlohmann::json& extra) {
+  limit::LimitDef def = yield.limit;
+  const double pressure = def.pressure;
   const auto result = limit::limit_analysis<D>(s, def);
   const nlohmann::json limit = limit_summary(result, pressure);
   for (const auto& [key, value] : limit.items()) extra[key] = value;
   write_limit_forces(out / "limit_forces.csv", result);
-  if (c.boolean("test.limit_check")) {
+  if (yield.kinematic_check) {
     // The dual (kinematic) LP on the same network: its optimum must equal q_u.
     const auto kinematic = limit::kinematic_limit_analysis<D>(s, result.network, def);
     const nlohmann::json check = kinematic_limit_summary(result, kinematic, pressure);
@@ -154,11 +131,11 @@ void add_sem_outcome(const sem::SemOutcome& outcome, double pressure, state::Sys
   extra["min_eigenvalue_history"] = history;
 }
 
-StaticEnd run_sem(const io::Config& c, state::System<2>& s, const sem::SemDef& def,
-                  const dynamics::EquilibriumCriterion& criterion, ProgressLine& progress, const std::filesystem::path& out,
-                  nlohmann::json& extra) {
+StaticEnd run_sem(const sem::SemDef& def, const ExperimentDef& experiment, state::System<2>& s, ProgressLine& progress,
+                  const std::filesystem::path& out, nlohmann::json& extra) {
+  const dynamics::EquilibriumCriterion& criterion = experiment.criterion;
   const double pressure = def.pressure;
-  StateColumns<2> state_columns(c.boolean("output.indeterminacy"), false);  // theory 13
+  StateColumns<2> state_columns(experiment.output.indeterminacy, false);  // theory 13
   state_columns.start(s);
   // The energy ledger of the path (theory 13.5; no viscous dissipation in statics): the DEM's names.
   std::vector<std::string> columns = {"events", "sliding_contacts", "open_contacts", "min_eigenvalue",
@@ -198,7 +175,7 @@ StaticEnd run_sem(const io::Config& c, state::System<2>& s, const sem::SemDef& d
   extra["sem_wall_seconds"] = seconds_since(t0);
   extra["dem_unbalanced_q_over_p"] = first_unbalanced;
   add_sem_outcome(outcome, pressure, s, extra);
-  extra["sliding_rule"] = c.text("test.sliding_rule");
+  extra["sliding_rule"] = def.parts.sliding_rule == sem::SlidingRule::associated ? "associated" : "non-associated";
   return {outcome.reached_max_q || outcome.reason.find("budget") == std::string::npos,
           outcome.reached_max_q ? outcome.reason : "q1: " + outcome.reason};
 }
@@ -222,26 +199,24 @@ template void check_static_start<2>(const io::Config&, TestKind, const state::Sy
 template void check_static_start<3>(const io::Config&, TestKind, const state::System<3>&);
 
 template <int D>
-StaticEnd run_static_test(TestKind kind, const io::Config& c, state::System<D>& s, const std::vector<double>& unload_at,
-                          const dynamics::EquilibriumCriterion& criterion, ProgressLine& progress,
+StaticEnd run_static_test(const ExperimentDef& experiment, const io::Config& c, state::System<D>& s, ProgressLine& progress,
                           const std::filesystem::path& out, nlohmann::json& extra) {
-  const double pressure = criterion.reference_pressure;
-  switch (kind) {
+  switch (experiment.kind) {
     case TestKind::moduli: return run_moduli<D>(s, extra);
-    case TestKind::yield: return run_yield<D>(c, s, pressure, out, extra);
+    case TestKind::yield: return run_yield<D>(yield_definition(c, experiment.pressure), s, out, extra);
     case TestKind::sem:
-      if constexpr (D == 2) return run_sem(c, s, sem_definition(c, pressure, unload_at), criterion, progress, out, extra);
+      if constexpr (D == 2)
+        return run_sem(sem_definition(c, experiment.pressure, experiment.unload_at), experiment, s, progress, out, extra);
       break;
     default: break;
   }
-  throw std::logic_error(fmt::format("run_static_test: test.kind = \"{}\" is not a static test in {}D", to_string(kind), D));
+  throw std::logic_error(
+      fmt::format("run_static_test: test.kind = \"{}\" is not a static test in {}D", to_string(experiment.kind), D));
 }
 
-template StaticEnd run_static_test<2>(TestKind, const io::Config&, state::System<2>&, const std::vector<double>&,
-                                      const dynamics::EquilibriumCriterion&, ProgressLine&, const std::filesystem::path&,
-                                      nlohmann::json&);
-template StaticEnd run_static_test<3>(TestKind, const io::Config&, state::System<3>&, const std::vector<double>&,
-                                      const dynamics::EquilibriumCriterion&, ProgressLine&, const std::filesystem::path&,
-                                      nlohmann::json&);
+template StaticEnd run_static_test<2>(const ExperimentDef&, const io::Config&, state::System<2>&, ProgressLine&,
+                                      const std::filesystem::path&, nlohmann::json&);
+template StaticEnd run_static_test<3>(const ExperimentDef&, const io::Config&, state::System<3>&, ProgressLine&,
+                                      const std::filesystem::path&, nlohmann::json&);
 
 }  // namespace staircase::experiment

@@ -6,11 +6,10 @@
 // sample, like the dynamic tests; their results go to summary.json (and curve.csv for sem).
 #include <filesystem>
 #include <string>
-#include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "staircase/dynamics/equilibrium.hpp"
+#include "staircase/experiment/experiment_definition.hpp"
 #include "staircase/experiment/progress_line.hpp"
 #include "staircase/experiment/test_kind.hpp"
 #include "staircase/io/config.hpp"
@@ -29,10 +28,10 @@ struct StaticEnd {
 template <int D>
 void check_static_start(const io::Config& config, TestKind kind, const state::System<D>& system);
 
-// One static test (is_static_test(kind)) on a state at rest; its summary keys go to extra.
+// One static test (is_static_test(experiment.kind)) on a state at rest, its definition read from
+// config (static_config.hpp); its summary keys go to extra.
 template <int D>
-StaticEnd run_static_test(TestKind kind, const io::Config& config, state::System<D>& system,
-                          const std::vector<double>& unload_at, const dynamics::EquilibriumCriterion& criterion,
+StaticEnd run_static_test(const ExperimentDef& experiment, const io::Config& config, state::System<D>& system,
                           ProgressLine& progress, const std::filesystem::path& out_dir, nlohmann::json& extra);
 
 }  // namespace staircase::experiment
