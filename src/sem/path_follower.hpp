@@ -189,6 +189,8 @@ class PathFollower {
   void set_wall_targets() { s_.cell.driver[1].target_stress = def_.pressure + q_; }
 
   // path_following.cpp
+  std::string fresh_response(double direction, bool unloading, Eigen::VectorXd& u, double& work, double& stiffness);
+  bool cascade_cycles(double step, EventKind event, std::size_t event_contact, long long& zero_steps);
   void reverse();
   double path_stiffness(const Eigen::VectorXd& u, double work) const;
   void push_history(double stiffness);

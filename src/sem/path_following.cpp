@@ -74,6 +74,63 @@ PathFollower::PathFollower(state::System<2>& s, const SemDef& def) : s_(s), def_
   });
 }
 
+std::string PathFollower::fresh_response(double direction, bool unloading, Eigen::VectorXd& u, double& work,
+                                         double& stiffness) {
+  std::string failure;
+  bool consistent = false;
+  for (int rescue = 0;; ++rescue) {
+    consistent = consistent_response(direction, u, failure);
+    // An end caused by a grain that carries almost no force is a rattler leaving its cage,
+    // which the network follows without it (it rejoins if wedged later): the grains of a
+    // local mechanism, or those for which no combination of statuses was consistent.
+    // A mechanism must be the weak grains' alone; of the unsettled grains the weak ones leave
+    // (their neighbours, in the same enumerations, carry load).
+    const std::vector<std::uint32_t> culprits = consistent ? mechanism_grains(u) : unsettled_grains_;
+    if (culprits.empty() || rescue >= kMaxRescues || !rescue_weak_grains(culprits, consistent)) break;
+  }
+  if (!consistent) return failure;
+  work = load_vector(direction).dot(u);  // second-order work per unit dq^2
+  stiffness = path_stiffness(u, work);
+  if (!unloading) {
+    if (initial_work_ == 0.0) initial_work_ = work;
+    push_history(stiffness);
+    if (!(work > 0.0))
+      return fmt::format("negative second-order work along the consistent response (dF . dU = {:.3g} per dq^2)", work);
+    if (work > def_.divergence_factor * initial_work_)
+      return fmt::format("diverging increments: the axial compliance is {:.3g} times the initial one", work / initial_work_);
+  }
+  // A local mechanism: K still resists the load (the compliance is fine) but no longer one
+  // grain's motion, which the solve then makes huge (a rotation that none of its contacts
+  // resists any more, found at 4900 disks); the corrections after such a step diverge and
+  // the path goes on through states out of equilibrium.
+  const double wall_move = std::abs(u[net_.dofs.wall[1]]);
+  const GrainMove grain = largest_grain_move(net_.dofs, s_.particles.radius, u);
+  if (wall_move > 0.0 && grain.size > def_.divergence_factor * wall_move)
+    return fmt::format("diverging increments: grain {} moves {:.3g} times as much as the axial wall (a local mechanism)",
+                       grain.grain, grain.size / wall_move);
+  return {};
+}
+
+// Events at one load level follow one another (a cascade); a cascade in which one contact comes
+// back again and again (a cycle of statuses), or that does not end, means the statuses cannot
+// settle. zero_steps counts the steps of the current cascade.
+bool PathFollower::cascade_cycles(double step, EventKind event, std::size_t event_contact, long long& zero_steps) {
+  if (step > 1e-13 * def_.pressure) {
+    zero_steps = 0;
+    for (std::size_t c : cascade_contacts_) cascade_events_[c] = 0;
+    cascade_contacts_.clear();
+  } else {
+    ++zero_steps;
+  }
+  bool cycling = false;
+  if (event != EventKind::none && zero_steps > 0) {
+    if (cascade_events_.size() != net_.size()) cascade_events_.assign(net_.size(), 0);
+    if (cascade_events_[event_contact]++ == 0) cascade_contacts_.push_back(event_contact);
+    cycling = cascade_events_[event_contact] > kMaxCascadeVisits;
+  }
+  return cycling || zero_steps > 4 * static_cast<long long>(net_.size()) + 100;
+}
+
 SemOutcome PathFollower::run(const SemObserver& on_record) {
   SemOutcome out;
   if (def_.equilibrium_correction) start_in_equilibrium();
@@ -96,42 +153,8 @@ SemOutcome PathFollower::run(const SemObserver& on_record) {
     while (direction * (leg.target - q_) > 1e-12 * def_.pressure) {
       if (events_ >= def_.max_events) return finish(out, fmt::format("event budget of {} spent", def_.max_events));
       if (fresh) {
-        std::string failure;
-        bool consistent = false;
-        for (int rescue = 0;; ++rescue) {
-          consistent = consistent_response(direction, u, failure);
-          // An end caused by a grain that carries almost no force is a rattler leaving its cage,
-          // which the network follows without it (it rejoins if wedged later): the grains of a
-          // local mechanism, or those for which no combination of statuses was consistent.
-          // A mechanism must be the weak grains' alone; of the unsettled grains the weak ones leave
-          // (their neighbours, in the same enumerations, carry load).
-          const std::vector<std::uint32_t> culprits = consistent ? mechanism_grains(u) : unsettled_grains_;
-          if (culprits.empty() || rescue >= kMaxRescues || !rescue_weak_grains(culprits, consistent)) break;
-        }
-        if (!consistent) return finish(out, failure);
-        work = load_vector(direction).dot(u);  // second-order work per unit dq^2
-        stiffness = path_stiffness(u, work);
-      }
-      if (fresh && !leg.unloading) {
-        if (initial_work_ == 0.0) initial_work_ = work;
-        push_history(stiffness);
-        if (!(work > 0.0))
-          return finish(out, fmt::format("negative second-order work along the consistent response "
-                                         "(dF . dU = {:.3g} per dq^2)", work));
-        if (work > def_.divergence_factor * initial_work_)
-          return finish(out, fmt::format("diverging increments: the axial compliance is {:.3g} times the initial one",
-                                         work / initial_work_));
-      }
-      if (fresh) {
-        // A local mechanism: K still resists the load (the compliance is fine) but no longer one
-        // grain's motion, which the solve then makes huge (a rotation that none of its contacts
-        // resists any more, found at 4900 disks); the corrections after such a step diverge and
-        // the path goes on through states out of equilibrium.
-        const double wall_move = std::abs(u[net_.dofs.wall[1]]);
-        const GrainMove grain = largest_grain_move(net_.dofs, s_.particles.radius, u);
-        if (wall_move > 0.0 && grain.size > def_.divergence_factor * wall_move)
-          return finish(out, fmt::format("diverging increments: grain {} moves {:.3g} times as much as the axial "
-                                         "wall (a local mechanism)", grain.grain, grain.size / wall_move));
+        if (const std::string end = fresh_response(direction, leg.unloading, u, work, stiffness); !end.empty())
+          return finish(out, end);
       }
       // The step: to the first event, the next record level or the end of the leg.
       double step = direction * (leg.target - q_);
@@ -164,23 +187,7 @@ SemOutcome PathFollower::run(const SemObserver& on_record) {
         if (step > 1e-13 * def_.pressure) std::fill(rejoined_.begin(), rejoined_.end(), false);
         rejoined = track_detached_grains();
       }
-      // Events at one load level follow one another (a cascade); a cascade in which one contact
-      // comes back again and again (a cycle of statuses), or that does not end, means the
-      // statuses cannot settle.
-      if (step > 1e-13 * def_.pressure) {
-        zero_steps = 0;
-        for (std::size_t c : cascade_contacts_) cascade_events_[c] = 0;
-        cascade_contacts_.clear();
-      } else {
-        ++zero_steps;
-      }
-      bool cycling = false;
-      if (event != EventKind::none && zero_steps > 0) {
-        if (cascade_events_.size() != net_.size()) cascade_events_.assign(net_.size(), 0);
-        if (cascade_events_[event_contact]++ == 0) cascade_contacts_.push_back(event_contact);
-        cycling = cascade_events_[event_contact] > kMaxCascadeVisits;
-      }
-      if (cycling || zero_steps > 4 * static_cast<long long>(net_.size()) + 100)
+      if (cascade_cycles(step, event, event_contact, zero_steps))
         return finish(out, "no consistent set of contact statuses (events cascade at one load level)");
       fresh = event != EventKind::none;
       if (fresh) {
