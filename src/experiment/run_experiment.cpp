@@ -406,10 +406,10 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
   // Bad input (a sample that cannot be built or is inconsistent) is rejected before anything is written.
   state::System<D> s = experiment::build_system<D>(c);
   std::optional<prep::ProtocolDef> protocol;
-  const TestKind kind = test_kind(c);
-  if (is_preparation_test(kind) || ((is_loading_test(kind) || is_static_test(kind)) && c.text("sample.from").empty()))
-    protocol = protocol_from<D>(c, s);
   const ExperimentDef def = experiment_definition(c);
+  const TestKind kind = def.kind;
+  if (is_preparation_test(kind) || ((is_loading_test(kind) || is_static_test(kind)) && def.prepare_first))
+    protocol = protocol_from<D>(c, s);
   const std::vector<double>& unload_at = def.unload_at;
   check_start(c, kind, s);
   const double pressure_before = kind == TestKind::set_pressure ? carried_pressure(s) : 0.0;

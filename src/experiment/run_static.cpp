@@ -1,31 +1,21 @@
 #include "staircase/experiment/run_static.hpp"
 
 #include <chrono>
-#include <optional>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "staircase/analysis/state_measures.hpp"
-#include "staircase/dynamics/integrator.hpp"
+#include "staircase/core/errors.hpp"
 #include "staircase/experiment/curve_table.hpp"
 #include "staircase/experiment/limit_report.hpp"
+#include "staircase/experiment/progress_line.hpp"
 #include "staircase/experiment/state_columns.hpp"
 #include "staircase/experiment/static_config.hpp"
-#include "staircase/experiment/output_folder.hpp"
-#include "staircase/experiment/progress_line.hpp"
-#include "staircase/experiment/protocol_config.hpp"
-#include "staircase/experiment/run_experiment.hpp"
-#include "staircase/experiment/state_summary.hpp"
 #include "staircase/experiment/test_kind.hpp"
-#include "staircase/experiment/unload_points.hpp"
-#include "staircase/core/errors.hpp"
-#include "staircase/io/json_summary.hpp"
-#include "staircase/io/sample_file.hpp"
-#include "staircase/experiment/system_builder.hpp"
-#include "staircase/sem/elastic_moduli.hpp"
 #include "staircase/limit/kinematic_limit_analysis.hpp"
 #include "staircase/limit/limit_analysis.hpp"
+#include "staircase/sem/elastic_moduli.hpp"
 #include "staircase/sem/path_following.hpp"
 
 namespace staircase::experiment {
