@@ -3,7 +3,8 @@
 # each N and seed, prepares a sample (examples/prepare-2d.toml, cached under OUT), follows the SEM
 # path to q1 (examples/sem-2d.toml), then runs the SIC DEM test (examples/biaxial-sic-2d.toml,
 # dq = 1e-3 P) from the same sample to q1 + MARGIN, and prints q1, the DEM's first stair (summary
-# first_stair_q_over_p, test.stair_ratio), their difference, the relative difference of eps_1 at
+# first_stair_q_over_p, test.stair_ratio) and first burst of kinetic energy (first_burst_q_over_p,
+# test.burst_ratio), the difference of the earlier of the two to q1, the relative difference of eps_1 at
 # 0.8 q1, and the wall times: SEM to q1, SIC DEM to its first stair (the run's wall time in the
 # proportion of the time steps taken to the stair) and in all.
 #   bench/q1_dem_check.sh [build-dir] N seed [seed ...]
@@ -14,8 +15,8 @@
 #   one increment hides in the coarse test (docs/theory.md 10.3.3): run to the last 1e-3 P at least
 #   WINDOW (0.001) below q1, its state saved, then continued from it (test.start_q_over_p) with
 #   dq = FINE_DQ (1e-5 P) at test.tolerance = FINE_TOL (1e-7) to WINDOW above q1; prints where its
-#   strain step first exceeds FINE_RATIO (10) times the median and where it is largest, and their
-#   distances to q1 (a fine increment's compliance also steps up by a few times where the tangent
+#   strain step first exceeds FINE_RATIO (10) times the median and where it is largest, its first
+#   burst of kinetic energy (first_burst_q_over_p), and their distances to q1 (a fine increment's compliance also steps up by a few times where the tangent
 #   softens, which the ratio 5 of the coarse test would count).
 set -euo pipefail
 build=${1:-build}
@@ -31,7 +32,7 @@ prep_set=()
 [ -z "${PRESSURE_CONTROL:-}" ] || prep_set=(--set sample.pressure_control="$PRESSURE_CONTROL")
 mkdir -p "$out"
 json() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); v=d.get(sys.argv[2]); print('nan' if v is None else v)" "$@"; }
-printf "%6s %6s %8s %10s %8s %10s %9s %12s %9s  %s\n" N seed q1/P stair/P diff eps1@0.8q1 sem_s dem_stair_s dem_s q1_reason
+printf "%6s %6s %8s %10s %10s %8s %10s %9s %12s %9s  %s\n" N seed q1/P stair/P burst/P diff eps1@0.8q1 sem_s dem_stair_s dem_s q1_reason
 for seed in "${seeds[@]}"; do
   tag="$n-$seed"
   sample="$out/prepared-$tag/final.sample"
@@ -59,16 +60,19 @@ def at(q, e, x):
     return float("nan")
 q1 = sem["q1_over_p"]
 stair = sic.get("first_stair_q_over_p")
+burst = sic.get("first_burst_q_over_p")
+first = sic.get("first_rearrangement_q_over_p")
 x = 0.8 * q1
 e_sem, e_dem = at(*curve(sem_dir), x), at(*curve(sic_dir), x)
 dem = rows(sic_dir)
 steps = [float(r["steps"]) for r in dem]
 to_stair = float("nan")
-if stair is not None:
-    k = min(range(len(dem)), key=lambda i: abs(float(dem[i]["q_over_p"]) - stair))
+if first is not None:
+    k = min(range(len(dem)), key=lambda i: abs(float(dem[i]["q_over_p"]) - first))
     to_stair = sic["wall_seconds"] * (steps[k] - steps[0]) / (steps[-1] - steps[0])
-print(f"{int(n):6d} {int(seed):6d} {q1:8.4f} {stair if stair is not None else float('nan'):10.4f} "
-      f"{(stair - q1) if stair is not None else float('nan'):8.4f} {(e_sem - e_dem) / e_dem:10.2e} "
+nan = float("nan")
+print(f"{int(n):6d} {int(seed):6d} {q1:8.4f} {stair if stair is not None else nan:10.4f} {burst if burst is not None else nan:10.4f} "
+      f"{(first - q1) if first is not None else nan:8.4f} {(e_sem - e_dem) / e_dem:10.2e} "
       f"{sem['sem_seconds']:9.2f} {to_stair:12.1f} {sic['wall_seconds']:9.1f}  {sem['q1_reason'][:90]}")
 EOF
   [ "${FINE:-0}" = 1 ] || continue
@@ -101,6 +105,12 @@ if first is None:
     text += f"no step of {ratio:g} times the median"
 else:
     text += f"first step of {ratio:g} times the median at {q[first + 1]:.5f} ({q[first + 1] - q1:+.5f} from q1)"
-print(text + f"; largest {steps[largest] / median:.3g} times the median at {q[largest + 1]:.5f} ({q[largest + 1] - q1:+.5f})")
+text += f"; largest {steps[largest] / median:.3g} times the median at {q[largest + 1]:.5f} ({q[largest + 1] - q1:+.5f})"
+burst = fine.get("first_burst_q_over_p")
+if burst is None:
+    text += "; no burst of kinetic energy"
+else:
+    text += f"; first burst ({fine['first_burst_energy_ratio']:.3g} times the median peak) at {burst:.5f} ({burst - q1:+.5f})"
+print(text)
 EOF
 done

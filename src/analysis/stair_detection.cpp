@@ -41,7 +41,18 @@ FirstStair first_stair(const std::vector<double>& q_rows, const std::vector<doub
   return stair;
 }
 
-FirstStair first_stair_of_curve(std::string_view csv, double ratio, int window, std::optional<UnfinishedIncrement> unfinished) {
+namespace {
+
+// The rows of the first loading branch of a curve.csv text: those of stage "loading" up to the
+// first other stage (all rows if there is no stage column).
+struct LoadingBranch {
+  std::vector<double> q, eps_1, peak_kinetic_energy;
+  bool has_strain = false, has_energy = false;
+  bool ended = false;  // another stage followed: an unfinished increment is not the next of this branch
+};
+
+LoadingBranch read_loading_branch(std::string_view csv) {
+  LoadingBranch branch;
   auto next_line = [&csv](std::string_view& line) {
     if (csv.empty()) return false;
     const std::size_t end = csv.find('\n');
@@ -59,28 +70,69 @@ FirstStair first_stair_of_curve(std::string_view csv, double ratio, int window, 
     }
   };
   std::string_view line;
-  if (!next_line(line)) return {};
+  if (!next_line(line)) return branch;
   const auto header = fields(line);
   const auto index = [&](std::string_view name) {
     const auto it = std::find(header.begin(), header.end(), name);
     return it == header.end() ? -1 : static_cast<int>(it - header.begin());
   };
-  const int q_column = index("q_over_p"), strain_column = index("eps_1"), stage_column = index("stage");
-  if (q_column < 0 || strain_column < 0) return {};
-  std::vector<double> q, eps_1;
-  bool branch_ended = false;  // an unloading row ends the first branch: the unfinished increment is not its next
+  const int q_column = index("q_over_p"), strain_column = index("eps_1"), energy_column = index("peak_kinetic_energy");
+  const int stage_column = index("stage");
+  if (q_column < 0) return branch;
+  branch.has_strain = strain_column >= 0;
+  branch.has_energy = energy_column >= 0;
+  const auto number = [](std::string_view field) { return std::strtod(std::string(field).c_str(), nullptr); };
   while (next_line(line)) {
     if (line.empty()) continue;
     const auto f = fields(line);
-    if (static_cast<int>(f.size()) != static_cast<int>(header.size())) break;
+    if (f.size() != header.size()) break;
     if (stage_column >= 0 && f[static_cast<std::size_t>(stage_column)] != "loading") {
-      branch_ended = true;
+      branch.ended = true;
       break;
     }
-    q.push_back(std::strtod(std::string(f[static_cast<std::size_t>(q_column)]).c_str(), nullptr));
-    eps_1.push_back(std::strtod(std::string(f[static_cast<std::size_t>(strain_column)]).c_str(), nullptr));
+    branch.q.push_back(number(f[static_cast<std::size_t>(q_column)]));
+    if (branch.has_strain) branch.eps_1.push_back(number(f[static_cast<std::size_t>(strain_column)]));
+    if (branch.has_energy) branch.peak_kinetic_energy.push_back(number(f[static_cast<std::size_t>(energy_column)]));
   }
-  return first_stair(q, eps_1, ratio, window, branch_ended ? std::nullopt : unfinished);
+  return branch;
+}
+
+}  // namespace
+
+FirstStair first_stair_of_curve(std::string_view csv, double ratio, int window, std::optional<UnfinishedIncrement> unfinished) {
+  const LoadingBranch branch = read_loading_branch(csv);
+  if (!branch.has_strain) return {};
+  return first_stair(branch.q, branch.eps_1, ratio, window, branch.ended ? std::nullopt : unfinished);
+}
+
+FirstBurst first_burst(const std::vector<double>& q, const std::vector<double>& peak_kinetic_energy, double ratio, int window) {
+  FirstBurst burst;
+  const std::size_t n = std::min(q.size(), peak_kinetic_energy.size());
+  const std::size_t least = 3;  // previous peaks needed for a typical one
+  std::vector<double> recent;
+  for (std::size_t k = 1; k < n; ++k) {
+    recent.clear();
+    for (std::size_t i = k - std::min<std::size_t>(static_cast<std::size_t>(window), k); i < k; ++i)
+      if (peak_kinetic_energy[i] > 0.0) recent.push_back(peak_kinetic_energy[i]);
+    if (recent.size() < least) continue;
+    std::nth_element(recent.begin(), recent.begin() + static_cast<long>(recent.size() / 2), recent.end());
+    const double typical = recent[recent.size() / 2];
+    if (peak_kinetic_energy[k] > ratio * typical) {
+      burst.found = true;
+      burst.q = q[k];
+      burst.q_before = q[k - 1];
+      burst.peak_energy = peak_kinetic_energy[k];
+      burst.typical_energy = typical;
+      return burst;
+    }
+  }
+  return burst;
+}
+
+FirstBurst first_burst_of_curve(std::string_view csv, double ratio, int window) {
+  const LoadingBranch branch = read_loading_branch(csv);
+  if (!branch.has_energy) return {};
+  return first_burst(branch.q, branch.peak_kinetic_energy, ratio, window);
 }
 
 }  // namespace staircase::analysis

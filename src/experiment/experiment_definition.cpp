@@ -22,6 +22,7 @@ ExperimentDef experiment_definition(const io::Config& c) {
   def.test_damping = c.real("test.damping");
   def.ncc = c.boolean("test.ncc");
   def.stair_ratio = c.real("test.stair_ratio");
+  def.burst_ratio = c.real("test.burst_ratio");
   def.boundary_mass_factor = c.real("test.boundary_mass_factor");
   def.boundary_damping_ratio = c.real("test.boundary_damping_ratio");
   def.steps = c.integer("test.steps");

@@ -187,19 +187,27 @@ TestEnd run_preparation(RunContext<D>& run, state::System<D>& s, const prep::Pro
   return end;
 }
 
-// The summary keys of the first stair of a SIC curve: where regime I ends in the DEM, the arbiter
-// of the SEM's q1 on the same sample.
-nlohmann::json first_stair_summary(const std::string& curve_text, double stair_ratio, const loading::SicOutcome& outcome,
+// The summary keys of the first stair and the first burst of a SIC curve: where regime I ends in
+// the DEM, the arbiter of the SEM's q1 on the same sample. The first rearrangement is the earlier.
+nlohmann::json first_stair_summary(const std::string& curve_text, const ExperimentDef& def, const loading::SicOutcome& outcome,
                                    double pressure) {
   std::optional<analysis::UnfinishedIncrement> unfinished;
   if (outcome.stalled && !outcome.stalled_unloading)
     unfinished = analysis::UnfinishedIncrement{outcome.stalled_q / pressure, outcome.stalled_axial_strain};
-  const auto stair = analysis::first_stair_of_curve(curve_text, stair_ratio, 10, unfinished);
-  const auto or_null = [&](auto value) { return stair.found ? nlohmann::json(value) : nlohmann::json(nullptr); };
-  return {{"first_stair_q_over_p", or_null(stair.q)},
-          {"before_first_stair_q_over_p", or_null(stair.q_before)},
-          {"first_stair_step_ratio", or_null(stair.strain_step / stair.typical_step)},
-          {"first_stair_unfinished", or_null(stair.unfinished)}};
+  const auto stair = analysis::first_stair_of_curve(curve_text, def.stair_ratio, 10, unfinished);
+  const auto burst = analysis::first_burst_of_curve(curve_text, def.burst_ratio, 10);
+  const auto or_null = [](bool found, auto value) { return found ? nlohmann::json(value) : nlohmann::json(nullptr); };
+  nlohmann::json rearrangement = nullptr;
+  if (stair.found || burst.found)
+    rearrangement = !burst.found ? stair.q : !stair.found ? burst.q : std::min(stair.q, burst.q);
+  return {{"first_stair_q_over_p", or_null(stair.found, stair.q)},
+          {"before_first_stair_q_over_p", or_null(stair.found, stair.q_before)},
+          {"first_stair_step_ratio", or_null(stair.found, stair.strain_step / stair.typical_step)},
+          {"first_stair_unfinished", or_null(stair.found, stair.unfinished)},
+          {"first_burst_q_over_p", or_null(burst.found, burst.q)},
+          {"before_first_burst_q_over_p", or_null(burst.found, burst.q_before)},
+          {"first_burst_energy_ratio", or_null(burst.found, burst.peak_energy / burst.typical_energy)},
+          {"first_rearrangement_q_over_p", rearrangement}};
 }
 
 // A generated gas prepared before a test: its stages are not rows of the test's curve, its
@@ -314,7 +322,7 @@ TestEnd run_loading(RunContext<D>& run, state::System<D>& s, const std::optional
       end.reason = outcome.reason;
       end.extra["increments"] = outcome.increments;
       end.extra["last_equilibrium_q_over_p"] = outcome.last_equilibrium_q / run.pressure;
-      const nlohmann::json stair = first_stair_summary(run.curve.text(), run.def.stair_ratio, outcome, run.pressure);
+      const nlohmann::json stair = first_stair_summary(run.curve.text(), run.def, outcome, run.pressure);
       for (const auto& [key, value] : stair.items()) end.extra[key] = value;
     } else {
       const loading::SrcDef def = src_definition(c, s, run.criterion, unload_at);

@@ -148,6 +148,11 @@ const std::vector<KeyInfo>& config_schema() {
        "biaxial_sic: the first stair (summary first_stair_q_over_p) is the first increment whose axial strain "
        "step exceeds this many times the median step of the 10 increments before it",
        {}, true},
+      {"test.burst_ratio", T::real, "-", 100.0, 100.0,
+       "biaxial_sic: the first burst (summary first_burst_q_over_p) is the first increment whose peak kinetic "
+       "energy of the grains exceeds this many times the median peak of the 10 increments before it (a "
+       "rearrangement too small to show in the strain step)",
+       {}, true},
       {"test.pyramid_faces", T::integer, "-", 8LL, 8LL,
        "yield, 3D: faces of the pyramid inscribed in the Coulomb cone (q_u is then a lower bound; the "
        "circumscribed pyramid gives qu_over_p_upper)", {}, true},

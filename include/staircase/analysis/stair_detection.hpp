@@ -13,6 +13,14 @@
 // step budget, and the test ends there: the increment is then given as unfinished, with the strain
 // when the budget ran out. Its step so far is a lower bound of the one it was taking, so if it
 // already exceeds `ratio` times the typical step it is the stair (found, unfinished).
+//
+// A rearrangement is also a dynamic event: grains that lose their equilibrium accelerate, and the
+// kinetic energy peak of that increment's relaxation (column peak_kinetic_energy) jumps by orders
+// of magnitude over the peaks of the increments before it, which come from the load step alone and
+// change slowly. In a soft state a rearrangement of a few grains moves the wall by a fraction of one
+// increment's elastic step, so on its strain alone it hides (a step of 1.7 times the median with a
+// kinetic energy peak of 1500 times the median, on 4900 disks at fine increments): the burst is
+// the first increment whose peak exceeds `ratio` times the median peak of the `window` before it.
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -26,6 +34,14 @@ struct FirstStair {
   double strain_step = 0.0;  // its axial strain step
   double typical_step = 0.0; // the median step of the increments before it
   bool unfinished = false;   // the stair is the increment that did not reach equilibrium
+};
+
+struct FirstBurst {
+  bool found = false;
+  double q = 0.0;               // the load of the increment whose kinetic energy peak jumps
+  double q_before = 0.0;        // the load of the last state before it
+  double peak_energy = 0.0;     // its peak kinetic energy of the grains
+  double typical_energy = 0.0;  // the median peak of the increments before it
 };
 
 // The loading increment that did not reach equilibrium: its load and the axial strain at the end of
@@ -44,5 +60,14 @@ FirstStair first_stair(const std::vector<double>& q, const std::vector<double>& 
 // unfinished: the increment after the last row of that branch, if it did not reach equilibrium.
 FirstStair first_stair_of_curve(std::string_view csv, double ratio = 5.0, int window = 10,
                                 std::optional<UnfinishedIncrement> unfinished = std::nullopt);
+
+// q and the peak kinetic energy of each increment of the loading branch, in order. An increment
+// with no motion (a zero peak) gives no typical value; the median is over the positive peaks.
+FirstBurst first_burst(const std::vector<double>& q, const std::vector<double>& peak_kinetic_energy, double ratio = 100.0,
+                       int window = 10);
+
+// The same on the first loading branch of a curve.csv text (columns q_over_p, peak_kinetic_energy
+// and stage).
+FirstBurst first_burst_of_curve(std::string_view csv, double ratio = 100.0, int window = 10);
 
 }  // namespace staircase::analysis

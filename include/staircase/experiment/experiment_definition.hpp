@@ -32,6 +32,7 @@ struct ExperimentDef {
   double test_damping = 0.0;                 // test.damping: the normal damping during the test
   bool ncc = false;                          // test.ncc: no contact creation
   double stair_ratio = 0.0;                  // test.stair_ratio (biaxial_sic: first_stair_q_over_p)
+  double burst_ratio = 0.0;                  // test.burst_ratio (biaxial_sic: first_burst_q_over_p)
   double boundary_mass_factor = 0.0;         // test.boundary_mass_factor (triaxial_src)
   double boundary_damping_ratio = 0.0;       // test.boundary_damping_ratio (triaxial_src)
   // run

@@ -101,5 +101,62 @@ TEST(FirstStair, TheUnfinishedIncrementOfACurveFollowsItsFirstLoadingBranchOnly)
   EXPECT_FALSE(first_stair_of_curve(csv + "0.0,0.0,unloading\n", 5.0, 10, stalled).found);
 }
 
+// Peaks of the kinetic energy of each increment, 1e-11 growing by 2 % per increment (the load step
+// alone), with the given peak at increment `at`; the first row, the state before loading, has none.
+std::vector<double> peaks(int at, double peak, int rows = 60) {
+  std::vector<double> out(1, 0.0);
+  double typical = 1e-11;
+  for (int k = 1; k < rows; ++k) {
+    typical *= 1.02;
+    out.push_back(k == at ? peak : typical);
+  }
+  return out;
+}
+
+TEST(FirstBurst, FindsTheIncrementWhoseKineticEnergyPeakJumps) {
+  std::vector<double> q, e;
+  curve(q, e, -1, 0.0);
+  const std::vector<double> ke = peaks(45, 2e-8);
+  const FirstBurst b = first_burst(q, ke);
+  ASSERT_TRUE(b.found);
+  EXPECT_DOUBLE_EQ(b.q, 0.045);
+  EXPECT_DOUBLE_EQ(b.q_before, 0.044);
+  EXPECT_NEAR(b.typical_energy, 1e-11 * std::pow(1.02, 40), 1e-20);  // the median of peaks 35 to 44
+  // Smooth growth, or a peak of 50 times the median, is none at the default ratio 100.
+  EXPECT_FALSE(first_burst(q, peaks(-1, 0.0)).found);
+  const double fifty = 50.0 * 1e-11 * std::pow(1.02, 40);
+  EXPECT_FALSE(first_burst(q, peaks(45, fifty)).found);
+  EXPECT_TRUE(first_burst(q, peaks(45, fifty), 20.0).found);
+}
+
+TEST(FirstBurst, ZeroPeaksGiveNoTypicalValue) {
+  // Increments that did not move the grains (a zero peak) are left out of the median; with fewer
+  // than three moving ones before it no increment is a burst.
+  const std::vector<double> q{0.0, 1e-3, 2e-3, 3e-3, 4e-3, 5e-3};
+  EXPECT_FALSE(first_burst(q, {0.0, 0.0, 1e-11, 0.0, 1e-11, 1e-6}).found);
+  const FirstBurst b = first_burst(q, {0.0, 1e-11, 1e-11, 0.0, 1e-11, 1e-6});
+  ASSERT_TRUE(b.found);
+  EXPECT_DOUBLE_EQ(b.q, 5e-3);
+}
+
+TEST(FirstBurst, ReadsTheFirstLoadingBranchOfACurveCsv) {
+  std::vector<double> q, e;
+  curve(q, e, -1, 0.0);
+  const std::vector<double> ke = peaks(45, 2e-8);
+  std::string csv = "q_over_p,eps_1,peak_kinetic_energy,stage\n";
+  for (std::size_t k = 0; k < q.size(); ++k)
+    csv += std::to_string(q[k]) + "," + std::to_string(e[k]) + "," + std::to_string(ke[k] * 1e11) + ",loading\n";
+  const FirstBurst b = first_burst_of_curve(csv);
+  ASSERT_TRUE(b.found);
+  EXPECT_NEAR(b.q, 0.045, 1e-9);
+  // A burst after an unloading row is not on the first branch; no energy column, no burst.
+  std::string early = "q_over_p,eps_1,peak_kinetic_energy,stage\n";
+  for (std::size_t k = 0; k < 30; ++k)
+    early += std::to_string(q[k]) + "," + std::to_string(e[k]) + "," + std::to_string(ke[k] * 1e11) + ",loading\n";
+  EXPECT_FALSE(first_burst_of_curve(early + "0.0,0.0,1e9,unloading\n").found);
+  EXPECT_FALSE(first_burst_of_curve("q_over_p,eps_1,stage\n0,0,loading\n").found);
+  EXPECT_FALSE(first_stair_of_curve("q_over_p,peak_kinetic_energy,stage\n0,0,loading\n").found);  // no strain column
+}
+
 }  // namespace
 }  // namespace staircase::analysis

@@ -36,6 +36,7 @@ const state::System<2>& sample() {
 struct Path {
   sem::SemOutcome outcome;
   std::vector<double> q, eps_1;
+  std::vector<double> peak_kinetic_energy;  // SIC DEM: of each increment's relaxation
 };
 
 Path sem_path(state::System<2> s, bool wedged_rattlers = true, bool warm_lcp = true) {
@@ -74,8 +75,19 @@ Path sic_path(state::System<2> dem, double max_q) {
     if (point.unloading) return;
     p.q.push_back(point.q);
     p.eps_1.push_back(s.cell.strain()[1]);
+    p.peak_kinetic_energy.push_back(point.peak_kinetic_energy);
   });
   return p;
+}
+
+// The first burst of kinetic energy of the DEM, a rearrangement too small for the strain step,
+// is no earlier than the SEM's end either (within the same 0.03 P).
+void expect_no_earlier_burst(const Path& dem, double q1) {
+  const auto burst = analysis::first_burst(dem.q, dem.peak_kinetic_energy);
+  if (!burst.found) return;
+  std::printf("SIC DEM first burst within (%.4f, %.4f] (peak %.3g times the median)\n", burst.q_before, burst.q,
+              burst.peak_energy / burst.typical_energy);
+  EXPECT_GT(burst.q_before, q1 - 0.03);
 }
 
 TEST(SemQ1, EndsWhereSicDemMeetsItsFirstStair) {
@@ -93,6 +105,7 @@ TEST(SemQ1, EndsWhereSicDemMeetsItsFirstStair) {
   std::printf("SEM q1/P %.4f, SIC DEM first stair within (%.4f, %.4f] (step %.3g times the median)\n", q1, stair.q_before,
               stair.q, stair.strain_step / stair.typical_step);
   EXPECT_NEAR(stair.q_before, q1, 0.03);
+  expect_no_earlier_burst(dem, q1);
   // Regime I: eps_1 agrees at 0.8 q1 (the DEM's tolerance 1e-5 P a leaves about 1e-4).
   const double x = 0.8 * q1;
   const double e_sem = at(path.q, path.eps_1, x), e_dem = at(q, eps_1, x);
@@ -113,6 +126,7 @@ TEST(SemQ1, FollowsARattlerThatTheNetworkWedges) {
   std::printf("256 disks: SEM q1/P %.4f, SIC DEM first stair within (%.4f, %.4f]\n", q1, stair.q_before, stair.q);
   EXPECT_NEAR(stair.q_before, q1, 0.03);
   EXPECT_LE(q1, stair.q + 1e-12);  // never beyond the DEM's own end
+  expect_no_earlier_burst(dem, q1);
   const double x = 0.8 * q1;
   EXPECT_NEAR(at(path.q, path.eps_1, x) / at(dem.q, dem.eps_1, x), 1.0, 2e-2) << "eps_1 at q/P = " << x;
   const double pinned = sem_path(s, false).outcome.q1;
