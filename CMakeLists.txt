@@ -50,6 +50,28 @@ if(STAIRCASE_MPI)
   find_package(MPI COMPONENTS CXX)
 endif()
 
+# Optional: the Python module (pybind11-dev, python3-numpy) for Debian's /usr/bin/python3; off under
+# the sanitizers (an instrumented module needs the sanitizer runtime preloaded into Python).
+option(STAIRCASE_PYTHON "Build the Python module when pybind11 and numpy are found" ON)
+set(STAIRCASE_WITH_PYTHON OFF)
+if(STAIRCASE_PYTHON AND NOT STAIRCASE_SANITIZE AND NOT STAIRCASE_FUZZ)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+    execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy" RESULT_VARIABLE STAIRCASE_NUMPY_MISSING
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(pybind11_FOUND AND STAIRCASE_NUMPY_MISSING EQUAL 0)
+      set(STAIRCASE_WITH_PYTHON ON)
+    endif()
+  endif()
+  if(NOT STAIRCASE_WITH_PYTHON)
+    message(STATUS "staircase: no Python module (needs python3-dev, pybind11-dev and python3-numpy)")
+  endif()
+endif()
+
 # One interface target carries warnings and sanitizer flags for every target of ours.
 add_library(staircase_options INTERFACE)
 # -fno-math-errno -fno-trapping-math: sqrt never sets errno and a select may evaluate both sides, so
@@ -79,6 +101,11 @@ if(STAIRCASE_FUZZ)
 endif()
 
 add_subdirectory(src)
+if(STAIRCASE_WITH_PYTHON)
+  # The module links the static library: position-independent code, calls kept direct.
+  set_target_properties(staircase PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(staircase PRIVATE -fno-semantic-interposition)
+endif()
 # The test scenes (lattices, gases, probes) of the tests and benchmarks: not part of the library.
 add_library(staircase_scenarios INTERFACE)
 target_include_directories(staircase_scenarios INTERFACE ${PROJECT_SOURCE_DIR}/scenarios)
@@ -93,6 +120,9 @@ endif()
 if(STAIRCASE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(STAIRCASE_WITH_PYTHON)
+  add_subdirectory(python)  # after enable_testing: it adds the pytest run
 endif()
 if(STAIRCASE_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -6,6 +6,7 @@ packages=(
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib
+  python3-dev pybind11-dev python3-numpy python3-scipy python3-pytest   # the Python module and its tests
   libsuitesparse-dev
   coinor-libclp-dev
   libopenmpi-dev openmpi-bin   # optional: staircase ensemble across machines (mpirun)

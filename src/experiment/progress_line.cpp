@@ -5,10 +5,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
 
 namespace staircase::experiment {
 
-ProgressLine::ProgressLine(const std::string& mode) {
+ProgressLine::ProgressLine(const std::string& mode, Observer observer) : observer_(std::move(observer)) {
   enabled_ = mode == "on" || (mode == "auto" && isatty(STDERR_FILENO));
   if (const char* file = std::getenv("STAIRCASE_PROGRESS_FILE"); file && *file && mode != "off") file_ = file;
 }
@@ -17,6 +18,10 @@ ProgressLine::~ProgressLine() { finish(); }
 
 void ProgressLine::update(const std::string& text) {
   const auto now = std::chrono::steady_clock::now();
+  if (observer_ && now - last_observed_ >= std::chrono::milliseconds(100)) {
+    last_observed_ = now;
+    observer_(text);
+  }
   if (!file_.empty() && now - last_file_ >= std::chrono::seconds(1)) {
     // A whole line or the previous one, never a part: written beside, then renamed (no fsync: it
     // is a display, not a result).

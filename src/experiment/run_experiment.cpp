@@ -66,6 +66,18 @@ std::string progress_text(const state::System<D>& s, const std::string& stage, c
 template <int D>
 void check_start(const io::Config& c, TestKind kind, state::System<D>& s) {
   if (is_static_test(kind)) check_static_start<D>(c, kind, s);
+  if (kind == TestKind::sem && !c.text("sample.from").empty()) {
+    // The path holds the lateral wall at P and starts from the axial load the state carries: a
+    // state whose lateral stress is not P (prepared at another pressure, or loaded with another
+    // contact.kappa) would start out of balance, and its q would mean nothing.
+    dynamics::prepare(s);
+    const double p = c.real("sample.pressure"), lateral = dynamics::axis_stress(s)[0];
+    if (!(std::abs(lateral / p - 1.0) <= 1e-3))
+      throw core::InputError(fmt::format(
+          "test.kind = \"sem\": sample.from carries a lateral stress of {:.6g} P, not sample.pressure P = {:.6g} (to 1e-3): "
+          "was it prepared at another pressure, or is contact.kappa (or contact.normal_stiffness) another than the one it "
+          "was prepared with?", lateral / p, p));
+  }
   if (kind == TestKind::biaxial_sic && !s.cell.any_walls() && D == 2)
     throw core::InputError("test.kind = \"biaxial_sic\" in 2D needs walls (sample.boundary = \"walls\")");
   if (kind == TestKind::biaxial_sic && c.real("test.start_q_over_p") > 0.0) {
@@ -103,7 +115,7 @@ double carried_pressure(state::System<D>& s) {
 template <int D>
 struct RunContext {
   RunContext(const io::Config& config, const ExperimentDef& definition, const std::filesystem::path& out_dir,
-             Clock::time_point started)
+             Clock::time_point started, const ProgressLine::Observer& observer)
       : c(config),
         def(definition),
         out(out_dir),
@@ -111,7 +123,7 @@ struct RunContext {
         start(started),
         pressure(definition.pressure),
         criterion(definition.criterion),
-        progress(definition.output.progress),
+        progress(definition.output.progress, observer),
         state_columns(definition.output.indeterminacy),  // theory 13: loading tests only
         curve(out_dir / "curve.csv", pressure, is_loading_test(kind) ? state_columns.names() : std::vector<std::string>{}),
         vtk_interval(definition.output.vtk_interval),
@@ -407,7 +419,8 @@ TestEnd run_steps(RunContext<D>& run, state::System<D>& s) {
 }
 
 template <int D>
-int run_dimension(const io::Config& c, const std::filesystem::path& out, const Checkpoint* resume = nullptr) {
+int run_dimension(const io::Config& c, const std::filesystem::path& out, const Checkpoint* resume,
+                  const ProgressLine::Observer& observer) {
   // A resumed run counts the wall time of the sessions before its checkpoint.
   const auto start = Clock::now() - std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>(resume ? resume->wall_seconds : 0.0));
@@ -422,7 +435,7 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
   check_start(c, kind, s);
   const double pressure_before = kind == TestKind::set_pressure ? carried_pressure(s) : 0.0;
   prepare_output(c, out, resume != nullptr);
-  RunContext<D> run(c, def, out, start);
+  RunContext<D> run(c, def, out, start, observer);
   s.cell.h_start = s.cell.h;
 
   // A state that blows up ends the run at once: its rows so far and the reason are kept, nothing
@@ -483,7 +496,8 @@ int run_dimension(const io::Config& c, const std::filesystem::path& out, const C
 
 }  // namespace
 
-int run_experiment(const io::Config& c, const std::filesystem::path& out, const std::filesystem::path& resume_dir) {
+int run_experiment(const io::Config& c, const std::filesystem::path& out, const std::filesystem::path& resume_dir,
+                   const ProgressLine::Observer& observer) {
   std::error_code ec;
   if (!resume_dir.empty() && std::filesystem::exists(resume_dir, ec) && !std::filesystem::is_directory(resume_dir, ec))
     throw core::InputError(fmt::format("--resume {}: is a file, not the folder of a run", resume_dir.string()));
@@ -508,7 +522,7 @@ int run_experiment(const io::Config& c, const std::filesystem::path& out, const 
   }
   if (c.integer("integration.threads") > 0) omp_set_num_threads(static_cast<int>(c.integer("integration.threads")));
   const Checkpoint* from = resume ? &*resume : nullptr;
-  return c.dim() == 2 ? run_dimension<2>(c, out, from) : run_dimension<3>(c, out, from);
+  return c.dim() == 2 ? run_dimension<2>(c, out, from, observer) : run_dimension<3>(c, out, from, observer);
 }
 
 }  // namespace staircase::experiment

@@ -1,6 +1,8 @@
 #include "staircase/experiment/sample_loader.hpp"
 
+#include <filesystem>
 #include <random>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -17,6 +19,23 @@ bool is_sample_file(const std::string& path) {
 }
 
 }  // namespace
+
+io::Config with_sample_from_resolved(const io::Config& config, const std::string& experiment_file) {
+  std::string from = config.text("sample.from");
+  if (from.empty()) return config;
+  std::vector<std::string> resolved;
+  const std::filesystem::path path(from);
+  if (path.is_relative() && !std::filesystem::exists(path) && !experiment_file.empty()) {
+    const auto beside = std::filesystem::path(experiment_file).parent_path() / path;
+    if (std::filesystem::exists(beside)) {
+      from = beside.lexically_normal().string();
+      resolved.push_back("sample.from=\"" + from + "\"");
+    }
+  }
+  // The file decides the dimension unless the experiment says it (and with it the defaults).
+  if (!config.is_set("sample.dim")) resolved.push_back("sample.dim=" + std::to_string(detect_sample_dimension(from)));
+  return resolved.empty() ? config : config.with_overrides(resolved);
+}
 
 int detect_sample_dimension(const std::string& path) {
   if (is_sample_file(path)) return io::sample_dimension(path);

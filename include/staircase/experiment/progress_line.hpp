@@ -3,8 +3,11 @@
 // silent when stderr is a file or a pipe (logs and CI stay clean) unless forced on. When the
 // environment names a file in STAIRCASE_PROGRESS_FILE (set by `staircase ensemble` for each sample
 // it runs), the latest line is also kept there (replaced by rename, about once a second) for the
-// ensemble to show, whatever stderr is, unless the mode is "off".
+// ensemble to show, whatever stderr is, unless the mode is "off". An observer (a caller that runs
+// experiments in-process, the Python module) gets the latest line about ten times a second, and
+// may throw to stop the run there.
 #include <chrono>
+#include <functional>
 #include <string>
 
 namespace staircase::experiment {
@@ -12,7 +15,8 @@ namespace staircase::experiment {
 class ProgressLine {
  public:
   // mode: "auto" (only on a terminal), "on", "off".
-  explicit ProgressLine(const std::string& mode);
+  using Observer = std::function<void(const std::string& line)>;
+  explicit ProgressLine(const std::string& mode, Observer observer = {});
   ~ProgressLine();
   void update(const std::string& text);
   void finish();
@@ -24,6 +28,8 @@ class ProgressLine {
   std::chrono::steady_clock::time_point last_file_;
   bool dirty_ = false;
   std::chrono::steady_clock::time_point last_;
+  Observer observer_;
+  std::chrono::steady_clock::time_point last_observed_;
 };
 
 }  // namespace staircase::experiment

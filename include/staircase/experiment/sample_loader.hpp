@@ -10,6 +10,11 @@
 
 namespace staircase::experiment {
 
+// The configuration with sample.from resolved as `staircase run` reads it: a relative path that does
+// not exist from the current folder is taken from the experiment file's folder (if that one exists;
+// experiment_file empty: none), and sample.dim, unless set, is the file's.
+io::Config with_sample_from_resolved(const io::Config& config, const std::string& experiment_file);
+
 // Space dimension of a sample or data file (a data file is 2D when every z is 0).
 int detect_sample_dimension(const std::string& path);
 
