@@ -9,6 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <variant>
+
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -16,6 +19,7 @@
 #include "staircase/core/errors.hpp"
 #include "staircase/experiment/run_experiment.hpp"
 #include "staircase/experiment/sample_loader.hpp"
+#include "staircase/io/sample_file.hpp"
 
 namespace staircase::python {
 namespace {
@@ -119,7 +123,16 @@ struct RunResult {
   py::dict summary;
   py::object out_dir = py::none();
   int status = 0;
+  int dim = 2;
+  std::string final_sample;  // final.sample's text, empty if the run wrote none
 };
+
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 std::atomic<unsigned> g_run_counter{0};
 
@@ -158,6 +171,13 @@ void bind_run(py::module_& m) {
       .def_readonly("status", &RunResult::status,
                     "the CLI's exit status: 0 complete, 3 ended before its goal (summary['reason'] says why)")
       .def_property_readonly("complete", [](const RunResult& r) { return r.status == 0; })
+      .def(
+          "final_sample",
+          [](const RunResult& r) -> py::object {
+            if (r.final_sample.empty()) return py::none();
+            return py::cast(sample_from_text(r.final_sample, r.dim, "final.sample"));
+          },
+          "the state the run ended in (final.sample) as a staircase.Sample, or None if it wrote none")
       .def("__repr__", [](const RunResult& r) {
         return fmt::format("<staircase.Result status={} rows={}>", r.status,
                            r.curve.empty() ? 0 : py::len(r.curve.begin()->second));
@@ -165,9 +185,8 @@ void bind_run(py::module_& m) {
 
   m.def(
       "run",
-      [](const py::object& config, const py::object& out_dir, const py::object& progress, const std::vector<std::string>& sets) {
-        const io::Config resolved =
-            experiment::with_sample_from_resolved(config_from_python(config, sets), experiment_file_of(config));
+      [](const py::object& config, const py::object& out_dir, const py::object& progress, const std::vector<std::string>& sets,
+         const py::object& sample) {
         const bool temporary = out_dir.is_none();
         std::filesystem::path out;
         if (temporary) {
@@ -177,10 +196,27 @@ void bind_run(py::module_& m) {
         } else {
           out = py::module_::import("os").attr("fspath")(out_dir).cast<std::string>();
         }
+        // A Sample given as the start: saved beside the run, named as sample.from.
+        const std::filesystem::path start = std::filesystem::temp_directory_path() /
+            fmt::format("staircase-start-{}-{}.sample", ::getpid(), g_run_counter++);
+        std::vector<std::string> all_sets = sets;
+        if (!sample.is_none()) {
+          const Sample& given = sample.cast<const Sample&>();
+          std::visit([&](const auto& s) { io::save_sample(start, s); }, given.system);
+          all_sets.push_back(fmt::format("sample.from=\"{}\"", start.string()));
+        }
         const auto cleanup = [&] {
           std::error_code ec;
           if (temporary) std::filesystem::remove_all(out, ec);
+          if (!sample.is_none()) std::filesystem::remove(start, ec);
         };
+        io::Config resolved = io::Config::parse("", "<none>");
+        try {
+          resolved = experiment::with_sample_from_resolved(config_from_python(config, all_sets), experiment_file_of(config));
+        } catch (...) {
+          cleanup();
+          throw;
+        }
         // The run releases the GIL; the observer takes it back about ten times a second to show
         // the progress line and to let Ctrl-C (or any exception of the callback) stop the run.
         const experiment::ProgressLine::Observer observer = [&progress](const std::string& line) {
@@ -197,16 +233,15 @@ void bind_run(py::module_& m) {
           throw;
         }
         result.curve = read_curve(out / "curve.csv");
-        std::ifstream summary(out / "summary.json");
-        std::stringstream text;
-        text << summary.rdbuf();
-        result.summary = py::module_::import("json").attr("loads")(text.str());
-        if (temporary) cleanup();
-        else result.out_dir = py::module_::import("pathlib").attr("Path")(out.string());
+        result.summary = py::module_::import("json").attr("loads")(read_text(out / "summary.json"));
+        result.dim = resolved.dim();
+        if (std::filesystem::exists(out / "final.sample")) result.final_sample = read_text(out / "final.sample");
+        cleanup();
+        if (!temporary) result.out_dir = py::module_::import("pathlib").attr("Path")(out.string());
         return result;
       },
       py::arg("config") = py::none(), py::arg("out_dir") = py::none(), py::arg("progress") = py::none(),
-      py::arg("sets") = std::vector<std::string>{},
+      py::arg("sets") = std::vector<std::string>{}, py::arg("sample") = py::none(),
       R"(Run one experiment, as `staircase run` does, and read its results back.
 
 config: None (the embedded default experiment), a path (os.PathLike, or a str ending in .toml),
@@ -217,10 +252,28 @@ out_dir: the result folder (curve.csv, summary.json, final.sample, ...); None: a
     folder, removed once read.
 progress: None, or a callable that gets the progress line (a str) about ten times a second.
 sets: more "section.key=value" overrides, applied last (the CLI's --set).
+sample: a staircase.Sample to start from (as sample.from; it overrides the config's).
 
 The GIL is released while the experiment runs; Ctrl-C (KeyboardInterrupt) stops it within about
 0.1 s and leaves out_dir as a killed run would (no summary.json).
-Returns a staircase.Result (.curve, .summary, .status, .out_dir).)");
+Returns a staircase.Result (.curve, .summary, .status, .out_dir, .final_sample()).)");
+
+  m.def(
+      "prepare",
+      [](const py::object& config, const py::object& out_dir, const py::object& progress, const std::vector<std::string>& sets) {
+        std::vector<std::string> all = sets;
+        all.push_back("test.kind=\"compress\"");
+        const RunResult r = py::module_::import("staircase").attr("run")(config, out_dir, progress, all).cast<RunResult>();
+        if (r.status != 0)
+          throw std::runtime_error("staircase.prepare: the preparation did not converge: " +
+                                   py::str(r.summary["reason"]).cast<std::string>());
+        return sample_from_text(r.final_sample, r.dim, "final.sample");
+      },
+      py::arg("config") = py::none(), py::arg("out_dir") = py::none(), py::arg("progress") = py::none(),
+      py::arg("sets") = std::vector<std::string>{},
+      R"(Prepare a packing as test.kind = "compress" does (sample.state, sample.pressure ...), and return it
+as a staircase.Sample. Arguments as for staircase.run; raises RuntimeError, with the summary's
+reason, when the preparation ends without reaching equilibrium.)");
 }
 
 }  // namespace staircase::python

@@ -106,6 +106,20 @@ state::System<D> from_arrays(const Array& positions, const Array& radii, const s
 
 }  // namespace
 
+Sample sample_from_text(const std::string& text, int dim, const std::string& source) {
+  Sample sample;
+  if (dim == 2) {
+    auto s = io::parse_sample<2>(text, source);
+    dynamics::prepare(s);
+    sample.system = std::move(s);
+  } else {
+    auto s = io::parse_sample<3>(text, source);
+    dynamics::prepare(s);
+    sample.system = std::move(s);
+  }
+  return sample;
+}
+
 void bind_sample(py::module_& m) {
   py::class_<Sample>(m, "Sample",
                      "A packing: grains and cell. The arrays are copies (the library stores one array per "

@@ -8,7 +8,9 @@
 #include "bindings.hpp"
 #include "staircase/core/errors.hpp"
 #include "staircase/dynamics/integrator.hpp"
+#include "staircase/limit/indeterminacy.hpp"
 #include "staircase/sem/contact_network.hpp"
+#include "staircase/sem/elastic_moduli.hpp"
 #include "staircase/sem/stiffness_matrix.hpp"
 
 namespace staircase::python {
@@ -110,9 +112,72 @@ py::dict stiffness_of(state::System<D>& s, const std::string& rule, bool spring,
   return out;
 }
 
+template <int D>
+py::dict moduli_of(const state::System<D>& s) {
+  sem::ElasticModuli e;
+  {
+    py::gil_scoped_release release;
+    e = sem::elastic_moduli(s);
+  }
+  py::array_t<double> c({static_cast<py::ssize_t>(e.stiffness.rows()), static_cast<py::ssize_t>(e.stiffness.cols())});
+  for (Eigen::Index a = 0; a < e.stiffness.rows(); ++a)
+    for (Eigen::Index b = 0; b < e.stiffness.cols(); ++b) c.mutable_at(a, b) = e.stiffness(a, b);
+  py::dict out;
+  out["stiffness"] = c;
+  out["periodic"] = e.periodic;
+  out["bulk_modulus"] = e.bulk_modulus;
+  out["shear_modulus"] = e.shear_modulus;
+  out["deviatoric_shear_modulus"] = e.deviatoric_shear_modulus;
+  out["young_modulus"] = e.young_modulus;
+  out["poisson_ratio"] = e.poisson_ratio;
+  out["contacts"] = e.contacts;
+  out["grains"] = e.grains;
+  out["dofs"] = e.dofs;
+  return out;
+}
+
+template <int D>
+py::dict indeterminacy_of(const state::System<D>& s) {
+  limit::Indeterminacy h;
+  {
+    py::gil_scoped_release release;
+    h = limit::indeterminacy(s);
+  }
+  py::dict out;
+  out["degree"] = h.degree;
+  out["mechanisms"] = h.mechanisms;
+  out["unknowns"] = h.unknowns;
+  out["dofs"] = h.dofs;
+  out["rank"] = h.rank;
+  out["contacts"] = h.contacts;
+  out["sliding"] = h.sliding;
+  out["grains"] = h.grains;
+  out["seconds"] = h.seconds;
+  return out;
+}
+
 }  // namespace
 
 void bind_statics(py::module_& m) {
+  m.def(
+      "moduli",
+      [](Sample& sample) { return std::visit([](auto& s) { return moduli_of(s); }, sample.system); },
+      py::arg("sample"),
+      R"(The elastic moduli of the sample's contact network from its stiffness matrix (theory 10.4), as
+test.kind = "moduli" computes them: a dict with stiffness (the matrix C of the stress increments
+on the strain increments [stress]; walls: the normal components, d x d; periodic: d(d+1)/2 square),
+bulk_modulus, shear_modulus, deviatoric_shear_modulus, young_modulus, poisson_ratio, and the
+network's contacts, grains and DOFs. Raises RuntimeError when the network has floppy modes.)");
+
+  m.def(
+      "indeterminacy",
+      [](Sample& sample) { return std::visit([](auto& s) { return indeterminacy_of(s); }, sample.system); },
+      py::arg("sample"),
+      R"(The degree of force indeterminacy h and the number of mechanisms k of the sample's contact
+network (theory 13.1): h = N_f - rank(H), k = N_dof - rank(H), with N_f the force unknowns (d per
+sticking contact, 1 per sliding one) and H the equilibrium matrix; a dict with degree (h),
+mechanisms (k), unknowns, dofs, rank, contacts, sliding, grains and seconds.)");
+
   m.def(
       "contacts",
       [](Sample& sample) {

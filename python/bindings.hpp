@@ -21,6 +21,9 @@ struct Sample {
   int dim() const { return system.index() == 0 ? 2 : 3; }
 };
 
+// A sample file's text (staircase .sample format) as a Sample, forces evaluated.
+Sample sample_from_text(const std::string& text, int dim, const std::string& source);
+
 // An experiment's configuration from what Python gives: None (the embedded default), a path (str
 // ending in .toml, or os.PathLike), TOML text (any other str), or a dict of sections (nested dicts)
 // or of "section.key" names, whose values become the overrides of an empty configuration. `sets`

@@ -188,3 +188,32 @@ def test_a_temporary_folder_is_removed(tmp_path):
     result = staircase.run({**SMALL, "test": {"kind": "measure"}, "sample": {"n": 16}})
     assert result.out_dir is None and "phi" in result.summary
     assert math.isfinite(result.summary["phi"])
+
+
+def test_prepare_gives_the_state_that_compress_saves(prepared):
+    s = staircase.prepare(SMALL)
+    assert np.array_equal(s.positions, staircase.load_sample(prepared).positions)
+    with pytest.raises(RuntimeError, match="did not converge"):
+        staircase.prepare({**SMALL, "test": {"max_steps": 50}})
+
+
+def test_moduli_and_indeterminacy_are_those_of_the_static_tests(prepared):
+    s = staircase.load_sample(prepared)
+    m = staircase.moduli(s)
+    summary = staircase.run({"test": {"kind": "moduli"}}, sample=s).summary
+    for key in ("bulk_modulus", "shear_modulus", "young_modulus", "poisson_ratio"):
+        assert m[key] == summary[key], key
+    # From C (theory 10.4, walls: the normal components; the axial axis is the last):
+    # E = 1 / (C^-1)_aa, nu = -(C^-1)_la / (C^-1)_aa, B = sum C_kl / d^2, G_dev = (C_kk - C_kl) / 2.
+    c = m["stiffness"]
+    assert c.shape == (2, 2) and not m["periodic"]
+    compliance = np.linalg.inv(c)
+    assert m["young_modulus"] == pytest.approx(1 / compliance[1, 1], rel=1e-9)
+    assert m["poisson_ratio"] == pytest.approx(-compliance[0, 1] / compliance[1, 1], rel=1e-9)
+    assert m["bulk_modulus"] == pytest.approx(c.sum() / 4, rel=1e-9)
+    assert m["deviatoric_shear_modulus"] == pytest.approx((c[0, 0] + c[1, 1] - c[0, 1] - c[1, 0]) / 4, rel=1e-9)
+    h = staircase.indeterminacy(s)
+    assert h["degree"] - h["mechanisms"] == h["unknowns"] - h["dofs"]  # Maxwell-Calladine
+    measured = staircase.run({"test": {"kind": "measure"}, "output": {"indeterminacy": True}}, sample=s)
+    assert (h["degree"], h["mechanisms"]) == (measured.summary["indeterminacy"], measured.summary["mechanisms"])
+    assert np.array_equal(measured.final_sample().positions, s.positions)
