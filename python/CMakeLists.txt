@@ -17,7 +17,7 @@ if(STAIRCASE_BUILD_TESTS)
     add_test(NAME Python.Bindings
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     set_tests_properties(Python.Bindings PROPERTIES LABELS "unit;python"
-                         ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:staircase_python>;STAIRCASE_CLI=$<TARGET_FILE:staircase_cli>")
+                         ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=$<TARGET_FILE_DIR:staircase_python>;STAIRCASE_CLI=$<TARGET_FILE:staircase_cli>")
   else()
     message(STATUS "staircase: the Python tests need python3-pytest and python3-scipy")
   endif()
