@@ -217,3 +217,27 @@ def test_moduli_and_indeterminacy_are_those_of_the_static_tests(prepared):
     measured = staircase.run({"test": {"kind": "measure"}, "output": {"indeterminacy": True}}, sample=s)
     assert (h["degree"], h["mechanisms"]) == (measured.summary["indeterminacy"], measured.summary["mechanisms"])
     assert np.array_equal(measured.final_sample().positions, s.positions)
+
+
+def test_other_threads_run_while_an_experiment_does():
+    # The run releases the GIL: a Python thread keeps counting meanwhile.
+    import threading
+    import time
+
+    ticks, done = [0], threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks[0] += 1
+            time.sleep(0.001)
+
+    thread = threading.Thread(target=count)
+    thread.start()
+    try:
+        start = ticks[0]
+        staircase.run({**SMALL, "sample": {"n": 400, "seed": 1}, "test": {"kind": "compress", "max_steps": 20000}})
+        during = ticks[0] - start
+    finally:
+        done.set()
+        thread.join()
+    assert during > 20
