@@ -25,6 +25,7 @@ ExperimentDef experiment_definition(const io::Config& c) {
   def.burst_ratio = c.real("test.burst_ratio");
   def.boundary_mass_factor = c.real("test.boundary_mass_factor");
   def.boundary_damping_ratio = c.real("test.boundary_damping_ratio");
+  def.sic_boundary_damping_ratio = c.real("test.sic_boundary_damping_ratio");
   def.steps = c.integer("test.steps");
   def.check_interval = c.integer("test.check_interval");
   return def;

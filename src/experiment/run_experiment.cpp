@@ -322,6 +322,7 @@ TestEnd run_loading(RunContext<D>& run, state::System<D>& s, const std::optional
       const loading::SicDef def = sic_definition(c, run.criterion, unload_at);
       loading::SicProgress sic_resume;
       if (resume) sic_resume.increment = resume->runner.at("increment").get<int>();
+      else set_boundary_damping(s, run.def.sic_boundary_damping_ratio, run.pressure);  // a resumed state has its own
       const auto outcome = loading::run_sic_test<D>(
           s, def, [&](state::System<D>& sys, const loading::SicPoint& point, const dynamics::EquilibriumReport&) {
             record(sys, point.unloading ? "unloading" : "loading", {point.peak_kinetic_energy, point.relaxation_steps},

@@ -144,20 +144,25 @@ void set_boundary_inertia(state::System<D>& s, double mass_factor, double dampin
   double total_mass = 0.0;
   for (double m : s.particles.mass) total_mass += m;
   const double layer_mass = total_mass / n * std::pow(n, (D - 1.0) / D);
-  const double mass = mass_factor * layer_mass;
+  for (int k = 0; k < D; ++k) s.cell.driver[k].mass = mass_factor * layer_mass;
+  set_boundary_damping(s, damping_ratio, pressure);
+}
+
+template <int D>
+void set_boundary_damping(state::System<D>& s, double damping_ratio, double pressure) {
+  const double n = static_cast<double>(s.particles.size());
   const double a = largest_diameter(s);
   const double h_ref = reference_overlap(s.contact, D, pressure, a);
   const double k_n = std::visit([&](const auto& law) { return law.normal(h_ref, a / 4.0).normal_stiffness; },
                                 s.contact.elastic);
   const double k_sample = k_n * std::pow(n, (D - 2.0) / D);
-  for (int k = 0; k < D; ++k) {
-    s.cell.driver[k].mass = mass;
-    s.cell.driver[k].damping = 2.0 * damping_ratio * std::sqrt(mass * k_sample);
-  }
+  for (int k = 0; k < D; ++k) s.cell.driver[k].damping = 2.0 * damping_ratio * std::sqrt(s.cell.driver[k].mass * k_sample);
 }
 
 template void set_boundary_inertia(state::System<2>&, double, double, double);
 template void set_boundary_inertia(state::System<3>&, double, double, double);
+template void set_boundary_damping(state::System<2>&, double, double);
+template void set_boundary_damping(state::System<3>&, double, double);
 template <int D>
 double mean_grain_mass(const state::System<D>& s) {
   double m = 0.0;

@@ -112,6 +112,11 @@ const std::vector<KeyInfo>& config_schema() {
       {"test.boundary_damping_ratio", T::real, "-", 0.1, 0.1,
        "triaxial_src: their damping during the test, as boundary.damping_ratio (the lateral stress lags P by "
        "about this damping times the lateral strain rate)", {}, false, true},
+      {"test.sic_boundary_damping_ratio", T::real, "-", 0.0, 0.0,
+       "biaxial_sic: viscous damping of the walls during the test, as boundary.damping_ratio; 0: none, the FIRE "
+       "quench alone removes their energy (a viscous wall crawls through a slow rearrangement, theory 9.8); with "
+       "test.relaxation = \"dynamics\" give it a value (0.5: that of the preparation)",
+       {}, false, true},
       {"test.dq_over_p", T::real, "-", 1.0e-3, 1.0e-3,
        "biaxial_sic: deviator increment dq / P (at most 1e6 increments up to test.max_q_over_p, unloading branches "
        "included); sem: interval of q / P between rows of curve.csv", {}, true},

@@ -76,7 +76,10 @@ TEST_F(CliSicContinue, ALoadThatIsNotTheSamplesIsRefused) {
       run("sic.toml", {"sample.from=first/final.sample", "test.start_q_over_p=0.3", "test.max_q_over_p=0.5"}, "rest");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("test.start_q_over_p"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("carries q/P = 0.1"), std::string::npos) << r.err;
+  // The load it carries, 0.1 to the equilibrium tolerance (1e-5 P).
+  const std::size_t at = r.err.find("carries q/P = ");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  EXPECT_NEAR(std::stod(r.err.substr(at + 14)), 0.1, 1e-4) << r.err;
   EXPECT_FALSE(std::filesystem::exists(*this / "rest"));
   const CliResult fresh = run("sic.toml", {"test.start_q_over_p=0.1"}, "gas");
   EXPECT_EQ(fresh.code, 2);

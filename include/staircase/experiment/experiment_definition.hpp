@@ -35,6 +35,7 @@ struct ExperimentDef {
   double burst_ratio = 0.0;                  // test.burst_ratio (biaxial_sic: first_burst_q_over_p)
   double boundary_mass_factor = 0.0;         // test.boundary_mass_factor (triaxial_src)
   double boundary_damping_ratio = 0.0;       // test.boundary_damping_ratio (triaxial_src)
+  double sic_boundary_damping_ratio = 0.0;   // test.sic_boundary_damping_ratio (biaxial_sic)
   // run
   long long steps = 0;                       // test.steps
   long long check_interval = 0;              // test.check_interval

@@ -24,6 +24,9 @@ double reference_overlap(const contact::ContactModel& model, int dim, double pre
 // K_N taken at the reference overlap of the pressure.
 template <int D>
 void set_boundary_inertia(state::System<D>& system, double mass_factor, double damping_ratio, double pressure);
+// The damping alone, for the masses the boundaries have: a fraction of critical for the sample stiffness.
+template <int D>
+void set_boundary_damping(state::System<D>& system, double damping_ratio, double pressure);
 
 // Mean grain mass, the m of the inertial number (theory 9.2).
 template <int D>
