@@ -50,13 +50,11 @@ def test_a_sample_round_trips_through_its_files(prepared, tmp_path):
     assert np.array_equal(grains.positions, s.positions)
 
 
-def test_contacts_hold_each_grain_in_equilibrium(prepared):
-    # The prepared state is in equilibrium to 1e-5 P a: the contact forces on every grain cancel.
-    s = staircase.load_sample(prepared)
+def net_contact_forces(s):
+    """The sum of the contact forces on each grain: contact k pushes j by F_N n + F_T (n from i to j)."""
     c = staircase.contacts(s)
-    assert len(c["i"]) > 64 and np.all(c["normal_force"] > 0)
     x = s.positions
-    net = np.zeros((len(s), 2))
+    net = np.zeros((len(s), s.dim))
     for k in range(len(c["i"])):
         i, j = c["i"][k], c["j"][k]
         if j >= 0:
@@ -64,15 +62,26 @@ def test_contacts_hold_each_grain_in_equilibrium(prepared):
             n /= np.linalg.norm(n)
         else:
             axis, mobile = divmod(int(c["wall"][k]), 2)
-            n = np.eye(2)[axis] * (1.0 if mobile else -1.0)
-        t = np.array([-n[1], n[0]])
-        force_on_j = -c["normal_force"][k] * n + c["tangential_force"][k]  # repulsion pushes j along n
-        net[i] -= force_on_j
+            n = np.eye(s.dim)[axis] * (1.0 if mobile else -1.0)
+        on_j = c["normal_force"][k] * n + c["tangential_force"][k]
+        net[i] -= on_j
         if j >= 0:
-            net[j] += force_on_j
-    largest = c["normal_force"].max()
-    assert np.abs(net).max() < 1e-4 * largest
-    assert not np.isnan(t).any()
+            net[j] += on_j
+    return net, c
+
+
+def test_contacts_hold_each_grain_in_equilibrium(prepared):
+    # The prepared state (frictionless, then friction with unloaded springs) is in equilibrium to
+    # 1e-5 P a; so is a SEM state under load, whose tangential forces are not zero.
+    s = staircase.load_sample(prepared)
+    net, c = net_contact_forces(s)
+    assert len(c["i"]) > 64 and np.all(c["normal_force"] > 0)
+    assert np.abs(net).max() < 1e-4 * c["normal_force"].max()
+    loaded = staircase.run({"test": {"kind": "sem", "max_q_over_p": 0.2}}, sample=s).final_sample()
+    net, c = net_contact_forces(loaded)
+    assert np.abs(c["tangential_force"]).max() > 0.01 * c["normal_force"].max()
+    # Balanced to 1e-6 of the largest force while F_T reaches 1e-2 of it: the sign of F_T holds too.
+    assert np.abs(net).max() < 1e-6 * c["normal_force"].max()
 
 
 def test_a_dict_config_equals_its_toml_twin(tmp_path):
