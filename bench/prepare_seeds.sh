@@ -4,6 +4,7 @@
 # median and the largest. Theory 9.1; the target is 4900 disks in under 5 minutes on 2 threads.
 #   bench/prepare_seeds.sh [build-dir]        (default: build; N=4900 SEEDS="1 2 ... 10")
 #   N=3025 SEEDS="1 2 3" PRESSURE_CONTROL=boundaries THREADS=2 bench/prepare_seeds.sh
+#   SETS="boundary.damping_ratio=0" bench/prepare_seeds.sh   (more keys, space-separated)
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 bin="${1:-$here/build}/apps/staircase/staircase"
@@ -11,6 +12,8 @@ n="${N:-4900}"
 seeds="${SEEDS:-1 2 3 4 5 6 7 8 9 10}"
 control="${PRESSURE_CONTROL:-cell_steps}"
 threads="${THREADS:-2}"
+extra=()
+for kv in ${SETS:-}; do extra+=(--set "$kv"); done
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 py=/usr/bin/python3
@@ -21,7 +24,7 @@ for seed in $seeds; do
   code=0
   "$bin" run "$here/examples/prepare-2d.toml" --out "$out/$seed" --set sample.n="$n" --set sample.seed="$seed" \
     --set sample.pressure_control="$control" --set integration.threads="$threads" --set output.save_sample=false \
-    >"$out/log-$seed" 2>&1 || code=$?
+    "${extra[@]}" >"$out/log-$seed" 2>&1 || code=$?
   if [ ! -f "$out/$seed/summary.json" ]; then
     echo "| $n | $seed | $control | no summary: exit code $code, $(tail -1 "$out/log-$seed") |"
     continue
