@@ -18,9 +18,9 @@
 // kinetic energy peak of that increment's relaxation (column peak_kinetic_energy) jumps by orders
 // of magnitude over the peaks of the increments before it, which come from the load step alone and
 // change slowly. In a soft state a rearrangement of a few grains moves the wall by a fraction of one
-// increment's elastic step, so on its strain alone it hides (a step of 1.7 times the median with a
-// kinetic energy peak of 1500 times the median, on 4900 disks at fine increments): the burst is
-// the first increment whose peak exceeds `ratio` times the median peak of the `window` before it.
+// increment's elastic step, so on its strain alone it hides while its kinetic energy peak stands
+// orders of magnitude out (theory 10.3.3): the burst is the first increment whose peak exceeds
+// `ratio` times the median peak of the `window` before it.
 #include <optional>
 #include <string_view>
 #include <vector>
