@@ -53,7 +53,8 @@ for label, d in (("damped (0.5)", damped), ("undamped (0)", free)):
     common = [q for q in a if q in b and 0.01 <= q < min(stair, stair_ref) - 1e-9 and a[q] != 0.0]
     diff = max((abs(b[q] / a[q] - 1.0) for q in common), default=float("nan"))
     regime_two = (f"{statistics.mean(two):.0f}, {max(two)}, {sum(two) / 1e6:.2f} M" if two else "-")
-    print(f"| {n} | {seed} | {label} | {stair:.4f} | {statistics.median(one):.0f} | {len(two)} | {regime_two} | "
+    stair_text = f"{stair:.4f}" if stair != float("inf") else "none"
+    print(f"| {n} | {seed} | {label} | {stair_text} | {statistics.median(one):.0f} | {len(two)} | {regime_two} | "
           f"{s['wall_seconds']:.1f} | {'-' if d == damped else f'{diff:.2g}'} |")
 PY
 done
