@@ -90,7 +90,7 @@ def test_a_dict_config_equals_its_toml_twin(tmp_path):
     assert (tmp_path / "dict" / "curve.csv").read_bytes() == (tmp_path / "toml" / "curve.csv").read_bytes()
     assert np.array_equal(a.curve["phi"], b.curve["phi"])
     assert a.summary["phi"] == b.summary["phi"]
-    assert set(a.curve["stage"]) <= {"compression", "servo", "friction", "final"} or len(a.curve["stage"]) > 0
+    assert a.curve["stage"].dtype.kind == "U" and a.curve["stage"][-1] == "final"  # text columns as str arrays
 
 
 @pytest.mark.parametrize("config, key", [
