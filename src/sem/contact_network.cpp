@@ -45,12 +45,16 @@ ContactTerms<D> contact_terms(const ContactNetwork<D>& net, std::size_t c,
   constexpr int R = kRotationDofs<D>;
   const auto& dofs = net.dofs;
   ContactTerms<D> t;
-  auto add = [&](int dof, const Vec<D>& coefficient, bool translation, bool rotation) {
+  auto add = [&](int dof, const Vec<D>& coefficient, bool translation, bool rotation, int axis = -1, double lever = 0.0,
+                 int strain_a = -1, int strain_b = -1) {
     if (dof < 0) return;
     t.dof[t.count] = dof;
     t.coefficient[t.count] = coefficient;
     t.is_translation[t.count] = translation ? 1 : 0;
     t.is_rotation[t.count] = rotation ? 1 : 0;
+    t.rotation_axis[t.count] = static_cast<std::int8_t>(axis);
+    t.lever[t.count] = lever;
+    t.strain_component[t.count] = {static_cast<std::int8_t>(strain_a), static_cast<std::int8_t>(strain_b)};
     ++t.count;
   };
   // du = du_j - du_i - (l_i dtheta_i + l_j dtheta_j) x n (+ e . l across a strained periodic cell).
@@ -60,7 +64,7 @@ ContactTerms<D> contact_terms(const ContactNetwork<D>& net, std::size_t c,
     for (int a = 0; a < R; ++a) {
       RotVec<D> axis = RotVec<D>::Zero();
       axis[a] = 1.0;
-      add(rot < 0 ? -1 : rot + a, -lever * cross<D>(axis, g.normal), false, true);
+      add(rot < 0 ? -1 : rot + a, -lever * cross<D>(axis, g.normal), false, true, a, lever);
     }
   };
   add_grain(net.grain_i[c], -1.0, g.lever_i);
@@ -72,10 +76,10 @@ ContactTerms<D> contact_terms(const ContactNetwork<D>& net, std::size_t c,
   add_grain(net.grain_j[c], 1.0, g.lever_j);
   if (dofs.strain >= 0) {
     int k = dofs.strain;
-    for (int a = 0; a < D; ++a) add(k++, Vec<D>::Unit(a) * g.branch[a], false, false);
+    for (int a = 0; a < D; ++a) add(k++, Vec<D>::Unit(a) * g.branch[a], false, false, -1, 0.0, a, a);
     for (int a = 0; a < D; ++a)
       for (int b = a + 1; b < D; ++b)
-        add(k++, 0.5 * (Vec<D>::Unit(a) * g.branch[b] + Vec<D>::Unit(b) * g.branch[a]), false, false);
+        add(k++, 0.5 * (Vec<D>::Unit(a) * g.branch[b] + Vec<D>::Unit(b) * g.branch[a]), false, false, -1, 0.0, a, b);
   }
   return t;
 }

@@ -23,6 +23,10 @@ struct HertzMindlin {
     const double k_n = 2.0 * effective_modulus() * root;
     return {k_n * overlap * (2.0 / 3.0), k_n, tangential_ratio() * k_n};
   }
+  // dK_T/dh = alpha_T E* sqrt(R* / h): the SEM tangent of a contact whose K_T falls (Mindlin rescaling).
+  double tangential_slope(double overlap, double effective_radius) const {
+    return overlap > 0.0 ? tangential_ratio() * effective_modulus() * std::sqrt(effective_radius / overlap) : 0.0;
+  }
   // (8/15) E* sqrt(R*) h^(5/2): integral of F_N dh.
   double normal_energy(double overlap, double effective_radius) const {
     return (8.0 / 15.0) * effective_modulus() * std::sqrt(effective_radius * overlap) * overlap * overlap;

@@ -12,6 +12,8 @@ struct LinearSpring {
   NormalResponse normal(double overlap, double /*effective_radius*/) const {
     return {normal_stiffness * overlap, normal_stiffness, tangential_stiffness};
   }
+  // dK_T/dh: the tangent of the SEM needs it where K_T changes with the overlap.
+  double tangential_slope(double /*overlap*/, double /*effective_radius*/) const { return 0.0; }
   // Elastic energy stored in the normal spring, integral of F_N dh.
   double normal_energy(double overlap, double /*effective_radius*/) const {
     return 0.5 * normal_stiffness * overlap * overlap;

@@ -51,7 +51,11 @@ struct ContactNetwork {
   std::vector<double> effective_radius;
   std::vector<double> plastic_overlap;      // h_p: F_N = F_el(h - h_p) (associated sliding dilates)
   std::vector<double> tangential_force;     // 2D: F_T along t = (-n_y, n_x) [force]
-  std::vector<Vec<D>> tangential_force_3d;  // 3D: F_T as a vector (moduli only)
+  std::vector<Vec<D>> tangential_force_3d;  // 3D: F_T as a vector
+  // 3D: contacts whose overlap decreases along the response, so that a K_T that depends on the
+  // overlap (Hertz-Mindlin) falls and F_T is rescaled with it, as the dynamics does (interaction.hpp);
+  // empty: none. Where K_T grows F_T is kept, so the tangent depends on this choice.
+  std::vector<bool> normal_unloading;
   std::vector<bool> in_network;             // grain kept (not a rattler)
   std::vector<bool> has_dofs;               // grain has DOFs: in_network, or a rattler kept mobile
                                             // (NetworkOptions::rattler_dofs); empty: in_network
@@ -83,6 +87,11 @@ struct ContactTerms {
   std::array<Vec<D>, kMax> coefficient{};
   std::array<std::uint8_t, kMax> is_translation{};  // translations (and walls): the entries of G_N, G_phi
   std::array<std::uint8_t, kMax> is_rotation{};     // rotations: the entries of E (lever change)
+  // What the 3D geometric terms need of each term: the rotation axis (else -1) and its grain's lever,
+  // and for a strain DOF its components (a, b) (else -1), whose coefficient moves with the branch.
+  std::array<std::int8_t, kMax> rotation_axis{};
+  std::array<double, kMax> lever{};
+  std::array<std::array<std::int8_t, 2>, kMax> strain_component{};
   int count = 0;
 };
 

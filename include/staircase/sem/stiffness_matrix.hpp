@@ -7,9 +7,16 @@
 //   spring part     c_k^T Q^T D Q c_l, with D = diag(K_N, K_T) (sticking),
 //                   [[K_N, 0], [s mu K_N, 0]] (sliding, non-associated: dF_T = s mu dF_N),
 //                   k_a (1, s mu)(1, s mu)^T, k_a = K_N K_T / (K_T + mu^2 K_N) (sliding, associated);
+//                   in 3D s is the direction of F_T in the tangent plane, and the tangential
+//                   direction normal to it keeps K_T (the force turns on the cone);
 //   geometric part  (2D grain pairs) -(F_N/d) G_phi G_phi^T + (F_T/d) G_N G_phi^T + (F_T/2) E G_N^T:
 //                   the turn of the normal with the branch vector, and (last term) the change of the
 //                   levers R - h/2 with the overlap, E = 1 on both rotations (see docs/theory.md);
+//                   (3D grain pairs) -c_k . dF/dU_l - F . dc_k/dU_l with the turn of the normal
+//                   (F_N dn), the transport of F_T as the dynamics does it (projected on the new
+//                   tangent plane, turned about n by the mean spin of the pair), the levers and, on a
+//                   periodic cell, the branch vector in the coefficients of the strain DOFs; a sticking
+//                   contact in network.normal_unloading adds the Mindlin rescaling F_T dK_T / K_T;
 //   load part       the stress-controlled walls: the load sigma_k A_k on wall k changes with the
 //                   positions of the other walls, d(sigma_k A_k)/dw_m = sigma_k A_k / H_mm.
 // Open contacts contribute nothing. Each part can be switched off for study.
@@ -33,15 +40,17 @@ struct StiffnessParts {
 struct ContactStiffness {
   double normal;      // K_N
   double tangential;  // K_T
+  double tangential_slope = 0.0;  // dK_T/dh
 };
 
 template <int D>
 ContactStiffness contact_stiffness(const state::System<D>& system, const ContactNetwork<D>& network, std::size_t c,
                                    double overlap);
 
-// 2D: the normal force of contact c in its current geometry, F_el(h - h_p).
-double normal_force(const state::System<2>& system, const ContactNetwork<2>& network, std::size_t c,
-                    const ContactGeometry<2>& g);
+// The normal force of contact c in its current geometry, F_el(h - h_p).
+template <int D>
+double normal_force(const state::System<D>& system, const ContactNetwork<D>& network, std::size_t c,
+                    const ContactGeometry<D>& g);
 
 // One contact's part of K (spring and geometric terms) on the DOFs it touches, for the given status
 // (and slide sign): block(a, b) is the entry of K at (dof[a], dof[b]). An open status gives zeros.
