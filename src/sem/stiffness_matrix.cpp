@@ -185,24 +185,37 @@ Eigen::SparseMatrix<double> assemble_stiffness(const state::System<D>& s, const 
       for (int m = 0; m < D; ++m)
         if (m != k && net.dofs.wall[m] >= 0) entries.emplace_back(net.dofs.wall[k], net.dofs.wall[m], load / s.cell.h(m, m));
     }
+    if (net.dofs.strain >= 0) {
+      const double volume = s.cell.volume();
+      for (int k = 0; k < D; ++k)
+        for (int m = 0; m < D; ++m) entries.emplace_back(net.dofs.strain + k, net.dofs.strain + m, wall_stress[k] * volume);
+    }
   }
   Eigen::SparseMatrix<double> k(net.dofs.size, net.dofs.size);
   k.setFromTriplets(entries.begin(), entries.end());
   return k;
 }
 
-Eigen::VectorXd out_of_balance(const state::System<2>& s, const ContactNetwork<2>& net, const Vec<2>& wall_stress) {
+template <int D>
+Eigen::VectorXd out_of_balance(const state::System<D>& s, const ContactNetwork<D>& net, const Vec<D>& wall_stress) {
   Eigen::VectorXd r = Eigen::VectorXd::Zero(net.dofs.size);
   for (std::size_t c = 0; c < net.size(); ++c) {
     if (net.status[c] == ContactStatus::open) continue;
-    const ContactGeometry<2> g = contact_geometry(s, net, c);
-    const ContactTerms<2> terms = contact_terms(net, c, g);
-    const Vec<2> t(-g.normal[1], g.normal[0]);
-    const Vec<2> force = normal_force(s, net, c, g) * g.normal + net.tangential_force[c] * t;
+    const ContactGeometry<D> g = contact_geometry(s, net, c);
+    const ContactTerms<D> terms = contact_terms(net, c, g);
+    Vec<D> force;
+    if constexpr (D == 2) {
+      const Vec<2> t(-g.normal[1], g.normal[0]);
+      force = normal_force(s, net, c, g) * g.normal + net.tangential_force[c] * t;
+    } else {
+      force = normal_force(s, net, c, g) * g.normal + tangential_in_plane(net, c, g);
+    }
     for (int a = 0; a < terms.count; ++a) r[terms.dof[a]] += terms.coefficient[a].dot(force);
   }
-  for (int k = 0; k < 2; ++k)
+  for (int k = 0; k < D; ++k)
     if (net.dofs.wall[k] >= 0) r[net.dofs.wall[k]] -= wall_stress[k] * s.cell.face_area(k);
+  if (net.dofs.strain >= 0)
+    for (int k = 0; k < D; ++k) r[net.dofs.strain + k] -= wall_stress[k] * s.cell.volume();
   return r;
 }
 
@@ -218,5 +231,8 @@ template Eigen::SparseMatrix<double> assemble_stiffness(const state::System<2>&,
                                                         const StiffnessParts&, const Vec<2>&);
 template Eigen::SparseMatrix<double> assemble_stiffness(const state::System<3>&, const ContactNetwork<3>&,
                                                         const StiffnessParts&, const Vec<3>&);
+
+template Eigen::VectorXd out_of_balance(const state::System<2>&, const ContactNetwork<2>&, const Vec<2>&);
+template Eigen::VectorXd out_of_balance(const state::System<3>&, const ContactNetwork<3>&, const Vec<3>&);
 
 }  // namespace staircase::sem

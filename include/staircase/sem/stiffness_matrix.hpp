@@ -18,7 +18,12 @@
 //                   periodic cell, the branch vector in the coefficients of the strain DOFs; a sticking
 //                   contact in network.normal_unloading adds the Mindlin rescaling F_T dK_T / K_T;
 //   load part       the stress-controlled walls: the load sigma_k A_k on wall k changes with the
-//                   positions of the other walls, d(sigma_k A_k)/dw_m = sigma_k A_k / H_mm.
+//                   positions of the other walls, d(sigma_k A_k)/dw_m = sigma_k A_k / H_mm; on a
+//                   periodic cell with strain DOFs, the load sigma_k V on the normal strain e_k
+//                   changes with every normal strain, d(sigma_k V)/de_m = sigma_k V.
+// Strain DOFs are increments of strain of the current cell (extension positive): their generalized
+// forces are sum F_a l_b over the contacts, with the current branch vectors (V times the contact
+// stress), and these coefficients change with the branch vectors, as the geometric part has it.
 // Open contacts contribute nothing. Each part can be switched off for study.
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -74,9 +79,11 @@ template <int D>
 Eigen::SparseMatrix<double> assemble_stiffness(const state::System<D>& system, const ContactNetwork<D>& network,
                                                const StiffnessParts& parts, const Vec<D>& wall_stress);
 
-// 2D: the generalized force of the contacts on the DOFs plus the external load of the walls,
-// -sigma_k A_k on the mobile wall of axis k: zero in equilibrium.
-Eigen::VectorXd out_of_balance(const state::System<2>& system, const ContactNetwork<2>& network,
-                               const Vec<2>& wall_stress);
+// The generalized force of the contacts on the DOFs plus the external load of the boundaries:
+// -sigma_k A_k on the mobile wall of axis k, -sigma_k V on the normal strain e_k of a periodic cell
+// (no load on its shears): zero in equilibrium.
+template <int D>
+Eigen::VectorXd out_of_balance(const state::System<D>& system, const ContactNetwork<D>& network,
+                               const Vec<D>& wall_stress);
 
 }  // namespace staircase::sem

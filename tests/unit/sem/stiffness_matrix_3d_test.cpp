@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
+#include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/sem/stiffness_matrix.hpp"
 
@@ -232,6 +234,184 @@ TEST(Stiffness3d, RigidRotationOnlyTurnsTheForces) {
     }
   }
 }
+
+
+// The tangent of a whole network against the dynamics' own contact update: 32 spheres of slightly
+// different sizes on a jittered FCC lattice in a periodic cube (12 contacts each, every orientation,
+// images across the cell), tangential forces of 0.3 mu F_N in random directions. A displacement U
+// is applied as one time step of length 1 of the force kernel (forces.cpp) with the grains' velocities
+// and spins equal to their displacements and rotations and the cell strained by E, positions moved
+// to (I + E) x + u: the kernel then transports, increments and (if sliding) returns F_T exactly as
+// in a DEM run. K must be minus the derivative of the resulting generalized forces. Sticking contacts
+// (no contact on its cone) and frictionless ones keep the update smooth, so that central differences
+// apply.
+struct Lattice {
+  state::System<3> system;
+  sem::ContactNetwork<3> network;
+};
+
+Lattice make_lattice(double friction) {
+  state::System<3> s;
+  const double spacing = 1.0;  // FCC cube edge: nearest neighbours at 0.7071
+  s.cell.h = Mat<3>::Identity() * 2.0 * spacing;
+  s.cell.h_start = s.cell.h;
+  s.cell.boundary.fill(geometry::AxisBoundary::periodic);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.003, 0.003), size(0.358, 0.364);
+  const Vec<3> basis[4] = {{0.0, 0.0, 0.0}, {0.5, 0.5, 0.0}, {0.5, 0.0, 0.5}, {0.0, 0.5, 0.5}};
+  for (int x = 0; x < 2; ++x)
+    for (int y = 0; y < 2; ++y)
+      for (int z = 0; z < 2; ++z)
+        for (const Vec<3>& b : basis) {
+          const Vec<3> centre = spacing * (Vec<3>(x + 0.25, y + 0.25, z + 0.25) + b);
+          s.particles.add(centre + Vec<3>(jitter(rng), jitter(rng), jitter(rng)), size(rng), 1.0);
+        }
+  s.contact.elastic = contact::LinearSpring{1.0e3, 0.6e3};
+  s.contact.friction_coefficient = friction;
+  s.contact.damping_ratio = 0.0;
+  s.neighbors.skin = 0.1;
+  s.time_step = 1e-3;
+  dynamics::prepare(s);
+  std::normal_distribution<double> gauss;
+  for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+    const double f_n = s.pairs.history.normal_force[k];
+    if (!(f_n > 0.0) || friction == 0.0) continue;
+    const Vec<3> l = s.particles.position(s.pairs.j[k]) - s.particles.position(s.pairs.i[k]) +
+                     s.cell.h * s.pairs.image_vector(k);
+    const Vec<3> n = l.normalized();
+    Vec<3> t(gauss(rng), gauss(rng), gauss(rng));
+    t = (t - t.dot(n) * n).normalized();
+    s.pairs.history.set_tangential(k, 0.3 * friction * f_n * t);
+  }
+  sem::NetworkOptions options;
+  options.remove_rattlers = false;
+  options.strain_dofs = true;
+  Lattice lattice{s, sem::build_network(s, options)};
+  return lattice;
+}
+
+// The contacts' generalized forces after the kernel's step by U (see above).
+Eigen::VectorXd kernel_forces(const Lattice& lattice, const Eigen::VectorXd& u) {
+  const auto& net = lattice.network;
+  const auto& dofs = net.dofs;
+  state::System<3> s = lattice.system;
+  Mat<3> e;
+  e << u[dofs.strain], 0.5 * u[dofs.strain + 3], 0.5 * u[dofs.strain + 4], 0.5 * u[dofs.strain + 3],
+      u[dofs.strain + 1], 0.5 * u[dofs.strain + 5], 0.5 * u[dofs.strain + 4], 0.5 * u[dofs.strain + 5],
+      u[dofs.strain + 2];
+  const Mat<3> h0 = s.cell.h;
+  for (std::size_t g = 0; g < s.particles.size(); ++g) {
+    const Vec<3> move = u.segment<3>(dofs.translation[g]);
+    const Vec<3> turn = u.segment<3>(dofs.rotation[g]);
+    s.particles.set_position(g, (Mat<3>::Identity() + e) * s.particles.position(g) + move);
+    s.particles.set_velocity(g, move);
+    s.particles.set_spin(g, turn);
+  }
+  s.cell.h = (Mat<3>::Identity() + e) * h0;
+  s.cell.h_dot = e * h0;
+  s.time_step = 1.0;
+  dynamics::compute_forces(s);
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(dofs.size);
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    const std::size_t k = net.source[c];
+    const std::uint32_t i = net.grain_i[c], j = net.grain_j[c];
+    const Vec<3> l = s.particles.position(j) - s.particles.position(i) + s.cell.h * s.pairs.image_vector(k);
+    const Vec<3> n = l.normalized();
+    const double h = s.particles.radius[i] + s.particles.radius[j] - l.norm();
+    const Vec<3> force = s.pairs.history.normal_force[k] * n + s.pairs.history.tangential(k);
+    const Vec<3> moment = n.cross(force);
+    f.segment<3>(dofs.translation[i]) -= force;
+    f.segment<3>(dofs.translation[j]) += force;
+    f.segment<3>(dofs.rotation[i]) -= (s.particles.radius[i] - 0.5 * h) * moment;
+    f.segment<3>(dofs.rotation[j]) -= (s.particles.radius[j] - 0.5 * h) * moment;
+    for (int a = 0; a < 3; ++a) f[dofs.strain + a] += force[a] * l[a];
+    f[dofs.strain + 3] += 0.5 * (force[0] * l[1] + force[1] * l[0]);
+    f[dofs.strain + 4] += 0.5 * (force[0] * l[2] + force[2] * l[0]);
+    f[dofs.strain + 5] += 0.5 * (force[1] * l[2] + force[2] * l[1]);
+  }
+  return f;
+}
+
+// The out-of-balance force with the load sigma_k V(U) on the normal strains, V(U) the volume of the
+// strained cell.
+Eigen::VectorXd kernel_out_of_balance(const Lattice& lattice, const Eigen::VectorXd& u, const Vec<3>& stress) {
+  Eigen::VectorXd r = kernel_forces(lattice, u);
+  const int e = lattice.network.dofs.strain;
+  const double volume = lattice.system.cell.volume() * (1.0 + u[e]) * (1.0 + u[e + 1]) * (1.0 + u[e + 2]);
+  for (int a = 0; a < 3; ++a) r[e + a] -= stress[a] * volume;
+  return r;
+}
+
+void expect_tangent_of_the_kernel(double friction) {
+  const Lattice lattice = make_lattice(friction);
+  const auto& net = lattice.network;
+  ASSERT_GT(net.size(), 150u);  // about 12 contacts per sphere
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    ASSERT_FALSE(net.is_wall(c));
+    ASSERT_EQ(net.status[c], friction > 0.0 ? sem::ContactStatus::sticking : sem::ContactStatus::sliding);
+  }
+  const int size = net.dofs.size;
+  ASSERT_EQ(size, 32 * 6 + 6);
+  const double step = 1e-7;
+  Eigen::MatrixXd fd(size, size);
+  for (int col = 0; col < size; ++col) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(size);
+    u[col] = step;
+    const Eigen::VectorXd plus = kernel_forces(lattice, u);
+    u[col] = -step;
+    fd.col(col) = -(plus - kernel_forces(lattice, u)) / (2.0 * step);
+  }
+  sem::StiffnessParts parts;
+  parts.load = false;
+  const Eigen::MatrixXd k(sem::assemble_stiffness(lattice.system, net, parts, Vec<3>(Vec<3>::Zero())));
+  const double scale = fd.cwiseAbs().maxCoeff();
+  EXPECT_LT((k - fd).cwiseAbs().maxCoeff(), 1e-6 * scale);
+  parts.geometric = false;
+  const Eigen::MatrixXd spring(sem::assemble_stiffness(lattice.system, net, parts, Vec<3>(Vec<3>::Zero())));
+  EXPECT_GT((spring - fd).cwiseAbs().maxCoeff(), 1e-3 * scale) << "the geometric terms are not tested";
+}
+
+// The load part: the applied stresses (unequal, as on a triaxial path) work on the strained volume.
+// Shear strains change the volume only at second order, and carry no load.
+TEST(Stiffness3d, LoadPartIsTheTangentOfTheAppliedStressOnTheStrainedCell) {
+  const Lattice lattice = make_lattice(0.5);
+  const Vec<3> stress(40.0, 55.0, 90.0);  // of the order of the lattice's own contact stress
+  const int size = lattice.network.dofs.size;
+  const double step = 1e-7;
+  Eigen::MatrixXd fd(size, size);
+  for (int col = 0; col < size; ++col) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(size);
+    u[col] = step;
+    const Eigen::VectorXd plus = kernel_out_of_balance(lattice, u, stress);
+    u[col] = -step;
+    fd.col(col) = -(plus - kernel_out_of_balance(lattice, u, stress)) / (2.0 * step);
+  }
+  const Eigen::MatrixXd k(sem::assemble_stiffness(lattice.system, lattice.network, {}, stress));
+  EXPECT_LT((k - fd).cwiseAbs().maxCoeff(), 1e-6 * fd.cwiseAbs().maxCoeff());
+  sem::StiffnessParts parts;
+  parts.load = false;
+  const Eigen::MatrixXd unloaded(sem::assemble_stiffness(lattice.system, lattice.network, parts, stress));
+  EXPECT_GT((unloaded - fd).cwiseAbs().maxCoeff(), 0.5 * stress[0] * lattice.system.cell.volume());
+}
+
+// out_of_balance in 3D: each grain's net contact force and torque, and V (sigma_contact - sigma) on
+// the strains, the same numbers as the kernel's forces.
+TEST(Stiffness3d, OutOfBalanceIsTheKernelsForcesLessTheLoad) {
+  const Lattice lattice = make_lattice(0.5);
+  const Vec<3> stress(40.0, 55.0, 90.0);
+  const Eigen::VectorXd r = sem::out_of_balance(lattice.system, lattice.network, stress);
+  const Eigen::VectorXd expected = kernel_out_of_balance(lattice, Eigen::VectorXd::Zero(lattice.network.dofs.size), stress);
+  EXPECT_LT((r - expected).cwiseAbs().maxCoeff(), 1e-12 * expected.cwiseAbs().maxCoeff());
+  // The strain rows are V (sigma_contact - sigma): the Love-Weber stress of the contacts.
+  const Mat<3> contact_stress = dynamics::love_weber_stress(lattice.system);
+  for (int a = 0; a < 3; ++a)
+    EXPECT_NEAR(r[lattice.network.dofs.strain + a], (contact_stress(a, a) - stress[a]) * lattice.system.cell.volume(),
+                1e-9 * stress[a] * lattice.system.cell.volume());
+}
+
+TEST(Stiffness3d, IsTheTangentOfTheDynamicsContactUpdateOnAStickingNetwork) { expect_tangent_of_the_kernel(0.5); }
+
+TEST(Stiffness3d, IsTheTangentOfTheDynamicsContactUpdateOnAFrictionlessNetwork) { expect_tangent_of_the_kernel(0.0); }
 
 }  // namespace
 }  // namespace staircase
