@@ -17,6 +17,7 @@
 #include "staircase/limit/limit_analysis.hpp"
 #include "staircase/sem/elastic_moduli.hpp"
 #include "staircase/sem/path_following.hpp"
+#include "staircase/sem/path_following_3d.hpp"
 
 namespace staircase::experiment {
 namespace {
@@ -86,7 +87,8 @@ StaticEnd run_yield(const YieldDef& yield, state::System<D>& s, const std::files
 }
 
 // The counters and the energy ledger of a SEM path, under their summary keys (docs/formats.md).
-void add_sem_outcome(const sem::SemOutcome& outcome, double pressure, state::System<2>& s, nlohmann::json& extra) {
+template <int D>
+void add_sem_outcome(const sem::SemOutcome& outcome, double pressure, state::System<D>& s, nlohmann::json& extra) {
   extra["q1_over_p"] = outcome.q1 / pressure;
   extra["q1_reached"] = !outcome.reached_max_q;
   extra["q1_reason"] = outcome.reason;
@@ -121,25 +123,26 @@ void add_sem_outcome(const sem::SemOutcome& outcome, double pressure, state::Sys
   extra["min_eigenvalue_history"] = history;
 }
 
-StaticEnd run_sem(const sem::SemDef& def, const ExperimentDef& experiment, state::System<2>& s, ProgressLine& progress,
+template <int D>
+StaticEnd run_sem(const sem::SemDef& def, const ExperimentDef& experiment, state::System<D>& s, ProgressLine& progress,
                   const std::filesystem::path& out, nlohmann::json& extra) {
   const dynamics::EquilibriumCriterion& criterion = experiment.criterion;
   const double pressure = def.pressure;
-  StateColumns<2> state_columns(experiment.output.indeterminacy, false);  // theory 13
+  StateColumns<D> state_columns(experiment.output.indeterminacy, false);  // theory 13
   state_columns.start(s);
   // The energy ledger of the path (theory 13.5; no viscous dissipation in statics): the DEM's names.
   std::vector<std::string> columns = {"events", "sliding_contacts", "open_contacts", "min_eigenvalue",
                                       "second_order_work", "out_of_balance", "boundary_work",
                                       "friction_dissipation", "energy_residual"};
   for (const auto& name : state_columns.names()) columns.push_back(name);
-  CurveTable<2> curve(out / "curve.csv", pressure, columns);
+  CurveTable<D> curve(out / "curve.csv", pressure, columns);
   const auto t0 = Clock::now();
   double sem_only = 0.0;  // wall time without the measurements of the recorded states
   auto last = Clock::now();
   // The DEM's view of the path's states: a grain out of balance there (beyond test.tolerance) carries
   // a contact the network lacks, as a rattler that the network's motion pinches.
   nlohmann::json first_unbalanced = nullptr;
-  const auto outcome = sem::follow_path(s, def, [&](state::System<2>& sys, const sem::SemPoint& point) {
+  auto on_record = [&](state::System<D>& sys, const sem::SemPoint& point) {
     sem_only += seconds_since(last);
     auto m = analysis::measure_state(sys, criterion);
     if (first_unbalanced.is_null() && m.equilibrium.max_force > criterion.tolerance) first_unbalanced = point.q / pressure;
@@ -157,7 +160,10 @@ StaticEnd run_sem(const sem::SemDef& def, const ExperimentDef& experiment, state
     progress.update(fmt::format("sem | q/P {:.4f} | events {} | sliding {} | open {}", point.q / pressure,
                                 point.events, point.sliding, point.open));
     last = Clock::now();
-  });
+  };
+  sem::SemOutcome outcome;
+  if constexpr (D == 2) outcome = sem::follow_path(s, def, on_record);
+  else outcome = sem::follow_path_3d(s, def, on_record);
   sem_only += seconds_since(last);
   progress.finish();
   curve.flush();
@@ -174,9 +180,13 @@ StaticEnd run_sem(const sem::SemDef& def, const ExperimentDef& experiment, state
 
 template <int D>
 void check_static_start(const io::Config& c, TestKind kind, const state::System<D>& s) {
-  if (kind == TestKind::sem && (D != 2 || !s.cell.all_walled()))
+  if (kind == TestKind::sem && (D == 2 ? !s.cell.all_walled() : s.cell.any_walls()))
     throw core::InputError("test.kind = \"sem\" follows the biaxial path of a 2D sample with walls "
-                         "(sample.dim = 2, sample.boundary = \"walls\")");
+                         "(sample.dim = 2, sample.boundary = \"walls\") or the triaxial path of a 3D periodic cell "
+                         "(sample.dim = 3, sample.boundary = \"periodic\")");
+  if (kind == TestKind::sem && D == 3 && c.text("test.sliding_rule") == "associated")
+    throw core::InputError("test.sliding_rule = \"associated\": the 3D SEM path has the non-associated rule only "
+                         "(the dynamics' Coulomb law, whose steps it takes)");
   if (kind == TestKind::yield && (D == 2 ? !s.cell.all_walled() : s.cell.any_walls()))
     throw core::InputError("test.kind = \"yield\" loads a 2D sample with walls (sample.boundary = \"walls\") or a 3D "
                          "periodic cell (sample.boundary = \"periodic\")");
@@ -195,9 +205,7 @@ StaticEnd run_static_test(const ExperimentDef& experiment, const io::Config& c, 
     case TestKind::moduli: return run_moduli<D>(s, extra);
     case TestKind::yield: return run_yield<D>(yield_definition(c, experiment.pressure), s, out, extra);
     case TestKind::sem:
-      if constexpr (D == 2)
-        return run_sem(sem_definition(c, experiment.pressure, experiment.unload_at), experiment, s, progress, out, extra);
-      break;
+      return run_sem<D>(sem_definition(c, experiment.pressure, experiment.unload_at), experiment, s, progress, out, extra);
     default: break;
   }
   throw std::logic_error(

@@ -77,9 +77,10 @@ ContactTerms<D> contact_terms(const ContactNetwork<D>& net, std::size_t c,
   if (dofs.strain >= 0) {
     int k = dofs.strain;
     for (int a = 0; a < D; ++a) add(k++, Vec<D>::Unit(a) * g.branch[a], false, false, -1, 0.0, a, a);
-    for (int a = 0; a < D; ++a)
-      for (int b = a + 1; b < D; ++b)
-        add(k++, 0.5 * (Vec<D>::Unit(a) * g.branch[b] + Vec<D>::Unit(b) * g.branch[a]), false, false, -1, 0.0, a, b);
+    if (dofs.strains > D)
+      for (int a = 0; a < D; ++a)
+        for (int b = a + 1; b < D; ++b)
+          add(k++, 0.5 * (Vec<D>::Unit(a) * g.branch[b] + Vec<D>::Unit(b) * g.branch[a]), false, false, -1, 0.0, a, b);
   }
   return t;
 }
@@ -109,9 +110,11 @@ void number_dofs(const state::System<D>& s, ContactNetwork<D>& net, const Networ
     dofs.wall[k] = mobile_wall ? next++ : -1;
   }
   dofs.strain = -1;
+  dofs.strains = 0;
   if (options.strain_dofs && !s.cell.any_walls()) {
     dofs.strain = next;
-    next += DofLayout<D>::kStrainDofs;
+    dofs.strains = options.shear_strain_dofs ? DofLayout<D>::kStrainDofs : D;
+    next += dofs.strains;
   }
   dofs.size = next;
 }

@@ -32,6 +32,7 @@ struct DofLayout {
   std::vector<int> rotation;     // first DOF of its rotations, -1 for rattlers
   std::array<int, D> wall{};     // DOF of the mobile wall of axis k, -1 if that axis has none
   int strain = -1;               // first strain DOF, -1 without
+  int strains = 0;               // strain DOFs: the D normal ones, then the shears unless left out
   int size = 0;
 
   static constexpr int kStrainDofs = D * (D + 1) / 2;
@@ -123,6 +124,8 @@ inline void for_each_contact_term(const ContactNetwork<2>& net, std::size_t c, c
 
 struct NetworkOptions {
   bool strain_dofs = false;          // periodic axes: add the strain DOFs (moduli)
+  bool shear_strain_dofs = true;     // with strain_dofs: the shears too (false: the cell stays orthogonal,
+                                     // as in the DEM's triaxial tests)
   bool pin_translation = false;      // periodic: pin one grain's translation
   double force_tolerance = 1e-9;     // as analysis::force_threshold: below it a contact is absent
   bool remove_rattlers = true;       // false: keep every grain that touches (tests of small systems)

@@ -1,0 +1,466 @@
+#include "staircase/sem/path_following_3d.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "staircase/dynamics/forces.hpp"
+#include "staircase/dynamics/integrator.hpp"
+#include "staircase/sem/lemke.hpp"
+#include "staircase/sem/tangent_solver.hpp"
+
+namespace staircase::sem {
+namespace {
+
+constexpr int kMaxStatusIterations = 60;
+constexpr int kMaxCorrections = 25;
+// A frictional contact whose |F_T| is within this fraction of mu F_N is on its cone: its status is
+// the one its response allows. A step to a contact reaching the cone goes this fraction past it, so
+// that the kernel's return mapping puts it on the cone instead of just inside.
+constexpr double kOnCone = 1e-6;
+constexpr double kPastEvent = 1e-6;
+// The corrections bring the out-of-balance forces below this fraction of the tolerance (as in 2D).
+constexpr double kCorrectionFraction = 0.1;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+struct Leg {
+  double target;
+  bool unloading;
+};
+
+
+std::vector<Leg> load_program(const SemDef& def) {
+  std::vector<Leg> legs;
+  for (double at : def.unload_at) {
+    if (at >= def.max_q) break;
+    legs.push_back({at, false});
+    legs.push_back({std::max(0.0, at - def.unload_by), true});
+  }
+  legs.push_back({def.max_q, false});
+  return legs;
+}
+
+// What the response u does to one contact, per unit of load: the relative displacement of its
+// contact points split along n and in the tangent plane, and the change of its branch vector.
+struct ContactRate {
+  double du_n = 0.0;
+  Vec<3> du_t = Vec<3>::Zero();
+  Vec<3> dl = Vec<3>::Zero();
+};
+
+class Follower3d {
+ public:
+  Follower3d(state::System<3>& s, const SemDef& def) : s_(s), def_(def) {
+    if (!(def.pressure > 0.0)) throw std::invalid_argument("SEM: the lateral pressure must be > 0");
+    if (!(def.record_dq > 0.0)) throw std::invalid_argument("SEM: the record interval of q must be > 0");
+    if (s.cell.any_walls()) throw std::invalid_argument("3D SEM path following needs a fully periodic cell");
+    if (def.parts.sliding_rule != SlidingRule::non_associated)
+      throw std::invalid_argument("3D SEM path following has the non-associated rule only (the dynamics' Coulomb law)");
+    options_.strain_dofs = true;
+    options_.shear_strain_dofs = false;
+    options_.pin_translation = true;
+    saved_damping_ = s.contact.damping_ratio;
+    s.contact.damping_ratio = 0.0;  // the kernel's steps are displacements, not motions
+    for (int k = 0; k < 3; ++k) {
+      s.cell.driver[k].control = geometry::AxisControl::stress;
+      s.cell.driver[k].target_stress = def.pressure;
+    }
+    at_rest();
+    dynamics::evaluate_forces(s);
+    diameter_ = 2.0 * s.particles.largest_radius();
+  }
+
+  SemOutcome run(const SemObserver3d& on_record) {
+    SemOutcome out;
+    std::string failure;
+    ContactNetwork<3> net = network();
+    if (!correct(net, failure)) return finish(out, "the initial state could not be brought to equilibrium: " + failure);
+    record(on_record, false);
+    for (const Leg& leg : load_program(def_)) {
+      const double direction = leg.target >= q_ ? 1.0 : -1.0;
+      double next_record = direction > 0 ? std::floor(q_ / def_.record_dq + 1e-9) * def_.record_dq + def_.record_dq
+                                         : std::ceil(q_ / def_.record_dq - 1e-9) * def_.record_dq - def_.record_dq;
+      while (direction * (leg.target - q_) > 1e-12 * def_.pressure) {
+        if (events_ >= def_.max_events) return finish(out, fmt::format("event budget of {} spent", def_.max_events));
+        net = network();
+        Eigen::VectorXd u;
+        if (!consistent_response(net, direction, u, failure)) return finish(out, failure);
+        const double work = -direction * s_.cell.volume() * u[net.dofs.strain + 2];  // b . u per dq^2
+        if (!leg.unloading) {
+          if (initial_work_ == 0.0) initial_work_ = work;
+          if (!(work > 0.0))
+            return finish(out, fmt::format("negative second-order work along the consistent response (dF . dU = {:.3g} per dq^2)", work));
+          if (work > def_.divergence_factor * initial_work_)
+            return finish(out, fmt::format("diverging increments: the axial compliance is {:.3g} times the initial one",
+                                           work / initial_work_));
+        }
+        double step = direction * (leg.target - q_);
+        if (def_.max_step > 0.0) step = std::min(step, def_.max_step);
+        bool at_record = false;
+        const double to_record = direction * (next_record - q_);
+        if (to_record > 0.0 && to_record <= step) {
+          step = to_record;
+          at_record = true;
+        }
+        const double to_event = first_event(net, u);
+        if (to_event < step) {
+          step = std::max(to_event * (1.0 + kPastEvent), 1e-14 * def_.pressure);
+          at_record = false;
+          ++events_;
+        }
+        move(net, u * step);
+        q_ += direction * step;
+        if (at_record) q_ = next_record;  // the step was cut there: no drift of the recorded levels
+        last_work_ = step * step * work;
+        last_stiffness_ = path_stiffness(net, u, work);
+        ContactNetwork<3> after = network();
+        if (!correct(after, failure)) return finish(out, "the out-of-balance forces could not be corrected: " + failure);
+        if (at_record) {
+          record(on_record, leg.unloading);
+          next_record += direction * def_.record_dq;
+        }
+      }
+      q_ = leg.target;
+      if (std::abs(q_ - last_recorded_q_) > 1e-9 * def_.record_dq) record(on_record, leg.unloading);
+    }
+    out.reached_max_q = true;
+    out.q1 = q_;
+    return finish(out, "max_q_over_p reached");
+  }
+
+ private:
+  Vec<3> applied() const { return Vec<3>(def_.pressure, def_.pressure, def_.pressure + q_); }
+
+  void at_rest() {
+    for (auto& a : s_.particles.v) std::fill(a.begin(), a.end(), 0.0);
+    for (auto& a : s_.particles.w) std::fill(a.begin(), a.end(), 0.0);
+    s_.cell.h_dot.setZero();
+  }
+
+  Vec<3> tangential(const ContactNetwork<3>& net, std::size_t c, const ContactGeometry<3>& g) const {
+    const Vec<3>& f = net.tangential_force_3d[c];
+    return f - f.dot(g.normal) * g.normal;
+  }
+
+  bool on_cone(const ContactNetwork<3>& net, std::size_t c, const ContactGeometry<3>& g) const {
+    const double mu = net.friction[c];
+    const double f_n = normal_force(s_, net, c, g);
+    return mu > 0.0 && f_n > 0.0 && tangential(net, c, g).norm() >= (1.0 - kOnCone) * mu * f_n;
+  }
+
+  // The network of the current state: a contact on its cone keeps the status the dynamics left it
+  // (the first guess of the iteration), one inside sticks.
+  ContactNetwork<3> network() const {
+    ContactNetwork<3> net = build_network(s_, options_);
+    for (std::size_t c = 0; c < net.size(); ++c) {
+      if (net.friction[c] == 0.0) continue;  // a permanent slider
+      if (!on_cone(net, c, contact_geometry(s_, net, c))) net.status[c] = ContactStatus::sticking;
+    }
+    // Which contacts unload: the last response's answer as the first guess (a pair's key is its
+    // grains: only a guess, so two images of one pair may share it).
+    net.normal_unloading.assign(net.size(), false);
+    for (std::size_t c = 0; c < net.size(); ++c)
+      if (const auto it = unloading_guess_.find(pair_key(net, c)); it != unloading_guess_.end()) net.normal_unloading[c] = it->second;
+    return net;
+  }
+
+  std::uint64_t pair_key(const ContactNetwork<3>& net, std::size_t c) const {
+    return static_cast<std::uint64_t>(net.grain_i[c]) * s_.particles.size() + net.grain_j[c];
+  }
+
+  ContactRate rate(const ContactNetwork<3>& net, std::size_t c, const ContactGeometry<3>& g, const Eigen::VectorXd& u) const {
+    const ContactTerms<3> terms = contact_terms(net, c, g);
+    ContactRate r;
+    Vec<3> du = Vec<3>::Zero();
+    for (int k = 0; k < terms.count; ++k) {
+      du += terms.coefficient[k] * u[terms.dof[k]];
+      if (terms.is_translation[k] || terms.strain_component[k][0] >= 0) r.dl += terms.coefficient[k] * u[terms.dof[k]];
+    }
+    r.du_n = du.dot(g.normal);
+    r.du_t = du - r.du_n * g.normal;
+    return r;
+  }
+
+  bool factor(const ContactNetwork<3>& net) {
+    Eigen::SparseMatrix<double> k = assemble_stiffness(s_, net, def_.parts, applied());
+    k.makeCompressed();
+    ++factorizations_;
+    return solver_.factorize(k, false);
+  }
+
+  // The statuses of the contacts on their cone decided at once, as the linear complementarity
+  // problem they form (theory 10.3.3, here with one variable per contact: its slip along the
+  // direction s of its F_T): with K_stick the tangent with each of them sticking, a slip lambda_v >= 0
+  // adds the force -K_T s lambda_v at the contact, dU = u0 + sum_v lambda_v K_stick^-1 h_v, and is
+  // complementary to w_v = mu dF_N - s . dF_T >= 0, the rate of the force staying in the cone. Lemke's
+  // method solves it or ends on a ray (no solution for a copositive M). A sticking Hertz-Mindlin
+  // contact whose overlap falls takes the Mindlin rescaling; which ones do is iterated to consistency.
+  bool consistent_response(ContactNetwork<3>& net, double direction, Eigen::VectorXd& u, std::string& failure) {
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(net.dofs.size);
+    b[net.dofs.strain + 2] = -direction * s_.cell.volume();  // the axial stress rises by dq (compression positive)
+    std::vector<std::size_t> cone;
+    for (std::size_t c = 0; c < net.size(); ++c)
+      if (on_cone(net, c, contact_geometry(s_, net, c))) cone.push_back(c);
+    const std::vector<ContactStatus> guess = net.status;  // the dynamics' flags: the warm start of the LCP
+    for (int iteration = 0; iteration < kMaxStatusIterations; ++iteration) {
+      for (std::size_t c : cone) net.status[c] = ContactStatus::sticking;
+      if (!factor(net)) {
+        failure = "singular consistent system (the tangent with every contact on its cone sticking)";
+        return false;
+      }
+      const Eigen::VectorXd base = solver_.solve(b);
+      ++status_iterations_;
+      if (!base.allFinite()) {
+        failure = "singular consistent system (a response that is not finite)";
+        return false;
+      }
+      u = base;
+      if (!cone.empty()) {
+        const std::size_t m = cone.size();
+        std::vector<Eigen::VectorXd> columns(m);
+        std::vector<ContactGeometry<3>> geometry(m);
+        std::vector<Vec<3>> direction_of(m);
+        for (std::size_t v = 0; v < m; ++v) {
+          const std::size_t c = cone[v];
+          geometry[v] = contact_geometry(s_, net, c);
+          direction_of[v] = tangential(net, c, geometry[v]).normalized();
+          const ContactTerms<3> terms = contact_terms(net, c, geometry[v]);
+          const double kt = contact_stiffness(s_, net, c, geometry[v].overlap).tangential;
+          Eigen::VectorXd h = Eigen::VectorXd::Zero(net.dofs.size);
+          for (int k = 0; k < terms.count; ++k) h[terms.dof[k]] += terms.coefficient[k].dot(-kt * direction_of[v]);
+          columns[v] = solver_.solve(h);
+        }
+        // w_v = y_v . dU + K_T lambda_v, y_v . dU = -mu K_N du_n + K_T s . du_T (+ the rescaling of F_T).
+        auto yield_rate = [&](std::size_t v, const Eigen::VectorXd& x) {
+          const std::size_t c = cone[v];
+          const ContactRate r = rate(net, c, geometry[v], x);
+          const ContactStiffness k = contact_stiffness(s_, net, c, geometry[v].overlap);
+          double y = -net.friction[c] * k.normal * r.du_n + k.tangential * direction_of[v].dot(r.du_t);
+          if (net.normal_unloading[c] && k.tangential > 0.0)
+            y += (k.tangential_slope / k.tangential) * geometry[v].normal.dot(r.dl) * tangential(net, c, geometry[v]).norm();
+          return y;
+        };
+        Eigen::MatrixXd lcp_m(m, m);
+        Eigen::VectorXd lcp_q(m);
+        for (std::size_t v = 0; v < m; ++v) {
+          lcp_q[v] = yield_rate(v, base);
+          for (std::size_t w = 0; w < m; ++w) lcp_m(v, w) = yield_rate(v, columns[w]);
+          lcp_m(v, v) += contact_stiffness(s_, net, cone[v], geometry[v].overlap).tangential;
+        }
+        LcpOptions options;
+        options.start.assign(m, 0);
+        for (std::size_t v = 0; v < m; ++v) options.start[v] = guess[cone[v]] == ContactStatus::sliding ? 1 : 0;
+        const LcpResult lcp = solve_lcp_lemke(lcp_m, lcp_q, options);
+        ++lcp_solves_;
+        if (lcp.status != LcpStatus::solved) {
+          failure = fmt::format("no consistent set of contact statuses (Lemke's method on the {} contacts on their cone "
+                                "ends on {} after {} pivots)", m, to_string(lcp.status), lcp.pivots);
+          return false;
+        }
+        for (std::size_t v = 0; v < m; ++v) {
+          const double lambda = std::max(0.0, lcp.z[v]);
+          if (lambda > 0.0) u += lambda * columns[v];
+          const ContactStatus want = lambda > 0.0 ? ContactStatus::sliding : ContactStatus::sticking;
+          if (want != net.status[cone[v]]) ++status_flips_;
+          net.status[cone[v]] = want;
+        }
+      }
+      long long changed = 0;
+      for (std::size_t c = 0; c < net.size(); ++c) {
+        if (net.friction[c] == 0.0 || net.status[c] != ContactStatus::sticking) continue;
+        const ContactGeometry<3> g = contact_geometry(s_, net, c);
+        if (contact_stiffness(s_, net, c, g.overlap).tangential_slope == 0.0) continue;
+        const bool unloading = rate(net, c, g, u).du_n > 0.0;
+        if (net.normal_unloading[c] != unloading) {
+          net.normal_unloading[c] = unloading;
+          ++changed;
+        }
+      }
+      if (changed == 0) {
+        for (std::size_t c = 0; c < net.size(); ++c) unloading_guess_[pair_key(net, c)] = net.normal_unloading[c];
+        return true;
+      }
+    }
+    failure = fmt::format("the Hertz-Mindlin contacts that unload did not settle after {} iterations", kMaxStatusIterations);
+    return false;
+  }
+
+  // The load (per unit of the response u) at which the first sticking contact reaches its cone or
+  // a contact opens; infinity if none does.
+  double first_event(const ContactNetwork<3>& net, const Eigen::VectorXd& u) const {
+    double first = kInfinity;
+    for (std::size_t c = 0; c < net.size(); ++c) {
+      const ContactGeometry<3> g = contact_geometry(s_, net, c);
+      const double f_n = normal_force(s_, net, c, g);
+      if (!(f_n > 0.0)) continue;
+      const ContactRate r = rate(net, c, g, u);
+      const ContactStiffness k = contact_stiffness(s_, net, c, g.overlap);
+      const double df_n = -k.normal * r.du_n;
+      if (df_n < 0.0) first = std::min(first, f_n / -df_n);  // opens
+      const double mu = net.friction[c];
+      if (mu == 0.0 || net.status[c] != ContactStatus::sticking || on_cone(net, c, g)) continue;
+      // |F_T + x a|^2 = mu^2 (F_N + x df_n)^2, F_T inside the cone at x = 0.
+      const Vec<3> f_t = tangential(net, c, g);
+      Vec<3> a = -k.tangential * r.du_t;
+      if (net.normal_unloading[c] && k.tangential > 0.0) a -= (k.tangential_slope / k.tangential) * g.normal.dot(r.dl) * f_t;
+      const double qa = a.squaredNorm() - mu * mu * df_n * df_n;
+      const double qb = 2.0 * (f_t.dot(a) - mu * mu * f_n * df_n);
+      const double qc = f_t.squaredNorm() - mu * mu * f_n * f_n;  // < 0
+      double x = kInfinity;
+      if (std::abs(qa) < 1e-300) {
+        if (qb > 0.0) x = -qc / qb;
+      } else {
+        const double disc = qb * qb - 4.0 * qa * qc;
+        if (disc >= 0.0) {
+          const double root = std::sqrt(disc);
+          // The positive root where the function rises through zero (qc < 0 at x = 0).
+          const double x1 = (-qb - root) / (2.0 * qa), x2 = (-qb + root) / (2.0 * qa);
+          for (double cand : {x1, x2})
+            if (cand > 0.0) x = std::min(x, cand);
+        }
+      }
+      first = std::min(first, x);
+    }
+    return first;
+  }
+
+  // One static step of the force kernel by the DOF increment u (see the header).
+  void move(const ContactNetwork<3>& net, const Eigen::VectorXd& u) {
+    const auto& dofs = net.dofs;
+    Mat<3> e = Mat<3>::Zero();
+    for (int a = 0; a < 3; ++a) e(a, a) = u[dofs.strain + a];
+    const Mat<3> h_old = s_.cell.h;
+    const Mat<3> map = Mat<3>::Identity() + e;
+    auto& p = s_.particles;
+    for (std::size_t g = 0; g < p.size(); ++g) {
+      const int tr = dofs.translation[g], rot = dofs.rotation[g];
+      const Vec<3> shift = tr >= 0 ? Vec<3>(u.segment<3>(tr)) : Vec<3>(Vec<3>::Zero());
+      const Vec<3> turn = rot >= 0 ? Vec<3>(u.segment<3>(rot)) : Vec<3>(Vec<3>::Zero());
+      p.set_position(g, map * p.position(g) + shift);
+      p.set_velocity(g, shift);
+      p.set_spin(g, turn);
+    }
+    s_.cell.h = map * h_old;
+    s_.cell.h_dot = e * h_old;
+    const double dt = s_.time_step;
+    s_.time_step = 1.0;
+    const double closure = s_.neighbors.update(s_.particles, s_.cell, s_.pairs, s_.wall_contacts);
+    dynamics::compute_forces(s_, closure);
+    s_.time_step = dt;
+    at_rest();
+  }
+
+  // Newton corrections of the out-of-balance forces, each through the kernel; net is the network
+  // of the current state and is kept up to date.
+  bool correct(ContactNetwork<3>& net, std::string& failure) {
+    const double p = def_.pressure, a = diameter_;
+    for (int it = 0;; ++it) {
+      const Eigen::VectorXd r = out_of_balance(s_, net, applied());
+      residual_ = 0.0;
+      const auto& dofs = net.dofs;
+      for (std::size_t g = 0; g < s_.particles.size(); ++g) {
+        if (const int tr = dofs.translation[g]; tr >= 0) residual_ = std::max(residual_, r.segment<3>(tr).norm() / (p * a * a));
+        if (const int rot = dofs.rotation[g]; rot >= 0)
+          residual_ = std::max(residual_, r.segment<3>(rot).norm() / (p * a * a * a));
+      }
+      for (int k = 0; k < 3; ++k) residual_ = std::max(residual_, std::abs(r[dofs.strain + k]) / (p * s_.cell.volume()));
+      if (residual_ <= kCorrectionFraction * def_.tolerance) return true;
+      if (it >= kMaxCorrections) {
+        failure = fmt::format("{:.3g} of the tolerance left after {} corrections", residual_ / def_.tolerance, it);
+        return false;
+      }
+      if (!factor(net)) {
+        failure = "singular tangent";
+        return false;
+      }
+      const Eigen::VectorXd delta = solver_.solve(r);
+      ++corrections_;
+      if (!delta.allFinite()) {
+        failure = "a correction that is not finite";
+        return false;
+      }
+      move(net, delta);
+      net = network();
+    }
+  }
+
+  double path_stiffness(const ContactNetwork<3>& net, const Eigen::VectorXd& u, double work) const {
+    double norm2 = 0.0, kn = 0.0;
+    const double r = 0.5 * diameter_;
+    for (std::size_t g = 0; g < s_.particles.size(); ++g) {
+      if (const int tr = net.dofs.translation[g]; tr >= 0) norm2 += u.segment<3>(tr).squaredNorm();
+      if (const int rot = net.dofs.rotation[g]; rot >= 0) norm2 += u.segment<3>(rot).squaredNorm() * r * r;
+    }
+    for (std::size_t c = 0; c < net.size(); ++c) kn += contact_stiffness(s_, net, c, contact_geometry(s_, net, c).overlap).normal;
+    kn = net.size() ? kn / static_cast<double>(net.size()) : 1.0;
+    return norm2 > 0.0 ? work / norm2 / kn : 0.0;
+  }
+
+  std::size_t sliding_contacts() const {
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < s_.pairs.size(); ++k)
+      if (s_.pairs.history.normal_force[k] > 0.0 && s_.pairs.history.sliding[k] && s_.contact.friction_coefficient > 0.0) ++n;
+    return n;
+  }
+
+  void record(const SemObserver3d& on_record, bool unloading) {
+    last_recorded_q_ = q_;
+    for (int k = 0; k < 3; ++k) s_.cell.driver[k].target_stress = applied()[k];
+    if (!on_record) return;
+    SemPoint point;
+    point.q = q_;
+    point.unloading = unloading;
+    point.events = events_;
+    point.sliding = sliding_contacts();
+    point.path_stiffness = last_stiffness_;
+    point.second_order_work = last_work_;
+    point.residual = residual_;
+    on_record(s_, point);
+  }
+
+  SemOutcome& finish(SemOutcome& out, const std::string& reason) {
+    out.reason = reason;
+    if (!out.reached_max_q) out.q1 = q_;
+    out.events = events_;
+    out.sliding = sliding_contacts();
+    out.factorizations = factorizations_;
+    out.solves = status_iterations_ + corrections_;
+    out.corrections = corrections_;
+    out.status_iterations = status_iterations_;
+    out.status_flips = status_flips_;
+    out.lcp_solves = lcp_solves_;
+    out.factor_seconds = solver_.factor_seconds();
+    out.solve_seconds = solver_.solve_seconds();
+    s_.contact.damping_ratio = saved_damping_;
+    for (int k = 0; k < 3; ++k) s_.cell.driver[k].target_stress = applied()[k];
+    at_rest();
+    dynamics::evaluate_forces(s_);
+    return out;
+  }
+
+  state::System<3>& s_;
+  const SemDef& def_;
+  NetworkOptions options_;
+  TangentSolver solver_;
+  std::unordered_map<std::uint64_t, bool> unloading_guess_;
+  double saved_damping_ = 0.0;
+  double diameter_ = 1.0;
+  double q_ = 0.0;
+  double last_recorded_q_ = -kInfinity;
+  double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
+  long long lcp_solves_ = 0;
+  long long events_ = 0, factorizations_ = 0, status_iterations_ = 0, corrections_ = 0, status_flips_ = 0;
+};
+
+}  // namespace
+
+SemOutcome follow_path_3d(state::System<3>& s, const SemDef& def, const SemObserver3d& on_record) {
+  Follower3d follower(s, def);
+  return follower.run(on_record);
+}
+
+}  // namespace staircase::sem

@@ -1,0 +1,106 @@
+// The 3D SEM triaxial path (docs/theory.md 10.5) against the strain-rate-controlled triaxial DEM
+// test at a small inertial number on the same state A packing of glass beads: the two must give the
+// same eps_1(q) and eps_v(q) in regime I, and every state of the path must be an equilibrium at the
+// applied stresses.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "prepared_sample.hpp"
+#include "staircase/dynamics/integrator.hpp"
+#include "staircase/experiment/loading_config.hpp"
+#include "staircase/experiment/system_builder.hpp"
+#include "staircase/loading/triaxial_src.hpp"
+#include "staircase/sem/path_following_3d.hpp"
+
+namespace staircase {
+namespace {
+
+constexpr double kPressure = 1.0e5;
+constexpr double kMaxQ = 0.25;  // over P: well inside regime I of such a packing
+
+const std::vector<std::string>& settings() {
+  static const std::vector<std::string> s = {
+      "sample.dim=3",         "sample.n=100",          "sample.seed=1",           "sample.state=A",
+      "sample.boundary=periodic", "sample.pressure=1e5",   "sample.low_pressure=1e4", "sample.diameter=1e-3",
+      "sample.density=2500",  "contact.law=hertz_mindlin", "contact.young_modulus=7e10",
+      "contact.poisson_ratio=0.3", "contact.friction=0.3", "contact.damping=0.1",   "test.tolerance=1e-4",
+      "test.kind=triaxial_src", "test.inertial_number=1e-5"};
+  return s;
+}
+
+const state::System<3>& sample() {
+  static const state::System<3> s = scenarios::prepared_sample<3>(settings());
+  return s;
+}
+
+struct Curve {
+  std::vector<double> q, eps_1, eps_v;
+};
+
+double at(const Curve& c, const std::vector<double>& e, double x) {
+  for (std::size_t k = 1; k < c.q.size(); ++k)
+    if (c.q[k - 1] <= x && x <= c.q[k]) return e[k - 1] + (e[k] - e[k - 1]) * (x - c.q[k - 1]) / (c.q[k] - c.q[k - 1]);
+  return std::nan("");
+}
+
+void add_row(Curve& c, const state::System<3>& s, double q) {
+  const Vec<3> e = s.cell.strain();
+  c.q.push_back(q);
+  c.eps_1.push_back(e[2]);
+  c.eps_v.push_back(e.sum());
+}
+
+TEST(SemPath3d, FollowsTheTriaxialDemTestInRegimeI) {
+  state::System<3> s = sample();
+  sem::SemDef def;
+  def.pressure = kPressure;
+  def.max_q = kMaxQ * kPressure;
+  def.record_dq = 0.01 * kPressure;
+  def.tolerance = 1e-4;
+  Curve sem_curve;
+  double worst_stress_error = 0.0, worst_residual = 0.0;
+  const sem::SemOutcome outcome = sem::follow_path_3d(s, def, [&](state::System<3>& sys, const sem::SemPoint& point) {
+    add_row(sem_curve, sys, point.q / kPressure);
+    const Vec<3> stress = dynamics::axis_stress(sys);
+    const Vec<3> applied(kPressure, kPressure, kPressure + point.q);
+    worst_stress_error = std::max(worst_stress_error, (stress - applied).cwiseAbs().maxCoeff() / kPressure);
+    worst_residual = std::max(worst_residual, point.residual);
+  });
+  ASSERT_TRUE(outcome.reached_max_q) << outcome.reason;
+  ASSERT_GT(outcome.events, 50);
+  EXPECT_LT(worst_stress_error, 1e-4);  // the tolerance, in P
+  EXPECT_LT(worst_residual, 1e-4);
+
+  // The DEM: the same sample, the lateral stresses held at P, the axial strain at I = 1e-5.
+  state::System<3> dem = sample();
+  const auto config = io::Config::parse("", "test", settings());
+  loading::SrcDef src;
+  src.pressure = kPressure;
+  src.strain_rate = experiment::src_strain_rate<3>(config, dem);
+  src.max_axial_strain = 1.1 * sem_curve.eps_1.back();
+  src.record_interval = src.max_axial_strain / 60.0;
+  src.criterion.tolerance = 1e-4;
+  src.criterion.reference_pressure = kPressure;
+  experiment::set_boundary_inertia(dem, config.real("test.boundary_mass_factor"), config.real("test.boundary_damping_ratio"),
+                                   kPressure);
+  Curve dem_curve;
+  loading::run_src_test<3>(dem, src, [&](state::System<3>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
+    if (point.unloading) return;
+    const Vec<3> stress = dynamics::axis_stress(sys);
+    add_row(dem_curve, sys, (stress[2] - 0.5 * (stress[0] + stress[1])) / kPressure);
+  });
+  ASSERT_GT(dem_curve.q.back(), kMaxQ);
+  // Measured: within 6e-4 relative on this packing, where the DEM moves by 2e-5 to 1e-4 when I is
+  // halved; the bound is 1 %.
+  for (double q : {0.05, 0.1, 0.15, 0.2}) {
+    const double sem_e1 = at(sem_curve, sem_curve.eps_1, q), dem_e1 = at(dem_curve, dem_curve.eps_1, q);
+    const double sem_ev = at(sem_curve, sem_curve.eps_v, q), dem_ev = at(dem_curve, dem_curve.eps_v, q);
+    EXPECT_NEAR(sem_e1 / dem_e1, 1.0, 3e-3) << "q/P = " << q << ": eps_1 SEM " << sem_e1 << " DEM " << dem_e1;
+    EXPECT_NEAR(sem_ev / dem_ev, 1.0, 3e-3) << "q/P = " << q << ": eps_v SEM " << sem_ev << " DEM " << dem_ev;
+  }
+}
+
+}  // namespace
+}  // namespace staircase
