@@ -89,7 +89,7 @@ const std::vector<KeyInfo>& config_schema() {
        "sample.state; set_pressure: bring a packing (sample.from) to sample.pressure quasistatically; "
        "biaxial_sic: stress-increment biaxial test; triaxial_src: strain-rate triaxial test (both start from "
        "sample.from, or prepare a sample first); run: integrate test.steps steps with the boundaries held; "
-       "sem: 2D biaxial loading path by the static elastoplastic method, to q1; moduli: elastic moduli from "
+       "sem: loading path by the static elastoplastic method, to q1 (2D biaxial with walls, 3D triaxial in a periodic cell); moduli: elastic moduli from "
        "the stiffness matrix; yield: limit analysis, the largest deviator q_u that admissible contact forces on the "
        "network can balance (these three start from sample.from, or prepare a sample first)",
        {"measure", "compress", "set_pressure", "biaxial_sic", "triaxial_src", "run", "sem", "moduli", "yield"}},
