@@ -16,7 +16,6 @@
 namespace staircase::sem {
 namespace {
 
-constexpr int kMaxStatusIterations = 60;
 constexpr int kMaxCorrections = 25;
 // A frictional contact whose |F_T| is within this fraction of mu F_N is on its cone: its status is
 // the one its response allows. A step to a contact reaching the cone goes this fraction past it, so
@@ -188,8 +187,19 @@ class Follower3d {
   bool factor(const ContactNetwork<3>& net) {
     Eigen::SparseMatrix<double> k = assemble_stiffness(s_, net, def_.parts, applied());
     k.makeCompressed();
-    ++factorizations_;
-    return solver_.factorize(k, false);
+    // From one step to the next the network usually keeps its contacts (an event changes a status,
+    // which keeps the pattern): KLU then reuses its analysis and, where they still hold, its pivots.
+    const bool same_pattern = k.rows() == pattern_rows_ &&
+                              std::equal(k.outerIndexPtr(), k.outerIndexPtr() + k.cols() + 1, pattern_outer_.begin(),
+                                         pattern_outer_.end()) &&
+                              std::equal(k.innerIndexPtr(), k.innerIndexPtr() + k.nonZeros(), pattern_inner_.begin(),
+                                         pattern_inner_.end());
+    if (!same_pattern) {
+      pattern_rows_ = k.rows();
+      pattern_outer_.assign(k.outerIndexPtr(), k.outerIndexPtr() + k.cols() + 1);
+      pattern_inner_.assign(k.innerIndexPtr(), k.innerIndexPtr() + k.nonZeros());
+    }
+    return solver_.factorize(k, same_pattern);
   }
 
   // The statuses of the contacts on their cone decided at once, as the linear complementarity
@@ -198,7 +208,7 @@ class Follower3d {
   // adds the force -K_T s lambda_v at the contact, dU = u0 + sum_v lambda_v K_stick^-1 h_v, and is
   // complementary to w_v = mu dF_N - s . dF_T >= 0, the rate of the force staying in the cone. Lemke's
   // method solves it or ends on a ray (no solution for a copositive M). A sticking Hertz-Mindlin
-  // contact whose overlap falls takes the Mindlin rescaling; which ones do is iterated to consistency.
+  // contact whose overlap fell along the previous step's response takes the Mindlin rescaling.
   bool consistent_response(ContactNetwork<3>& net, double direction, Eigen::VectorXd& u, std::string& failure) {
     Eigen::VectorXd b = Eigen::VectorXd::Zero(net.dofs.size);
     b[net.dofs.strain + 2] = -direction * s_.cell.volume();  // the axial stress rises by dq (compression positive)
@@ -206,87 +216,78 @@ class Follower3d {
     for (std::size_t c = 0; c < net.size(); ++c)
       if (on_cone(net, c, contact_geometry(s_, net, c))) cone.push_back(c);
     const std::vector<ContactStatus> guess = net.status;  // the dynamics' flags: the warm start of the LCP
-    for (int iteration = 0; iteration < kMaxStatusIterations; ++iteration) {
-      for (std::size_t c : cone) net.status[c] = ContactStatus::sticking;
-      if (!factor(net)) {
-        failure = "singular consistent system (the tangent with every contact on its cone sticking)";
+    for (std::size_t c : cone) net.status[c] = ContactStatus::sticking;
+    if (!factor(net)) {
+      failure = "singular consistent system (the tangent with every contact on its cone sticking)";
+      return false;
+    }
+    const Eigen::VectorXd base = solver_.solve(b);
+    ++status_iterations_;
+    if (!base.allFinite()) {
+      failure = "singular consistent system (a response that is not finite)";
+      return false;
+    }
+    u = base;
+    if (!cone.empty()) {
+      const std::size_t m = cone.size();
+      std::vector<Eigen::VectorXd> columns(m);
+      std::vector<ContactGeometry<3>> geometry(m);
+      std::vector<Vec<3>> direction_of(m);
+      for (std::size_t v = 0; v < m; ++v) {
+        const std::size_t c = cone[v];
+        geometry[v] = contact_geometry(s_, net, c);
+        direction_of[v] = tangential(net, c, geometry[v]).normalized();
+        const ContactTerms<3> terms = contact_terms(net, c, geometry[v]);
+        const double kt = contact_stiffness(s_, net, c, geometry[v].overlap).tangential;
+        Eigen::VectorXd h = Eigen::VectorXd::Zero(net.dofs.size);
+        for (int k = 0; k < terms.count; ++k) h[terms.dof[k]] += terms.coefficient[k].dot(-kt * direction_of[v]);
+        columns[v] = solver_.solve(h);
+      }
+      // w_v = y_v . dU + K_T lambda_v, y_v . dU = -mu K_N du_n + K_T s . du_T (+ the rescaling of F_T).
+      auto yield_rate = [&](std::size_t v, const Eigen::VectorXd& x) {
+        const std::size_t c = cone[v];
+        const ContactRate r = rate(net, c, geometry[v], x);
+        const ContactStiffness k = contact_stiffness(s_, net, c, geometry[v].overlap);
+        double y = -net.friction[c] * k.normal * r.du_n + k.tangential * direction_of[v].dot(r.du_t);
+        if (net.normal_unloading[c] && k.tangential > 0.0)
+          y += (k.tangential_slope / k.tangential) * geometry[v].normal.dot(r.dl) * tangential(net, c, geometry[v]).norm();
+        return y;
+      };
+      Eigen::MatrixXd lcp_m(m, m);
+      Eigen::VectorXd lcp_q(m);
+      for (std::size_t v = 0; v < m; ++v) {
+        lcp_q[v] = yield_rate(v, base);
+        for (std::size_t w = 0; w < m; ++w) lcp_m(v, w) = yield_rate(v, columns[w]);
+        lcp_m(v, v) += contact_stiffness(s_, net, cone[v], geometry[v].overlap).tangential;
+      }
+      LcpOptions options;
+      options.start.assign(m, 0);
+      for (std::size_t v = 0; v < m; ++v) options.start[v] = guess[cone[v]] == ContactStatus::sliding ? 1 : 0;
+      const LcpResult lcp = solve_lcp_lemke(lcp_m, lcp_q, options);
+      ++lcp_solves_;
+      if (lcp.status != LcpStatus::solved) {
+        failure = fmt::format("no consistent set of contact statuses (Lemke's method on the {} contacts on their cone "
+                              "ends on {} after {} pivots)", m, to_string(lcp.status), lcp.pivots);
         return false;
       }
-      const Eigen::VectorXd base = solver_.solve(b);
-      ++status_iterations_;
-      if (!base.allFinite()) {
-        failure = "singular consistent system (a response that is not finite)";
-        return false;
-      }
-      u = base;
-      if (!cone.empty()) {
-        const std::size_t m = cone.size();
-        std::vector<Eigen::VectorXd> columns(m);
-        std::vector<ContactGeometry<3>> geometry(m);
-        std::vector<Vec<3>> direction_of(m);
-        for (std::size_t v = 0; v < m; ++v) {
-          const std::size_t c = cone[v];
-          geometry[v] = contact_geometry(s_, net, c);
-          direction_of[v] = tangential(net, c, geometry[v]).normalized();
-          const ContactTerms<3> terms = contact_terms(net, c, geometry[v]);
-          const double kt = contact_stiffness(s_, net, c, geometry[v].overlap).tangential;
-          Eigen::VectorXd h = Eigen::VectorXd::Zero(net.dofs.size);
-          for (int k = 0; k < terms.count; ++k) h[terms.dof[k]] += terms.coefficient[k].dot(-kt * direction_of[v]);
-          columns[v] = solver_.solve(h);
-        }
-        // w_v = y_v . dU + K_T lambda_v, y_v . dU = -mu K_N du_n + K_T s . du_T (+ the rescaling of F_T).
-        auto yield_rate = [&](std::size_t v, const Eigen::VectorXd& x) {
-          const std::size_t c = cone[v];
-          const ContactRate r = rate(net, c, geometry[v], x);
-          const ContactStiffness k = contact_stiffness(s_, net, c, geometry[v].overlap);
-          double y = -net.friction[c] * k.normal * r.du_n + k.tangential * direction_of[v].dot(r.du_t);
-          if (net.normal_unloading[c] && k.tangential > 0.0)
-            y += (k.tangential_slope / k.tangential) * geometry[v].normal.dot(r.dl) * tangential(net, c, geometry[v]).norm();
-          return y;
-        };
-        Eigen::MatrixXd lcp_m(m, m);
-        Eigen::VectorXd lcp_q(m);
-        for (std::size_t v = 0; v < m; ++v) {
-          lcp_q[v] = yield_rate(v, base);
-          for (std::size_t w = 0; w < m; ++w) lcp_m(v, w) = yield_rate(v, columns[w]);
-          lcp_m(v, v) += contact_stiffness(s_, net, cone[v], geometry[v].overlap).tangential;
-        }
-        LcpOptions options;
-        options.start.assign(m, 0);
-        for (std::size_t v = 0; v < m; ++v) options.start[v] = guess[cone[v]] == ContactStatus::sliding ? 1 : 0;
-        const LcpResult lcp = solve_lcp_lemke(lcp_m, lcp_q, options);
-        ++lcp_solves_;
-        if (lcp.status != LcpStatus::solved) {
-          failure = fmt::format("no consistent set of contact statuses (Lemke's method on the {} contacts on their cone "
-                                "ends on {} after {} pivots)", m, to_string(lcp.status), lcp.pivots);
-          return false;
-        }
-        for (std::size_t v = 0; v < m; ++v) {
-          const double lambda = std::max(0.0, lcp.z[v]);
-          if (lambda > 0.0) u += lambda * columns[v];
-          const ContactStatus want = lambda > 0.0 ? ContactStatus::sliding : ContactStatus::sticking;
-          if (want != net.status[cone[v]]) ++status_flips_;
-          net.status[cone[v]] = want;
-        }
-      }
-      long long changed = 0;
-      for (std::size_t c = 0; c < net.size(); ++c) {
-        if (net.friction[c] == 0.0 || net.status[c] != ContactStatus::sticking) continue;
-        const ContactGeometry<3> g = contact_geometry(s_, net, c);
-        if (contact_stiffness(s_, net, c, g.overlap).tangential_slope == 0.0) continue;
-        const bool unloading = rate(net, c, g, u).du_n > 0.0;
-        if (net.normal_unloading[c] != unloading) {
-          net.normal_unloading[c] = unloading;
-          ++changed;
-        }
-      }
-      if (changed == 0) {
-        for (std::size_t c = 0; c < net.size(); ++c) unloading_guess_[pair_key(net, c)] = net.normal_unloading[c];
-        return true;
+      for (std::size_t v = 0; v < m; ++v) {
+        const double lambda = std::max(0.0, lcp.z[v]);
+        if (lambda > 0.0) u += lambda * columns[v];
+        const ContactStatus want = lambda > 0.0 ? ContactStatus::sliding : ContactStatus::sticking;
+        if (want != net.status[cone[v]]) ++status_flips_;
+        net.status[cone[v]] = want;
       }
     }
-    failure = fmt::format("the Hertz-Mindlin contacts that unload did not settle after {} iterations", kMaxStatusIterations);
-    return false;
+    // Which contacts unload along this response: the next step's tangent (lagged by one step,
+    // which halves the factorizations and moved no recorded strain by more than 1e-7 of its
+    // range on 100 beads to q = 0.5 P; the steps themselves are the kernel's, whatever K).
+    for (std::size_t c = 0; c < net.size(); ++c) {
+      if (net.friction[c] == 0.0) continue;
+      const ContactGeometry<3> g = contact_geometry(s_, net, c);
+      if (contact_stiffness(s_, net, c, g.overlap).tangential_slope == 0.0) continue;
+      unloading_guess_[pair_key(net, c)] = rate(net, c, g, u).du_n > 0.0;
+    }
+    return true;
   }
 
   // The load (per unit of the response u) at which the first sticking contact reaches its cone or
@@ -427,8 +428,10 @@ class Follower3d {
     if (!out.reached_max_q) out.q1 = q_;
     out.events = events_;
     out.sliding = sliding_contacts();
-    out.factorizations = factorizations_;
-    out.solves = status_iterations_ + corrections_;
+    out.factorizations = solver_.factorizations();
+    out.refactorizations = solver_.refactorizations();
+    out.reused_factorizations = solver_.reused_factorizations();
+    out.solves = solver_.solves();
     out.corrections = corrections_;
     out.status_iterations = status_iterations_;
     out.status_flips = status_flips_;
@@ -446,6 +449,8 @@ class Follower3d {
   const SemDef& def_;
   NetworkOptions options_;
   TangentSolver solver_;
+  Eigen::Index pattern_rows_ = -1;
+  std::vector<int> pattern_outer_, pattern_inner_;
   std::unordered_map<std::uint64_t, bool> unloading_guess_;
   double saved_damping_ = 0.0;
   double diameter_ = 1.0;
@@ -453,7 +458,7 @@ class Follower3d {
   double last_recorded_q_ = -kInfinity;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
   long long lcp_solves_ = 0;
-  long long events_ = 0, factorizations_ = 0, status_iterations_ = 0, corrections_ = 0, status_flips_ = 0;
+  long long events_ = 0, status_iterations_ = 0, corrections_ = 0, status_flips_ = 0;
 };
 
 }  // namespace

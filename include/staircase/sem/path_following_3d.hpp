@@ -5,10 +5,10 @@
 // strains are DOFs, as in the DEM's triaxial tests).
 //
 // Between two events the response is linear, dU = K(status)^-1 b dq, with the 3D tangent of
-// theory 10.2.1. A contact on its Coulomb cone slides when its sticking response would push it out
-// (the plastic multiplier of the sliding one is then positive) and sticks otherwise; a Hertz-Mindlin
-// contact whose overlap falls has its F_T rescaled with K_T; the statuses are iterated to
-// consistency. A step goes to the first event (a sticking contact reaching the cone, a contact
+// theory 10.2.1. The statuses of the contacts on their Coulomb cone (slide, or stick) are the
+// solution of the rate problem as a linear complementarity problem (Lemke's method); a sticking
+// Hertz-Mindlin contact whose overlap fell along the previous response has its F_T rescaled with
+// K_T in the tangent. A step goes to the first event (a sticking contact reaching the cone, a contact
 // opening) or the next recorded level. It is taken through the force kernel of the dynamics, as one
 // time step of length 1 with the grains' velocities and spins equal to their increments and the cell
 // strained by the increment of its strains, so that the forces of every SEM state are those the
