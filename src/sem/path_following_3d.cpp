@@ -24,6 +24,11 @@ constexpr double kOnCone = 1e-6;
 constexpr double kPastEvent = 1e-6;
 // The corrections bring the out-of-balance forces below this fraction of the tolerance (as in 2D).
 constexpr double kCorrectionFraction = 0.1;
+// Where Lemke's method ends on a ray (which under the non-associated rule proves nothing), the path
+// takes a probe step of this fraction of test.dq_over_p with the dynamics' statuses and lets the
+// kernel's return mapping and the corrections settle them: an equilibrium found there is the
+// evidence that the path goes on; none is the evidence of the end.
+constexpr double kProbeStep = 0.01;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 struct Leg {
@@ -87,7 +92,17 @@ class Follower3d {
         if (events_ >= def_.max_events) return finish(out, fmt::format("event budget of {} spent", def_.max_events));
         net = network();
         Eigen::VectorXd u;
-        if (!consistent_response(net, direction, u, failure)) return finish(out, failure);
+        bool probing = false;
+        if (!consistent_response(net, direction, u, failure)) {
+          if (!lcp_failed_) return finish(out, failure);
+          net = network();  // the dynamics' statuses
+          if (!factor(net)) return finish(out, failure + "; the tangent with the dynamics' statuses is singular");
+          Eigen::VectorXd b = Eigen::VectorXd::Zero(net.dofs.size);
+          b[net.dofs.strain + 2] = -direction * s_.cell.volume();
+          u = solver_.solve(b);
+          probing = true;
+          ++probe_steps_;
+        }
         const double work = -direction * s_.cell.volume() * u[net.dofs.strain + 2];  // b . u per dq^2
         if (!leg.unloading) {
           if (initial_work_ == 0.0) initial_work_ = work;
@@ -99,6 +114,7 @@ class Follower3d {
         }
         double step = direction * (leg.target - q_);
         if (def_.max_step > 0.0) step = std::min(step, def_.max_step);
+        if (probing) step = std::min(step, kProbeStep * def_.record_dq);
         bool at_record = false;
         const double to_record = direction * (next_record - q_);
         if (to_record > 0.0 && to_record <= step) {
@@ -111,13 +127,22 @@ class Follower3d {
           at_record = false;
           ++events_;
         }
+        const state::System<3> before = s_;  // the last equilibrium: where the path ends if this step finds none
+        const double q_before = q_;
         move(net, u * step);
         q_ += direction * step;
         if (at_record) q_ = next_record;  // the step was cut there: no drift of the recorded levels
         last_work_ = step * step * work;
         last_stiffness_ = path_stiffness(net, u, work);
         ContactNetwork<3> after = network();
-        if (!correct(after, failure)) return finish(out, "the out-of-balance forces could not be corrected: " + failure);
+        std::string correction_failure;
+        if (!correct(after, correction_failure)) {
+          s_ = before;
+          q_ = q_before;
+          return finish(out, probing ? failure + "; a probe step of " + fmt::format("{:.3g}", step / def_.pressure) +
+                                           " P found no equilibrium (" + correction_failure + ")"
+                                     : "the out-of-balance forces could not be corrected: " + correction_failure);
+        }
         if (at_record) {
           record(on_record, leg.unloading);
           next_record += direction * def_.record_dq;
@@ -212,6 +237,7 @@ class Follower3d {
   bool consistent_response(ContactNetwork<3>& net, double direction, Eigen::VectorXd& u, std::string& failure) {
     Eigen::VectorXd b = Eigen::VectorXd::Zero(net.dofs.size);
     b[net.dofs.strain + 2] = -direction * s_.cell.volume();  // the axial stress rises by dq (compression positive)
+    lcp_failed_ = false;
     std::vector<std::size_t> cone;
     for (std::size_t c = 0; c < net.size(); ++c)
       if (on_cone(net, c, contact_geometry(s_, net, c))) cone.push_back(c);
@@ -265,7 +291,8 @@ class Follower3d {
       for (std::size_t v = 0; v < m; ++v) options.start[v] = guess[cone[v]] == ContactStatus::sliding ? 1 : 0;
       const LcpResult lcp = solve_lcp_lemke(lcp_m, lcp_q, options);
       ++lcp_solves_;
-      if (lcp.status != LcpStatus::solved) {
+      lcp_failed_ = lcp.status != LcpStatus::solved;
+      if (lcp_failed_) {
         failure = fmt::format("no consistent set of contact statuses (Lemke's method on the {} contacts on their cone "
                               "ends on {} after {} pivots)", m, to_string(lcp.status), lcp.pivots);
         return false;
@@ -436,6 +463,7 @@ class Follower3d {
     out.status_iterations = status_iterations_;
     out.status_flips = status_flips_;
     out.lcp_solves = lcp_solves_;
+    out.probe_steps = probe_steps_;
     out.factor_seconds = solver_.factor_seconds();
     out.solve_seconds = solver_.solve_seconds();
     s_.contact.damping_ratio = saved_damping_;
@@ -457,7 +485,8 @@ class Follower3d {
   double q_ = 0.0;
   double last_recorded_q_ = -kInfinity;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
-  long long lcp_solves_ = 0;
+  long long lcp_solves_ = 0, probe_steps_ = 0;
+  bool lcp_failed_ = false;
   long long events_ = 0, status_iterations_ = 0, corrections_ = 0, status_flips_ = 0;
 };
 

@@ -92,6 +92,7 @@ struct SemOutcome {
   long long lcp_solves = 0;           // status problems solved as complementarity problems (Lemke's method)
   long long lcp_warm_solves = 0;      // of those, solved from the iteration's statuses (no cold path)
   long long weak_grains_released = 0;  // grains of nearly no force taken out of the network instead of ending the path
+  long long probe_steps = 0;           // 3D: steps taken with the dynamics' statuses where the status LCP ended on a ray
   std::vector<double> stiffness_history;  // path stiffness of the last segments before the end (oldest first)
   std::vector<double> q_history;          // the q of those segments
   EnergyBalance energy;                   // the energy ledger at the last equilibrium state
