@@ -16,7 +16,7 @@
 namespace staircase::sem {
 namespace {
 
-constexpr int kMaxCorrections = 25;
+constexpr int kMaxCorrections = 40;
 // A frictional contact whose |F_T| is within this fraction of mu F_N is on its cone: its status is
 // the one its response allows. A step to a contact reaching the cone goes this fraction past it, so
 // that the kernel's return mapping puts it on the cone instead of just inside.
@@ -29,6 +29,11 @@ constexpr double kCorrectionFraction = 0.1;
 // kernel's return mapping and the corrections settle them: an equilibrium found there is the
 // evidence that the path goes on; none is the evidence of the end.
 constexpr double kProbeStep = 0.01;
+// A factorization of K is reused by at most this many later calls on the same network (factor()),
+// and by the first kReusedCorrections corrections of a step.
+constexpr int kMaxFactorAge = 16;
+constexpr int kReusedCorrections = 4;
+constexpr double kFlungGrain = 10.0;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 struct Leg {
@@ -96,7 +101,7 @@ class Follower3d {
         if (!consistent_response(net, direction, u, failure)) {
           if (!lcp_failed_) return finish(out, failure);
           net = network();  // the dynamics' statuses
-          if (!factor(net)) return finish(out, failure + "; the tangent with the dynamics' statuses is singular");
+          if (!factor(net, false)) return finish(out, failure + "; the tangent with the dynamics' statuses is singular");
           Eigen::VectorXd b = Eigen::VectorXd::Zero(net.dofs.size);
           b[net.dofs.strain + 2] = -direction * s_.cell.volume();
           u = solver_.solve(b);
@@ -112,6 +117,13 @@ class Follower3d {
             return finish(out, fmt::format("diverging increments: the axial compliance is {:.3g} times the initial one",
                                            work / initial_work_));
         }
+        // A local mechanism: K still resists the load but no longer one grain's motion, which the
+        // response then makes huge (as in 2D, theory 10.3).
+        const double axial_move = std::abs(u[net.dofs.strain + 2]) * s_.cell.h(2, 2);
+        const GrainMove grain = largest_grain_move(net.dofs, s_.particles.radius, u);
+        if (axial_move > 0.0 && grain.size > def_.divergence_factor * axial_move)
+          return finish(out, fmt::format("diverging increments: grain {} moves {:.3g} times as much as the cell's axial "
+                                         "length (a local mechanism)", grain.grain, grain.size / axial_move));
         double step = direction * (leg.target - q_);
         if (def_.max_step > 0.0) step = std::min(step, def_.max_step);
         if (probing) step = std::min(step, kProbeStep * def_.record_dq);
@@ -129,7 +141,11 @@ class Follower3d {
         }
         const state::System<3> before = s_;  // the last equilibrium: where the path ends if this step finds none
         const double q_before = q_;
-        move(net, u * step);
+        if (!move(net, u * step)) {
+          s_ = before;
+          q_ = q_before;
+          return finish(out, "diverging increments: a grain of the step moved farther than the neighbour list follows");
+        }
         q_ += direction * step;
         if (at_record) q_ = next_record;  // the step was cut there: no drift of the recorded levels
         last_work_ = step * step * work;
@@ -209,22 +225,34 @@ class Follower3d {
     return r;
   }
 
-  bool factor(const ContactNetwork<3>& net) {
+  // K factorized for the network's statuses. With reuse, a factorization of a network with the same
+  // contacts and DOFs at most kMaxFactorAge calls old is kept instead, however far the geometry has
+  // moved since: the tangent only steers the steps and the corrections, whose forces are the
+  // kernel's (a correction that does not converge with it asks for a fresh one). The LCP needs the
+  // tangent of every frictional contact sticking, which a factorization with sliders cannot serve;
+  // the corrections take either.
+  bool factor(const ContactNetwork<3>& net, bool reuse) {
+    const bool same_network = net.dofs.size == factored_dofs_ && net.grain_i == factored_i_ && net.grain_j == factored_j_ &&
+                              net.dofs.translation == factored_translation_;
+    bool sticking = true;  // every frictional contact: the LCP's tangent, which only such a factorization serves
+    for (std::size_t c = 0; c < net.size() && sticking; ++c)
+      sticking = net.friction[c] == 0.0 || net.status[c] == ContactStatus::sticking;
+    if (reuse && same_network && factored_ok_ && factor_age_ < kMaxFactorAge && (factored_sticking_ || !sticking)) {
+      ++factor_age_;
+      return true;
+    }
     Eigen::SparseMatrix<double> k = assemble_stiffness(s_, net, def_.parts, applied());
     k.makeCompressed();
-    // From one step to the next the network usually keeps its contacts (an event changes a status,
-    // which keeps the pattern): KLU then reuses its analysis and, where they still hold, its pivots.
-    const bool same_pattern = k.rows() == pattern_rows_ &&
-                              std::equal(k.outerIndexPtr(), k.outerIndexPtr() + k.cols() + 1, pattern_outer_.begin(),
-                                         pattern_outer_.end()) &&
-                              std::equal(k.innerIndexPtr(), k.innerIndexPtr() + k.nonZeros(), pattern_inner_.begin(),
-                                         pattern_inner_.end());
-    if (!same_pattern) {
-      pattern_rows_ = k.rows();
-      pattern_outer_.assign(k.outerIndexPtr(), k.outerIndexPtr() + k.cols() + 1);
-      pattern_inner_.assign(k.innerIndexPtr(), k.innerIndexPtr() + k.nonZeros());
-    }
-    return solver_.factorize(k, same_pattern);
+    // The same contacts give the same pattern: KLU then reuses its analysis and, where they still
+    // hold, its pivots.
+    factored_ok_ = solver_.factorize(k, same_network && factored_ok_);
+    factor_age_ = 0;
+    factored_sticking_ = sticking;
+    factored_dofs_ = net.dofs.size;
+    factored_i_ = net.grain_i;
+    factored_j_ = net.grain_j;
+    factored_translation_ = net.dofs.translation;
+    return factored_ok_;
   }
 
   // The statuses of the contacts on their cone decided at once, as the linear complementarity
@@ -243,7 +271,7 @@ class Follower3d {
       if (on_cone(net, c, contact_geometry(s_, net, c))) cone.push_back(c);
     const std::vector<ContactStatus> guess = net.status;  // the dynamics' flags: the warm start of the LCP
     for (std::size_t c : cone) net.status[c] = ContactStatus::sticking;
-    if (!factor(net)) {
+    if (!factor(net, true)) {
       failure = "singular consistent system (the tangent with every contact on its cone sticking)";
       return false;
     }
@@ -356,8 +384,10 @@ class Follower3d {
     return first;
   }
 
-  // One static step of the force kernel by the DOF increment u (see the header).
-  void move(const ContactNetwork<3>& net, const Eigen::VectorXd& u) {
+  // One static step of the force kernel by the DOF increment u (see the header). False where a grain
+  // moved farther than the neighbour list can follow (a response that diverges); the state is then
+  // the caller's to restore.
+  bool move(const ContactNetwork<3>& net, const Eigen::VectorXd& u) {
     const auto& dofs = net.dofs;
     Mat<3> e = Mat<3>::Zero();
     for (int a = 0; a < 3; ++a) e(a, a) = u[dofs.strain + a];
@@ -376,43 +406,80 @@ class Follower3d {
     s_.cell.h_dot = e * h_old;
     const double dt = s_.time_step;
     s_.time_step = 1.0;
-    const double closure = s_.neighbors.update(s_.particles, s_.cell, s_.pairs, s_.wall_contacts);
-    dynamics::compute_forces(s_, closure);
+    bool followed = true;
+    try {
+      const double closure = s_.neighbors.update(s_.particles, s_.cell, s_.pairs, s_.wall_contacts);
+      dynamics::compute_forces(s_, closure);
+    } catch (const neighbor::RunawayMotion&) {
+      followed = false;
+    }
     s_.time_step = dt;
     at_rest();
+    return followed;
+  }
+
+  double largest_out_of_balance(const ContactNetwork<3>& net) const {
+    const Eigen::VectorXd r = out_of_balance(s_, net, applied());
+    const double p = def_.pressure, a = diameter_;
+    const auto& dofs = net.dofs;
+    double largest = 0.0;
+    for (std::size_t g = 0; g < s_.particles.size(); ++g) {
+      if (const int tr = dofs.translation[g]; tr >= 0) largest = std::max(largest, r.segment<3>(tr).norm() / (p * a * a));
+      if (const int rot = dofs.rotation[g]; rot >= 0) largest = std::max(largest, r.segment<3>(rot).norm() / (p * a * a * a));
+    }
+    for (int k = 0; k < 3; ++k) largest = std::max(largest, std::abs(r[dofs.strain + k]) / (p * s_.cell.volume()));
+    return largest;
   }
 
   // Newton corrections of the out-of-balance forces, each through the kernel; net is the network
-  // of the current state and is kept up to date.
+  // of the current state and is kept up to date. A correction by a reused factorization that raises
+  // the out-of-balance force kFlungGrain times or more (near a soft mode an old tangent can fling a
+  // grain) is taken back and done again with a fresh one.
   bool correct(ContactNetwork<3>& net, std::string& failure) {
-    const double p = def_.pressure, a = diameter_;
+    bool fresh = false;
     for (int it = 0;; ++it) {
-      const Eigen::VectorXd r = out_of_balance(s_, net, applied());
-      residual_ = 0.0;
-      const auto& dofs = net.dofs;
-      for (std::size_t g = 0; g < s_.particles.size(); ++g) {
-        if (const int tr = dofs.translation[g]; tr >= 0) residual_ = std::max(residual_, r.segment<3>(tr).norm() / (p * a * a));
-        if (const int rot = dofs.rotation[g]; rot >= 0)
-          residual_ = std::max(residual_, r.segment<3>(rot).norm() / (p * a * a * a));
-      }
-      for (int k = 0; k < 3; ++k) residual_ = std::max(residual_, std::abs(r[dofs.strain + k]) / (p * s_.cell.volume()));
+      residual_ = largest_out_of_balance(net);
       if (residual_ <= kCorrectionFraction * def_.tolerance) return true;
       if (it >= kMaxCorrections) {
+        if (residual_ <= def_.tolerance) return true;  // slow, but in equilibrium to the tolerance
         failure = fmt::format("{:.3g} of the tolerance left after {} corrections", residual_ / def_.tolerance, it);
         return false;
       }
-      if (!factor(net)) {
+      const bool reuse = !fresh && it < kReusedCorrections;
+      // The tangent of every frictional contact sticking: stiffer than the consistent one where
+      // contacts slide, so that no grain whose contacts all slide turns freely under the
+      // correction; the kernel's return mapping slides them.
+      ContactNetwork<3> sticking = net;
+      for (std::size_t c = 0; c < sticking.size(); ++c)
+        if (sticking.friction[c] > 0.0) sticking.status[c] = ContactStatus::sticking;
+      if (!factor(sticking, reuse)) {
         failure = "singular tangent";
         return false;
       }
-      const Eigen::VectorXd delta = solver_.solve(r);
+      const Eigen::VectorXd delta = solver_.solve(out_of_balance(s_, net, applied()));
       ++corrections_;
       if (!delta.allFinite()) {
         failure = "a correction that is not finite";
         return false;
       }
-      move(net, delta);
-      net = network();
+      if (!reuse) {  // Newton's own steps: a transient rise of the largest force is theirs to make
+        if (!move(net, delta)) {
+          failure = "a correction moved a grain farther than the neighbour list follows";
+          return false;
+        }
+        net = network();
+        continue;
+      }
+      const state::System<3> before = s_;
+      const bool followed = move(net, delta);
+      ContactNetwork<3> after = followed ? network() : net;
+      if (followed && largest_out_of_balance(after) < kFlungGrain * residual_) {
+        net = std::move(after);
+        continue;
+      }
+      s_ = before;
+      fresh = true;
+      factored_ok_ = false;  // the next factorization is a fresh one
     }
   }
 
@@ -477,8 +544,10 @@ class Follower3d {
   const SemDef& def_;
   NetworkOptions options_;
   TangentSolver solver_;
-  Eigen::Index pattern_rows_ = -1;
-  std::vector<int> pattern_outer_, pattern_inner_;
+  bool factored_ok_ = false, factored_sticking_ = false;
+  int factor_age_ = 0, factored_dofs_ = -1;
+  std::vector<std::uint32_t> factored_i_, factored_j_;
+  std::vector<int> factored_translation_;
   std::unordered_map<std::uint64_t, bool> unloading_guess_;
   double saved_damping_ = 0.0;
   double diameter_ = 1.0;
