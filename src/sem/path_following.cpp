@@ -1,4 +1,5 @@
 #include "path_follower.hpp"
+#include "load_program.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,26 +12,6 @@
 
 namespace staircase::sem {
 namespace detail {
-namespace {
-
-// One leg of the load program: from the current q to target, loading (q rising) or unloading.
-struct Leg {
-  double target;
-  bool unloading;
-};
-
-std::vector<Leg> load_program(const SemDef& def) {
-  std::vector<Leg> legs;
-  for (double at : def.unload_at) {
-    if (at >= def.max_q) break;
-    legs.push_back({at, false});
-    legs.push_back({std::max(0.0, at - def.unload_by), true});
-  }
-  legs.push_back({def.max_q, false});
-  return legs;
-}
-
-}  // namespace
 
 PathFollower::PathFollower(state::System<2>& s, const SemDef& def) : s_(s), def_(def) {
   if (!(def.pressure > 0.0)) throw std::invalid_argument("SEM: the lateral pressure must be > 0");

@@ -1,5 +1,7 @@
 #include "staircase/sem/path_following_3d.hpp"
 
+#include "load_program.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -36,22 +38,8 @@ constexpr int kReusedCorrections = 4;
 constexpr double kFlungGrain = 10.0;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
-struct Leg {
-  double target;
-  bool unloading;
-};
-
-
-std::vector<Leg> load_program(const SemDef& def) {
-  std::vector<Leg> legs;
-  for (double at : def.unload_at) {
-    if (at >= def.max_q) break;
-    legs.push_back({at, false});
-    legs.push_back({std::max(0.0, at - def.unload_by), true});
-  }
-  legs.push_back({def.max_q, false});
-  return legs;
-}
+using detail::Leg;
+using detail::load_program;
 
 // What the response u does to one contact, per unit of load: the relative displacement of its
 // contact points split along n and in the tangent plane, and the change of its branch vector.
