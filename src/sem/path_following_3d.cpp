@@ -100,7 +100,9 @@ class Follower3d {
         if (!leg.unloading) {
           if (initial_work_ == 0.0) initial_work_ = work;
           if (!(work > 0.0))
-            return finish(out, fmt::format("negative second-order work along the consistent response (dF . dU = {:.3g} per dq^2)", work));
+            return finish(out, fmt::format("negative second-order work along the consistent response "
+                                           "(dF . dU = {:.3g} per dq^2)",
+                                           work));
           if (work > def_.divergence_factor * initial_work_)
             return finish(out, fmt::format("diverging increments: the axial compliance is {:.3g} times the initial one",
                                            work / initial_work_));
@@ -110,8 +112,9 @@ class Follower3d {
         const double axial_move = std::abs(u[net.dofs.strain + 2]) * s_.cell.h(2, 2);
         const GrainMove grain = largest_grain_move(net.dofs, s_.particles.radius, u);
         if (axial_move > 0.0 && grain.size > def_.divergence_factor * axial_move)
-          return finish(out, fmt::format("diverging increments: grain {} moves {:.3g} times as much as the cell's axial "
-                                         "length (a local mechanism)", grain.grain, grain.size / axial_move));
+          return finish(out, fmt::format("diverging increments: grain {} moves {:.3g} times as much as the cell's "
+                                         "axial length changes (a local mechanism)",
+                                         grain.grain, grain.size / axial_move));
         double step = direction * (leg.target - q_);
         if (def_.max_step > 0.0) step = std::min(step, def_.max_step);
         if (probing) step = std::min(step, kProbeStep * def_.record_dq);
@@ -192,7 +195,8 @@ class Follower3d {
     // grains: only a guess, so two images of one pair may share it).
     net.normal_unloading.assign(net.size(), false);
     for (std::size_t c = 0; c < net.size(); ++c)
-      if (const auto it = unloading_guess_.find(pair_key(net, c)); it != unloading_guess_.end()) net.normal_unloading[c] = it->second;
+      if (const auto it = unloading_guess_.find(pair_key(net, c)); it != unloading_guess_.end())
+        net.normal_unloading[c] = it->second;
     return net;
   }
 
@@ -200,7 +204,8 @@ class Follower3d {
     return static_cast<std::uint64_t>(net.grain_i[c]) * s_.particles.size() + net.grain_j[c];
   }
 
-  ContactRate rate(const ContactNetwork<3>& net, std::size_t c, const ContactGeometry<3>& g, const Eigen::VectorXd& u) const {
+  ContactRate rate(const ContactNetwork<3>& net, std::size_t c, const ContactGeometry<3>& g,
+                   const Eigen::VectorXd& u) const {
     const ContactTerms<3> terms = contact_terms(net, c, g);
     ContactRate r;
     Vec<3> du = Vec<3>::Zero();
@@ -350,7 +355,8 @@ class Follower3d {
       // |F_T + x a|^2 = mu^2 (F_N + x df_n)^2, F_T inside the cone at x = 0.
       const Vec<3> f_t = tangential(net, c, g);
       Vec<3> a = -k.tangential * r.du_t;
-      if (net.normal_unloading[c] && k.tangential > 0.0) a -= (k.tangential_slope / k.tangential) * g.normal.dot(r.dl) * f_t;
+      if (net.normal_unloading[c] && k.tangential > 0.0)
+        a -= (k.tangential_slope / k.tangential) * g.normal.dot(r.dl) * f_t;
       const double qa = a.squaredNorm() - mu * mu * df_n * df_n;
       const double qb = 2.0 * (f_t.dot(a) - mu * mu * f_n * df_n);
       const double qc = f_t.squaredNorm() - mu * mu * f_n * f_n;  // < 0
@@ -413,7 +419,8 @@ class Follower3d {
     double largest = 0.0;
     for (std::size_t g = 0; g < s_.particles.size(); ++g) {
       if (const int tr = dofs.translation[g]; tr >= 0) largest = std::max(largest, r.segment<3>(tr).norm() / (p * a * a));
-      if (const int rot = dofs.rotation[g]; rot >= 0) largest = std::max(largest, r.segment<3>(rot).norm() / (p * a * a * a));
+      if (const int rot = dofs.rotation[g]; rot >= 0)
+        largest = std::max(largest, r.segment<3>(rot).norm() / (p * a * a * a));
     }
     for (int k = 0; k < 3; ++k) largest = std::max(largest, std::abs(r[dofs.strain + k]) / (p * s_.cell.volume()));
     return largest;
@@ -478,7 +485,8 @@ class Follower3d {
       if (const int tr = net.dofs.translation[g]; tr >= 0) norm2 += u.segment<3>(tr).squaredNorm();
       if (const int rot = net.dofs.rotation[g]; rot >= 0) norm2 += u.segment<3>(rot).squaredNorm() * r * r;
     }
-    for (std::size_t c = 0; c < net.size(); ++c) kn += contact_stiffness(s_, net, c, contact_geometry(s_, net, c).overlap).normal;
+    for (std::size_t c = 0; c < net.size(); ++c)
+      kn += contact_stiffness(s_, net, c, contact_geometry(s_, net, c).overlap).normal;
     kn = net.size() ? kn / static_cast<double>(net.size()) : 1.0;
     return norm2 > 0.0 ? work / norm2 / kn : 0.0;
   }
