@@ -130,6 +130,28 @@ ContactNetwork<D> build_network(const state::System<D>& s, const NetworkOptions&
   const auto& pf = s.pairs.history.normal_force;
   const auto& wf = s.wall_contacts.history.normal_force;
   const double threshold = analysis::force_threshold(s, options.force_tolerance);
+  if (!options.excluded.empty()) {
+    for (std::size_t g = 0; g < s.particles.size(); ++g)
+      if (options.excluded[g]) net.in_network[g] = false;
+    const int minimum = s.contact.friction_coefficient > 0.0 ? 2 : D + 1;  // analysis::coordination's rule
+    for (bool changed = true; changed;) {
+      changed = false;
+      std::vector<int> count(s.particles.size(), 0);
+      for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+        const auto i = s.pairs.i[k], j = s.pairs.j[k];
+        if (!(pf[k] > threshold) || !net.in_network[i] || !net.in_network[j]) continue;
+        ++count[i];
+        ++count[j];
+      }
+      for (std::size_t k = 0; k < s.wall_contacts.size(); ++k)
+        if (wf[k] > threshold && net.in_network[s.wall_contacts.particle[k]]) ++count[s.wall_contacts.particle[k]];
+      for (std::size_t g = 0; g < s.particles.size(); ++g)
+        if (net.in_network[g] && count[g] < minimum) {
+          net.in_network[g] = false;
+          changed = true;
+        }
+    }
+  }
 
   auto push = [&](std::uint32_t i, std::uint32_t j, int wall, const std::array<std::int8_t, D>& image, std::size_t k,
                   const neighbor::ContactHistory<D>& hist, double mu, double effective_radius) {

@@ -3,12 +3,14 @@
 #include "load_program.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <unordered_map>
 
 #include <fmt/format.h>
+#include <unsupported/Eigen/IterativeSolvers>
 
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
@@ -36,10 +38,39 @@ constexpr double kProbeStep = 0.01;
 constexpr int kMaxFactorAge = 16;
 constexpr int kReusedCorrections = 4;
 constexpr double kFlungGrain = 10.0;
+// Weak grains (theory 10.3.2): every contact below this fraction of the mean normal force; a local
+// mechanism of such grains releases them from the network, at most kMaxReleases times per step.
+constexpr double kWeakGrainForce = 1e-2;
+constexpr int kMaxReleases = 4;
+// A correction solves the consistent tangent (the statuses the kernel's return mapping left) by
+// GMRES, preconditioned by the factorization of the sticking one: K_cons = K_stick + one rank per
+// sliding contact, so a few iterations resolve the soft modes that sliding opens, where the
+// sticking tangent alone converged by a constant factor per correction and stalled near q1.
+constexpr int kKrylovIterations = 40;
+constexpr double kKrylovTolerance = 1e-6;
+constexpr double kSmallestKrylovFraction = 0.125;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 using detail::Leg;
 using detail::load_program;
+
+// Eigen's preconditioner interface over a factorization the path keeps: compute() leaves it alone.
+class FactorizationPreconditioner {
+ public:
+  void use(TangentSolver* solver) { solver_ = solver; }
+  template <typename MatrixType>
+  FactorizationPreconditioner& analyzePattern(const MatrixType&) { return *this; }
+  template <typename MatrixType>
+  FactorizationPreconditioner& factorize(const MatrixType&) { return *this; }
+  template <typename MatrixType>
+  FactorizationPreconditioner& compute(const MatrixType&) { return *this; }
+  template <typename Rhs>
+  Eigen::VectorXd solve(const Rhs& b) const { return solver_->solve(Eigen::VectorXd(b)); }
+  Eigen::ComputationInfo info() const { return Eigen::Success; }
+
+ private:
+  TangentSolver* solver_ = nullptr;
+};
 
 // What the response u does to one contact, per unit of load: the relative displacement of its
 // contact points split along n and in the tangent plane, and the change of its branch vector.
@@ -81,8 +112,12 @@ class Follower3d {
       const double direction = leg.target >= q_ ? 1.0 : -1.0;
       double next_record = direction > 0 ? std::floor(q_ / def_.record_dq + 1e-9) * def_.record_dq + def_.record_dq
                                          : std::ceil(q_ / def_.record_dq - 1e-9) * def_.record_dq - def_.record_dq;
+      int releases_in_step = 0;
+      bool retrying = false;
       while (direction * (leg.target - q_) > 1e-12 * def_.pressure) {
         if (events_ >= def_.max_events) return finish(out, fmt::format("event budget of {} spent", def_.max_events));
+        if (!retrying) releases_in_step = 0;
+        retrying = false;
         net = network();
         Eigen::VectorXd u;
         bool probing = false;
@@ -111,6 +146,12 @@ class Follower3d {
         // response then makes huge (as in 2D, theory 10.3).
         const double axial_move = std::abs(u[net.dofs.strain + 2]) * s_.cell.h(2, 2);
         const GrainMove grain = largest_grain_move(net.dofs, s_.particles.radius, u);
+        if (axial_move > 0.0 && grain.size > def_.divergence_factor * axial_move && releases_in_step < kMaxReleases &&
+            release_weak_grains(net, u, axial_move)) {
+          ++releases_in_step;
+          retrying = true;
+          continue;
+        }
         if (axial_move > 0.0 && grain.size > def_.divergence_factor * axial_move)
           return finish(out, fmt::format("diverging increments: grain {} moves {:.3g} times as much as the cell's "
                                          "axial length changes (a local mechanism)",
@@ -185,7 +226,8 @@ class Follower3d {
 
   // The network of the current state: a contact on its cone keeps the status the dynamics left it
   // (the first guess of the iteration), one inside sticks.
-  ContactNetwork<3> network() const {
+  ContactNetwork<3> network() {
+    rejoin_loaded_grains();
     ContactNetwork<3> net = build_network(s_, options_);
     for (std::size_t c = 0; c < net.size(); ++c) {
       if (net.friction[c] == 0.0) continue;  // a permanent slider
@@ -198,6 +240,58 @@ class Follower3d {
       if (const auto it = unloading_guess_.find(pair_key(net, c)); it != unloading_guess_.end())
         net.normal_unloading[c] = it->second;
     return net;
+  }
+
+  // The weak bound (kWeakGrainForce of the mean normal force of the touching pairs), and each
+  // grain's largest contact force.
+  double weak_force(std::vector<double>& largest) const {
+    const auto& f = s_.pairs.history.normal_force;
+    largest.assign(s_.particles.size(), 0.0);
+    double sum = 0.0;
+    std::size_t count = 0;
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      if (!(f[k] > 0.0)) continue;
+      sum += f[k];
+      ++count;
+      largest[s_.pairs.i[k]] = std::max(largest[s_.pairs.i[k]], f[k]);
+      largest[s_.pairs.j[k]] = std::max(largest[s_.pairs.j[k]], f[k]);
+    }
+    return count ? kWeakGrainForce * sum / static_cast<double>(count) : 0.0;
+  }
+
+  // A local mechanism of weak grains (a grain leaving its cage, a rattler in the making, as in 2D,
+  // theory 10.3.2) does not end the path: those grains leave the network (they then move with the
+  // cell; their contacts' forces still count in their neighbours' balance, kernel_out_of_balance)
+  // and the response is solved again. True if every grain of the mechanism was weak and left.
+  bool release_weak_grains(const ContactNetwork<3>& net, const Eigen::VectorXd& u, double axial_move) {
+    std::vector<double> largest;
+    const double weak = weak_force(largest);
+    std::vector<std::size_t> mechanism;
+    for (std::size_t g = 0; g < s_.particles.size(); ++g) {
+      double size = 0.0;
+      if (const int tr = net.dofs.translation[g]; tr >= 0) size = u.segment<3>(tr).norm();
+      if (const int rot = net.dofs.rotation[g]; rot >= 0) size = std::max(size, s_.particles.radius[g] * u.segment<3>(rot).norm());
+      if (!(size <= def_.divergence_factor * axial_move)) mechanism.push_back(g);
+    }
+    if (mechanism.empty()) return false;
+    for (std::size_t g : mechanism)
+      if (!(largest[g] < weak)) return false;
+    for (std::size_t g : mechanism) options_.excluded[g] = true;
+    released_ += static_cast<long long>(mechanism.size());
+    return true;
+  }
+
+  // A released grain that the network's motion loads again (a contact no longer weak) rejoins it.
+  void rejoin_loaded_grains() {
+    if (options_.excluded.empty()) {
+      options_.excluded.assign(s_.particles.size(), false);
+      return;
+    }
+    if (std::find(options_.excluded.begin(), options_.excluded.end(), true) == options_.excluded.end()) return;
+    std::vector<double> largest;
+    const double weak = weak_force(largest);
+    for (std::size_t g = 0; g < s_.particles.size(); ++g)
+      if (options_.excluded[g] && largest[g] >= weak) options_.excluded[g] = false;
   }
 
   std::uint64_t pair_key(const ContactNetwork<3>& net, std::size_t c) const {
@@ -218,6 +312,57 @@ class Follower3d {
     return r;
   }
 
+  // The tangent of the network, with the swing of each grain held by exactly two contacts held by
+  // a spring of the contacts' normal stiffness: such a grain turns about the line through its two
+  // contact points (a rigid motion that moves neither point) against no stiffness but a geometric
+  // one of order F_N / a, which the load does not drive, and which rounding and the corrections'
+  // residuals drove to swings of a tenth of a diameter and more. The DEM lets it swing; the kernel
+  // that makes the path's forces does too, so the spring steers the steps and nothing else.
+  Eigen::SparseMatrix<double> tangent(const ContactNetwork<3>& net) const {
+    Eigen::SparseMatrix<double> k = assemble_stiffness(s_, net, def_.parts, applied());
+    k.makeCompressed();
+    const std::size_t n = s_.particles.size();
+    std::vector<int> closed(n, 0);
+    std::vector<std::array<std::size_t, 2>> held_by(n);
+    for (std::size_t c = 0; c < net.size(); ++c) {
+      if (!(normal_force(s_, net, c, contact_geometry(s_, net, c)) > 0.0)) continue;
+      for (const std::uint32_t g : {net.grain_i[c], net.grain_j[c]})
+        if (closed[g]++ < 2) held_by[g][closed[g] - 1] = c;
+    }
+    for (std::size_t g = 0; g < n; ++g) {
+      const int tr = net.dofs.translation[g], rot = net.dofs.rotation[g];
+      if (closed[g] != 2 || rot < 0) continue;
+      Vec<3> point[2];  // the contact points, from the centre of g
+      double stiffness = 0.0;
+      for (int k2 = 0; k2 < 2; ++k2) {
+        const std::size_t c = held_by[g][k2];
+        const ContactGeometry<3> geo = contact_geometry(s_, net, c);
+        point[k2] = net.grain_i[c] == g ? Vec<3>(geo.lever_i * geo.normal) : Vec<3>(-geo.lever_j * geo.normal);
+        stiffness += 0.5 * contact_stiffness(s_, net, c, geo.overlap).normal;
+      }
+      const double radius = s_.particles.radius[g];
+      const Vec<3> axis = (point[1] - point[0]).normalized();
+      // The swing, in DOFs scaled to length (rotations times the radius): translation axis x (-p0).
+      Eigen::Matrix<double, 6, 1> mode;
+      mode.head<3>() = tr >= 0 ? Vec<3>(axis.cross(-point[0])) : Vec<3>(Vec<3>::Zero());
+      mode.tail<3>() = radius * axis;
+      mode.normalize();
+      int dof[6];
+      double scale[6];
+      for (int a = 0; a < 3; ++a) {
+        dof[a] = tr >= 0 ? tr + a : -1;
+        scale[a] = 1.0;
+        dof[3 + a] = rot + a;
+        scale[3 + a] = radius;
+      }
+      for (int a = 0; a < 6; ++a)
+        for (int b = 0; b < 6; ++b)
+          if (dof[a] >= 0 && dof[b] >= 0 && mode[a] != 0.0 && mode[b] != 0.0)
+            k.coeffRef(dof[a], dof[b]) += stiffness * scale[a] * mode[a] * mode[b] * scale[b];
+    }
+    return k;
+  }
+
   // K factorized for the network's statuses. With reuse, a factorization of a network with the same
   // contacts and DOFs at most kMaxFactorAge calls old is kept instead, however far the geometry has
   // moved since: the tangent only steers the steps and the corrections, whose forces are the
@@ -234,11 +379,12 @@ class Follower3d {
       ++factor_age_;
       return true;
     }
-    Eigen::SparseMatrix<double> k = assemble_stiffness(s_, net, def_.parts, applied());
-    k.makeCompressed();
-    // The same contacts give the same pattern: KLU then reuses its analysis and, where they still
-    // hold, its pivots.
-    factored_ok_ = solver_.factorize(k, same_network && factored_ok_);
+    Eigen::SparseMatrix<double> k = tangent(net);
+    // The same contacts give the same pattern (unless a swing spring added entries): KLU then
+    // reuses its analysis and, where they still hold, its pivots.
+    const bool same_pattern = same_network && factored_ok_ && k.nonZeros() == factored_nonzeros_;
+    factored_ok_ = solver_.factorize(k, same_pattern);
+    factored_nonzeros_ = k.nonZeros();
     factor_age_ = 0;
     factored_sticking_ = sticking;
     factored_dofs_ = net.dofs.size;
@@ -412,8 +558,27 @@ class Follower3d {
     return followed;
   }
 
-  double largest_out_of_balance(const ContactNetwork<3>& net) const {
-    const Eigen::VectorXd r = out_of_balance(s_, net, applied());
+  // The out-of-balance forces on the network's DOFs as the kernel gives them: each grain's force and
+  // torque from every one of its contacts, and V (sigma - applied) on the strains. It is
+  // out_of_balance() of the network but for the contacts the network leaves out (rattlers' below
+  // the force threshold, released grains' below kWeakGrainForce of the mean), which must count in
+  // their neighbours' balance.
+  Eigen::VectorXd kernel_out_of_balance(const ContactNetwork<3>& net) {
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(net.dofs.size);
+    const auto& p = s_.particles;
+    for (std::size_t g = 0; g < p.size(); ++g) {
+      if (const int tr = net.dofs.translation[g]; tr >= 0)
+        for (int a = 0; a < 3; ++a) r[tr + a] = p.f[a][g];
+      if (const int rot = net.dofs.rotation[g]; rot >= 0)
+        for (int a = 0; a < 3; ++a) r[rot + a] = p.torque[a][g];
+    }
+    const Vec<3> sigma = dynamics::axis_stress(s_);
+    for (int k = 0; k < 3; ++k) r[net.dofs.strain + k] = s_.cell.volume() * (sigma[k] - applied()[k]);
+    return r;
+  }
+
+  double largest_out_of_balance(const ContactNetwork<3>& net) {
+    const Eigen::VectorXd r = kernel_out_of_balance(net);
     const double p = def_.pressure, a = diameter_;
     const auto& dofs = net.dofs;
     double largest = 0.0;
@@ -451,8 +616,10 @@ class Follower3d {
         failure = "singular tangent";
         return false;
       }
-      const Eigen::VectorXd delta = solver_.solve(out_of_balance(s_, net, applied()));
+      const Eigen::VectorXd r = kernel_out_of_balance(net);
+      const Eigen::VectorXd delta = solver_.solve(r);
       ++corrections_;
+      if (delta.allFinite() && krylov_correction(net, r, delta)) continue;
       if (!delta.allFinite()) {
         failure = "a correction that is not finite";
         return false;
@@ -476,6 +643,40 @@ class Follower3d {
       fresh = true;
       factored_ok_ = false;  // the next factorization is a fresh one
     }
+  }
+
+  // The correction by K_cons^-1 r, K_cons the tangent of the network's statuses, solved by GMRES
+  // on the factorized sticking tangent from its step: kept where the kernel's out-of-balance force
+  // falls below what it was (near a free turn of a grain whose contacts all slide, K_cons can send
+  // the grain far: the sticking step is then taken instead). False where no contact slides or the
+  // step was taken back.
+  bool krylov_correction(ContactNetwork<3>& net, const Eigen::VectorXd& r, const Eigen::VectorXd& sticking_step) {
+    bool any_sliding = false;
+    for (std::size_t c = 0; c < net.size() && !any_sliding; ++c)
+      any_sliding = net.friction[c] > 0.0 && net.status[c] == ContactStatus::sliding;
+    if (!any_sliding) return false;
+    const Eigen::SparseMatrix<double> k = tangent(net);
+    Eigen::GMRES<Eigen::SparseMatrix<double>, FactorizationPreconditioner> gmres;
+    gmres.preconditioner().use(&solver_);
+    gmres.compute(k);
+    gmres.set_restart(kKrylovIterations);
+    gmres.setMaxIterations(kKrylovIterations);
+    gmres.setTolerance(kKrylovTolerance);
+    const Eigen::VectorXd step = gmres.solveWithGuess(r, sticking_step);
+    if (!step.allFinite()) return false;
+    const state::System<3> before = s_;
+    // Backtracking: the kernel's forces are not smooth where contacts reach or leave their cone.
+    for (double fraction = 1.0; fraction >= kSmallestKrylovFraction; fraction *= 0.5) {
+      if (move(net, fraction * step)) {
+        ContactNetwork<3> after = network();
+        if (largest_out_of_balance(after) < residual_) {
+          net = std::move(after);
+          return true;
+        }
+      }
+      s_ = before;
+    }
+    return false;
   }
 
   double path_stiffness(const ContactNetwork<3>& net, const Eigen::VectorXd& u, double work) const {
@@ -527,6 +728,7 @@ class Follower3d {
     out.status_flips = status_flips_;
     out.lcp_solves = lcp_solves_;
     out.probe_steps = probe_steps_;
+    out.weak_grains_released = released_;
     out.factor_seconds = solver_.factor_seconds();
     out.solve_seconds = solver_.solve_seconds();
     s_.contact.damping_ratio = saved_damping_;
@@ -542,6 +744,7 @@ class Follower3d {
   TangentSolver solver_;
   bool factored_ok_ = false, factored_sticking_ = false;
   int factor_age_ = 0, factored_dofs_ = -1;
+  Eigen::Index factored_nonzeros_ = -1;
   std::vector<std::uint32_t> factored_i_, factored_j_;
   std::vector<int> factored_translation_;
   std::unordered_map<std::uint64_t, bool> unloading_guess_;
@@ -550,7 +753,7 @@ class Follower3d {
   double q_ = 0.0;
   double last_recorded_q_ = -kInfinity;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
-  long long lcp_solves_ = 0, probe_steps_ = 0;
+  long long lcp_solves_ = 0, probe_steps_ = 0, released_ = 0;
   bool lcp_failed_ = false;
   long long events_ = 0, status_iterations_ = 0, corrections_ = 0, status_flips_ = 0;
 };

@@ -135,6 +135,8 @@ struct NetworkOptions {
   bool rattler_dofs = false;         // with gap_pairs: rattlers with a gap pair to a network grain or a wall get
                                      // DOFs, and their gap pairs join open, so that a path can follow a rattler
                                      // that the network's motion wedges into load
+  std::vector<bool> excluded;        // grains kept out as rattlers (a path's released weak grains); the grains
+                                     // this leaves with too few force-carrying contacts leave too
 };
 
 // The network of the current state (forces as the last force evaluation left them): force-carrying

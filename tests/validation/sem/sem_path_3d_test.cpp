@@ -102,5 +102,51 @@ TEST(SemPath3d, FollowsTheTriaxialDemTestInRegimeI) {
   }
 }
 
+// The path's end against the DEM's first rearrangement: the SEM follows the network to where it has
+// no equilibrium, which the DEM at a small inertial number meets as the first fall of q below its
+// running maximum (on this packing a smooth peak, with no burst of kinetic energy).
+TEST(SemPath3d, EndsWhereTheTriaxialDemTestFirstLosesLoad) {
+  state::System<3> s = sample();
+  sem::SemDef def;
+  def.pressure = kPressure;
+  def.max_q = 3.0 * kPressure;
+  def.record_dq = 0.01 * kPressure;
+  def.tolerance = 1e-4;
+  Curve sem_curve;
+  const sem::SemOutcome outcome = sem::follow_path_3d(s, def, [&](state::System<3>& sys, const sem::SemPoint& point) {
+    add_row(sem_curve, sys, point.q / kPressure);
+  });
+  ASSERT_FALSE(outcome.reached_max_q) << outcome.reason;
+  const double q1 = outcome.q1 / kPressure;
+
+  state::System<3> dem = sample();
+  const auto config = io::Config::parse("", "test", settings());
+  loading::SrcDef src;
+  src.pressure = kPressure;
+  src.strain_rate = experiment::src_strain_rate<3>(config, dem);
+  src.max_axial_strain = 2e-3;
+  src.record_interval = 5e-6;
+  src.criterion.tolerance = 1e-4;
+  src.criterion.reference_pressure = kPressure;
+  experiment::set_boundary_inertia(dem, config.real("test.boundary_mass_factor"), config.real("test.boundary_damping_ratio"),
+                                   kPressure);
+  Curve dem_curve;
+  double peak = -1.0, first_loss = std::nan("");
+  loading::run_src_test<3>(dem, src, [&](state::System<3>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
+    if (point.unloading || !std::isnan(first_loss)) return;
+    const Vec<3> stress = dynamics::axis_stress(sys);
+    const double q = (stress[2] - 0.5 * (stress[0] + stress[1])) / kPressure;
+    add_row(dem_curve, sys, q);
+    peak = std::max(peak, q);
+    if (q < peak - 1e-3) first_loss = peak;  // a fall by more than the rows' noise (about 1e-4 P)
+  });
+  ASSERT_FALSE(std::isnan(first_loss)) << "the DEM test did not lose load by eps_1 = 2e-3";
+  // Measured: q1 0.8930 against 0.8938, eps_1 at 0.8 q1 within 3e-4 relative; the bound asked of
+  // the 3D path is 0.05 P.
+  EXPECT_NEAR(q1, first_loss, 0.05) << outcome.reason;
+  const double q = 0.8 * q1;
+  EXPECT_NEAR(at(sem_curve, sem_curve.eps_1, q) / at(dem_curve, dem_curve.eps_1, q), 1.0, 1e-2);
+}
+
 }  // namespace
 }  // namespace staircase
