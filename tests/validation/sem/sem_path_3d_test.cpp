@@ -141,7 +141,7 @@ TEST(SemPath3d, EndsWhereTheTriaxialDemTestFirstLosesLoad) {
     if (q < peak - 1e-3) first_loss = peak;  // a fall by more than the rows' noise (about 1e-4 P)
   });
   ASSERT_FALSE(std::isnan(first_loss)) << "the DEM test did not lose load by eps_1 = 2e-3";
-  // Measured: q1 0.8930 against 0.8938, eps_1 at 0.8 q1 within 3e-4 relative; the bound asked of
+  // Measured: q1 0.89378 against 0.89382, eps_1 at 0.8 q1 within 3.4e-4 relative; the bound asked of
   // the 3D path is 0.05 P.
   EXPECT_NEAR(q1, first_loss, 0.05) << outcome.reason;
   const double q = 0.8 * q1;
