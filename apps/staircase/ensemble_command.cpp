@@ -235,11 +235,19 @@ class Ensemble {
     std::vector<std::string> extra = {"STAIRCASE_PROGRESS_FILE=" + (folder / study::kSampleProgress).string()};
     if (!threads_given_) {
       const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-      extra.push_back(fmt::format("OMP_NUM_THREADS={}", std::max(1, cores / (jobs_ * farm_.local_ranks()))));
+      extra.push_back(fmt::format("OMP_NUM_THREADS={}", std::max(1, cores / (busy_slots() * farm_.local_ranks()))));
     }
     Child child{k, nullptr, command(k, resume), resume};
     child.process = std::make_unique<SampleProcess>(child.argv, child_environment(extra), (folder / study::kSampleLog).string());
     children_.push_back(std::move(child));
+  }
+
+  // Samples that run at once on this machine: with fewer samples to run than --jobs, the cores of
+  // the slots that stay empty go to the samples' threads (a one-sample ensemble gets every core).
+  // Under mpirun a rank does not know how many samples it will get: there every slot counts.
+  int busy_slots() const {
+    if (farm_.ranks() > 1) return jobs_;
+    return static_cast<int>(std::clamp<long long>(to_run_, 1, jobs_));
   }
 
   void reap(Child& child, const ProcessEnd& end) {

@@ -103,6 +103,26 @@ TEST_F(CliEnsemble, SecondRunRecomputesNothingAndMoreSamplesAddOnlyTheNewOnes) {
   EXPECT_EQ(json("ens/statistics/scalars.json").at("samples"), 3);
 }
 
+// Without integration.threads, a sample's threads are the cores over the samples that run at once:
+// --jobs slots that no sample fills give their cores to those that run.
+TEST_F(CliEnsemble, SlotsLeftEmptyGiveTheirCoresToTheSamplesThatRun) {
+  if (std::getenv("OMP_NUM_THREADS") != nullptr) GTEST_SKIP() << "OMP_NUM_THREADS fixes every sample's threads";
+  const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  if (cores < 2) GTEST_SKIP() << "one core";
+  std::string free_threads = kSic;
+  free_threads.erase(free_threads.find("[integration]"));
+  write_text(*this / "free.toml", free_threads);
+  auto threads_of = [&](const std::string& out, int k) {
+    return json(out + "/samples/000" + std::to_string(k) + "/summary.json").at("threads").get<int>();
+  };
+  const auto one = cli({"ensemble", "free.toml", "--samples", "1", "--jobs", "2", "--out", "one"});
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_EQ(threads_of("one", 0), cores);
+  const auto two = cli({"ensemble", "free.toml", "--samples", "2", "--jobs", "2", "--out", "two"});
+  ASSERT_EQ(two.code, 0) << two.err;
+  for (int k = 0; k < 2; ++k) EXPECT_EQ(threads_of("two", k), cores / 2);
+}
+
 TEST_F(CliEnsemble, FailedSamplesAreReportedWithTheirLogs) {
   // 2D biaxial_sic needs walls: every run stops with exit code 2.
   const auto r = ensemble(2, {"--set", "sample.boundary=periodic"});
