@@ -15,8 +15,9 @@ int statistics_command(const StatisticsArgs& args) {
   choice.grid.step = args.grid_step;
   choice.fluctuation_eps_1_max = args.fluctuation_max;
   const auto record = study::write_ensemble_statistics(args.dir, choice);
-  std::printf("staircase: statistics over %d samples (%d incomplete left out, %d curves) in %s/statistics\n", record.samples,
-              record.incomplete, record.curves, args.dir.c_str());
+  std::printf("staircase: statistics over %d samples (%d incomplete left out, %d curves, %d of them of SIC tests ended at "
+              "their peak) in %s/statistics\n",
+              record.samples, record.incomplete, record.curves, record.incomplete_curves, args.dir.c_str());
   return 0;
 }
 

@@ -72,25 +72,35 @@ StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble
     const auto folder = sample_folder(ensemble, k);
     const auto summary = finished_summary(folder);
     if (!summary) continue;
-    if (!summary->value("complete", true)) {
-      ++record.incomplete;
-      continue;
-    }
-    ++record.samples;
-    used.push_back(k);
-    scalars.push_back(flatten_numbers(*summary));
     // The seed the run used (its resolved configuration, there even when the ensemble was killed
     // before it wrote the sample's status.json).
     std::ifstream config(folder / "config.resolved.toml", std::ios::binary);
     std::ostringstream config_text;
     config_text << config.rdbuf();
     const auto values = experiment::resolved_values(config_text.str());
+    const auto kind = values.find("test.kind");
+    const bool sic = kind != values.end() && kind->second.find("biaxial_sic") != std::string::npos;
+    const bool has_curve = std::filesystem::exists(folder / "curve.csv", ec);
+    if (!summary->value("complete", true)) {
+      ++record.incomplete;
+      // A stress-controlled test that ends at its peak (an increment that found no equilibrium) is
+      // incomplete, yet every row of its curve is an equilibrium state. Its curve counts up to
+      // there, as the grid reading counts each sample where it reaches a point: left out whole,
+      // the weaker samples, which peak first, would bias the mean curves at every strain.
+      if (sic && has_curve) {
+        curves.push_back(read_curve_csv(folder / "curve.csv"));
+        ++record.incomplete_curves;
+      }
+      continue;
+    }
+    ++record.samples;
+    used.push_back(k);
+    scalars.push_back(flatten_numbers(*summary));
     const auto seed = values.find("sample.seed");
     seeds.push_back(seed == values.end() ? std::string() : seed->second);
-    if (std::filesystem::exists(folder / "curve.csv", ec)) {
+    if (has_curve) {
       curves.push_back(read_curve_csv(folder / "curve.csv"));
-      const auto kind = values.find("test.kind");
-      stress_controlled = stress_controlled && kind != values.end() && kind->second.find("biaxial_sic") != std::string::npos;
+      stress_controlled = stress_controlled && sic;
     }
   }
   record.curves = static_cast<int>(curves.size());

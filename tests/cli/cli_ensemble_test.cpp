@@ -262,6 +262,39 @@ TEST_F(CliEnsemble, StatisticsAgainOnAQGridFromTheFolder) {
   EXPECT_EQ(read_text(dir() / "ens" / "statistics" / "samples.csv"), "sample,seed,complete,n,phi\n0000,,1,10,0.8\n0001,,1,10,0.82\n");
 }
 
+// A SIC test that ends at its peak is incomplete, but its curve is a chain of equilibrium states:
+// the curve statistics count it up to there (the weaker samples peak first; left out whole, they
+// would bias the mean at every strain), the scalars leave it out. An incomplete sample of another
+// test kind stays out of both.
+TEST_F(CliEnsemble, SicSamplesEndedAtTheirPeakCountInTheCurvesUpToIt) {
+  auto sample = [&](const std::string& k, const std::string& kind, const std::string& curve, bool complete) {
+    fs::create_directories(dir() / "ens" / "samples" / k);
+    write_text(dir() / "ens" / "samples" / k / "config.resolved.toml", "[test]\nkind = \"" + kind + "\"\n");
+    write_text(dir() / "ens" / "samples" / k / "curve.csv", curve);
+    write_text(dir() / "ens" / "samples" / k / "summary.json",
+               nlohmann::json({{"complete", complete}, {"phi", complete ? 0.8 : 0.5}, {"n", 10}}).dump());
+  };
+  sample("0000", "biaxial_sic", "eps_1,eps_v,q_over_p\n0,0,0\n0.02,0.004,0.4\n", true);
+  sample("0001", "biaxial_sic", "eps_1,eps_v,q_over_p\n0,0,0\n0.01,0.001,0.3\n", false);  // its peak
+  sample("0002", "triaxial_src", "eps_1,eps_v,q_over_p\n0,0,0\n0.02,0.009,0.1\n", false);
+  const auto r = cli({"statistics", "ens", "--grid", "eps_1", "--grid-from", "0", "--grid-step", "0.005", "--grid-to", "0.02"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("over 1 samples (2 incomplete left out, 2 curves, 1 of them of SIC tests ended at their peak)"),
+            std::string::npos)
+      << r.out;
+  const auto c = study::read_curve_csv(dir() / "ens" / "statistics" / "curve_statistics.csv");
+  ASSERT_EQ(c.rows(), 5u);  // eps_1 = 0, 0.005 ... 0.02
+  const auto& count = c.values[static_cast<std::size_t>(c.column("count"))];
+  const auto& eps_v = c.values[static_cast<std::size_t>(c.column("eps_v_mean"))];
+  EXPECT_EQ(count[1], 2.0);
+  EXPECT_EQ(count[2], 2.0);  // the peaked sample's last state, eps_1 = 0.01
+  EXPECT_EQ(count[3], 1.0);
+  // At eps_1 = 0.005: eps_v 0.001 and 0.0005 (both linear in eps_1 between their rows).
+  EXPECT_NEAR(eps_v[1], 0.00075, 1e-12);
+  EXPECT_NEAR(eps_v[3], 0.003, 1e-12);
+  EXPECT_NEAR(json("ens/statistics/scalars.json").at("keys").at("phi").at("mean").get<double>(), 0.8, 1e-12);
+}
+
 TEST_F(CliEnsemble, ScalingFitsTheExponentOfTheFluctuations) {
   // std(q/P) = 0.2 N^-1/2 exactly, std(eps_v) = 0.01 N^-1 with one point off by 10 %.
   const std::vector<std::tuple<double, double, double>> points = {{100, 0.02, 1e-4}, {400, 0.01, 2.5e-5 * 1.1}, {1600, 0.005, 6.25e-6}};

@@ -42,13 +42,15 @@ struct StatisticsChoice {
 };
 
 struct StatisticsRecord {
-  int samples = 0;     // finished and complete: those the statistics are over
-  int incomplete = 0;  // finished with "complete": false, left out
-  int curves = 0;      // of the samples, those with a curve.csv
+  int samples = 0;            // finished and complete: those the scalar statistics are over
+  int incomplete = 0;         // finished with "complete": false, left out of the scalars
+  int incomplete_curves = 0;  // of those, SIC tests ended at their peak: their curves count
+  int curves = 0;             // curves in the curve statistics (complete samples with a curve.csv, and those)
   std::vector<std::string> files;  // written, relative to DIR
 };
 
 // Statistics over every complete sample of DIR/samples into DIR/statistics (each file atomically;
+// the curves also of the incomplete SIC tests, up to the peak where they ended;
 // a file whose statistics cannot be formed, e.g. curves without samples, is not written and any old
 // one removed). Throws core::InputError if DIR is not an ensemble folder.
 StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble, const StatisticsChoice& choice);
