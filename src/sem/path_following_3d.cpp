@@ -22,9 +22,15 @@ namespace {
 
 constexpr int kMaxCorrections = 40;
 // A frictional contact whose |F_T| is within this fraction of mu F_N is on its cone: its status is
-// the one its response allows. A step to a contact reaching the cone goes this fraction past it, so
-// that the kernel's return mapping puts it on the cone instead of just inside.
-constexpr double kOnCone = 1e-6;
+// the one its response allows (the status LCP), and it is no event to reach the cone from there.
+// The band is wide because the corrections and the kernel move a contact that just reached its
+// cone back inside by a hair: with a band of 1e-6 it then reached the cone again after a step of
+// 1e-7 P, over and over (100 beads: one contact 168 times; 200 beads: 10^4 events per 0.01 P near
+// the end). The kernel makes the forces, so a contact the LCP lets slide from inside the band
+// sticks until it reaches the cone, and the corrections balance what the step mispredicted.
+constexpr double kOnCone = 1e-3;
+// A step to a contact reaching the cone goes this fraction past it, so that the kernel's return
+// mapping puts it on the cone instead of just inside.
 constexpr double kPastEvent = 1e-6;
 // The corrections bring the out-of-balance forces below this fraction of the tolerance (as in 2D).
 constexpr double kCorrectionFraction = 0.1;

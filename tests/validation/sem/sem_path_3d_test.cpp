@@ -69,7 +69,7 @@ TEST(SemPath3d, FollowsTheTriaxialDemTestInRegimeI) {
     worst_residual = std::max(worst_residual, point.residual);
   });
   ASSERT_TRUE(outcome.reached_max_q) << outcome.reason;
-  ASSERT_GT(outcome.events, 50);
+  ASSERT_GT(outcome.events, 20);  // contacts reach their cones on the way: not an elastic path
   EXPECT_LT(worst_stress_error, 1e-4);  // the tolerance, in P
   EXPECT_LT(worst_residual, 1e-4);
 
