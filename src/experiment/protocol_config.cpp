@@ -43,7 +43,8 @@ prep::ProtocolDef protocol_from(const io::Config& c, const state::System<D>& s) 
   def.frictionless_control = c.text("sample.pressure_control") == "cell_steps" ? dynamics::PressureControl::cell_steps
                                                                                : dynamics::PressureControl::boundaries;
   comp.equilibrium.tolerance = c.real("test.tolerance");
-  comp.max_steps = c.integer("test.max_steps");
+  const long long preparation_budget = c.integer("sample.preparation_max_steps");
+  comp.max_steps = preparation_budget > 0 ? preparation_budget : c.integer("test.max_steps");
   comp.check_interval = c.integer("test.check_interval");
   return def;
 }

@@ -56,6 +56,11 @@ const std::vector<KeyInfo>& config_schema() {
        "compress: largest inertial number of the strain-rate servo that compresses the gas (I = rate sqrt(m/P) "
        "in 2D, rate sqrt(m/(a P)) in 3D, P the target of the stage)", {}, true},
       {"sample.gas_fraction", T::real, "-", 0.5, 0.3, "solid fraction of the initial random gas", {}, true},
+      {"sample.preparation_max_steps", T::integer, "-", 0LL, 0LL,
+       "compress, set_pressure: budget of time steps of each preparation stage that must end in equilibrium "
+       "(0: test.max_steps); apart from the test's, so that a test can give its increments a short budget "
+       "without losing the samples whose preparation is long",
+       {}, false, true},
       // contact
       {"contact.law", T::text, "-", std::string("linear"), std::string("hertz_mindlin"),
        "contact law: linear Cundall-Strack springs or simplified Hertz-Mindlin", {"linear", "hertz_mindlin"}},

@@ -32,6 +32,27 @@ TEST_F(CliPrepare, SetPressureOnAGasIsRefused) {
   EXPECT_BAD_INPUT(run("", {"test.kind=set_pressure"}), *this / "out", "set_pressure", "carries no pressure");
 }
 
+// The preparation's stages take sample.preparation_max_steps when it is set, test.max_steps when
+// it is 0: a test can keep its increments on a short budget without losing a long preparation.
+TEST_F(CliPrepare, PreparationHasABudgetOfItsOwn) {
+  const std::vector<std::string> small = {"sample.n=60", "contact.kappa=1e4", "output.vtk=false"};
+  auto with = [&](std::vector<std::string> extra) {
+    extra.insert(extra.begin(), small.begin(), small.end());
+    return extra;
+  };
+  const auto full = run("", small, "full");
+  ASSERT_EQ(full.code, 0) << full.err;
+  const long long needed = summary("full")["steps"].get<long long>();
+  ASSERT_GT(needed, 2000);
+  const std::string short_budget = "=" + std::to_string(needed / 4);
+  EXPECT_EQ(run("", with({"test.max_steps" + short_budget}), "short").code, 3);
+  EXPECT_NE(summary("short")["reason"].get<std::string>().find("step budget"), std::string::npos);
+  const auto own = run("", with({"test.max_steps" + short_budget, "sample.preparation_max_steps=4000000"}), "own");
+  ASSERT_EQ(own.code, 0) << own.err;
+  EXPECT_EQ(summary("own")["steps"].get<long long>(), needed);  // the same preparation, step for step
+  EXPECT_EQ(run("", with({"sample.preparation_max_steps" + short_budget}), "capped").code, 3);
+}
+
 TEST_F(CliPrepare, PreparedSampleServesAPressureSeries) {
   const std::vector<std::string> small = {"sample.n=120", "contact.kappa=1e4", "output.vtk=false"};
   ASSERT_EQ(run("", small, "prep").code, 0);
