@@ -502,11 +502,16 @@ class Follower3d {
   // The load (per unit of the response u) at which the first sticking contact reaches its cone or
   // a contact opens; infinity if none does.
   double first_event(const ContactNetwork<3>& net, const Eigen::VectorXd& u) const {
+    // A contact carrying less than the out-of-balance force the corrections leave stops no step:
+    // whether it opens or slides changes forces below what equilibrium resolves, and the kernel
+    // and the corrections settle it within the step. (A weak grain's contacts, at 1e-10 to 1e-7
+    // of that force, opened and reached their cones after steps of 1e-7 P, over and over.)
+    const double floor = kCorrectionFraction * def_.tolerance * def_.pressure * diameter_ * diameter_;
     double first = kInfinity;
     for (std::size_t c = 0; c < net.size(); ++c) {
       const ContactGeometry<3> g = contact_geometry(s_, net, c);
       const double f_n = normal_force(s_, net, c, g);
-      if (!(f_n > 0.0)) continue;
+      if (!(f_n > floor)) continue;
       const ContactRate r = rate(net, c, g, u);
       const ContactStiffness k = contact_stiffness(s_, net, c, g.overlap);
       const double df_n = -k.normal * r.du_n;
