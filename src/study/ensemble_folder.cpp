@@ -88,8 +88,11 @@ StatisticsRecord write_ensemble_statistics(const std::filesystem::path& ensemble
       // there, as the grid reading counts each sample where it reaches a point: left out whole,
       // the weaker samples, which peak first, would bias the mean curves at every strain.
       if (sic && has_curve) {
-        curves.push_back(read_curve_csv(folder / "curve.csv"));
-        ++record.incomplete_curves;
+        Curve curve = read_curve_csv(folder / "curve.csv");
+        if (curve.rows() > 0) {  // none where the preparation itself ran out of time steps
+          curves.push_back(std::move(curve));
+          ++record.incomplete_curves;
+        }
       }
       continue;
     }

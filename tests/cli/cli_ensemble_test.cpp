@@ -277,9 +277,10 @@ TEST_F(CliEnsemble, SicSamplesEndedAtTheirPeakCountInTheCurvesUpToIt) {
   sample("0000", "biaxial_sic", "eps_1,eps_v,q_over_p\n0,0,0\n0.02,0.004,0.4\n", true);
   sample("0001", "biaxial_sic", "eps_1,eps_v,q_over_p\n0,0,0\n0.01,0.001,0.3\n", false);  // its peak
   sample("0002", "triaxial_src", "eps_1,eps_v,q_over_p\n0,0,0\n0.02,0.009,0.1\n", false);
+  sample("0003", "biaxial_sic", "eps_1,eps_v,q_over_p\n", false);  // its preparation ran out of time steps
   const auto r = cli({"statistics", "ens", "--grid", "eps_1", "--grid-from", "0", "--grid-step", "0.005", "--grid-to", "0.02"});
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("over 1 samples (2 incomplete left out, 2 curves, 1 of them of SIC tests ended at their peak)"),
+  EXPECT_NE(r.out.find("over 1 samples (3 incomplete left out, 2 curves, 1 of them of SIC tests ended at their peak)"),
             std::string::npos)
       << r.out;
   const auto c = study::read_curve_csv(dir() / "ens" / "statistics" / "curve_statistics.csv");
