@@ -24,10 +24,9 @@ constexpr int kMaxCorrections = 40;
 // A frictional contact whose |F_T| is within this fraction of mu F_N is on its cone: its status is
 // the one its response allows (the status LCP), and it is no event to reach the cone from there.
 // The band is wide because the corrections and the kernel move a contact that just reached its
-// cone back inside by a hair: with a band of 1e-6 it then reached the cone again after a step of
-// 1e-7 P, over and over (100 beads: one contact 168 times; 200 beads: 10^4 events per 0.01 P near
-// the end). The kernel makes the forces, so a contact the LCP lets slide from inside the band
-// sticks until it reaches the cone, and the corrections balance what the step mispredicted.
+// cone back inside by a hair: with a narrow band it reached the cone again after a tiny step, over
+// and over (theory 10.5). The kernel makes the forces, so a contact the LCP lets slide from inside
+// the band sticks until it reaches the cone, and the corrections balance what the step mispredicted.
 constexpr double kOnCone = 1e-3;
 // A step to a contact reaching the cone goes this fraction past it, so that the kernel's return
 // mapping puts it on the cone instead of just inside.
@@ -504,8 +503,8 @@ class Follower3d {
   double first_event(const ContactNetwork<3>& net, const Eigen::VectorXd& u) const {
     // A contact carrying less than the out-of-balance force the corrections leave stops no step:
     // whether it opens or slides changes forces below what equilibrium resolves, and the kernel
-    // and the corrections settle it within the step. (A weak grain's contacts, at 1e-10 to 1e-7
-    // of that force, opened and reached their cones after steps of 1e-7 P, over and over.)
+    // and the corrections settle it within the step (the contacts of weak grains otherwise opened
+    // and reached their cones after tiny steps, over and over: theory 10.5).
     const double floor = kCorrectionFraction * def_.tolerance * def_.pressure * diameter_ * diameter_;
     double first = kInfinity;
     for (std::size_t c = 0; c < net.size(); ++c) {
