@@ -7,10 +7,13 @@
 #include <Eigen/KLUSupport>
 #include <Eigen/SparseLU>
 #include <Eigen/UmfPackSupport>
+#include <cholmod.h>
+#include <klu.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <string>
 
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/io/sample_file.hpp"
@@ -22,26 +25,41 @@ using namespace staircase;
 namespace {
 
 // The tangent of the sample's network with every sliding-free contact sticking, plus a few percent
-// of contacts sliding (non-associated), as along a path.
+// of contacts sliding (non-associated), as along a path. STAIRCASE_SEM_DIM=3: a 3D periodic sample,
+// the network of the 3D triaxial path (normal strains as DOFs, one translation pinned).
+template <int D>
+std::unique_ptr<Eigen::SparseMatrix<double>> tangent_of(const std::filesystem::path& path) {
+  auto s = io::load_sample<D>(path);
+  io::resume(s);
+  if (D == 2) s.contact.friction_coefficient = 0.25;
+  for (int a = 0; a < D; ++a) s.cell.driver[a].control = geometry::AxisControl::stress;
+  dynamics::evaluate_forces(s);
+  sem::NetworkOptions options;
+  if (D == 3) {
+    options.strain_dofs = true;
+    options.shear_strain_dofs = false;
+    options.pin_translation = true;
+    options.anchored_contacts = true;
+  }
+  auto net = sem::build_network(s, options);
+  for (std::size_t c = 0; c < net.size(); c += 20) {
+    net.status[c] = sem::ContactStatus::sliding;
+    net.slide_sign[c] = 1.0;
+  }
+  const double p = s.cell.driver[0].target_stress;
+  auto k = std::make_unique<Eigen::SparseMatrix<double>>(sem::assemble_stiffness(s, net, {}, Vec<D>(Vec<D>::Constant(p))));
+  k->makeCompressed();
+  return k;
+}
+
 const Eigen::SparseMatrix<double>* sample_tangent() {
   static std::unique_ptr<Eigen::SparseMatrix<double>> k;
   if (k) return k.get();
   const char* env = std::getenv("STAIRCASE_SEM_SAMPLE");
   const std::filesystem::path path = env ? env : "out/sem-bench/prepared-1024/final.sample";
   if (!std::filesystem::exists(path)) return nullptr;
-  auto s = io::load_sample<2>(path);
-  io::resume(s);
-  s.contact.friction_coefficient = 0.25;
-  for (int a = 0; a < 2; ++a) s.cell.driver[a].control = geometry::AxisControl::stress;
-  dynamics::evaluate_forces(s);
-  auto net = sem::build_network(s);
-  for (std::size_t c = 0; c < net.size(); c += 20) {
-    net.status[c] = sem::ContactStatus::sliding;
-    net.slide_sign[c] = 1.0;
-  }
-  const double p = s.cell.driver[0].target_stress;
-  k = std::make_unique<Eigen::SparseMatrix<double>>(sem::assemble_stiffness(s, net, {}, Vec<2>(p, p)));
-  k->makeCompressed();
+  const char* dim = std::getenv("STAIRCASE_SEM_DIM");
+  k = dim && std::string(dim) == "3" ? tangent_of<3>(path) : tangent_of<2>(path);
   return k.get();
 }
 
@@ -72,6 +90,59 @@ void solve(benchmark::State& state) {
   }
 }
 
+// KLU on a nested-dissection ordering (METIS, through CHOLMOD, of the pattern of K + K^T) given to
+// klu_analyze_given, against KLU's own AMD: in 3D the fill of AMD makes the factors nearly dense.
+struct KluMetis {
+  klu_common common;
+  klu_symbolic* symbolic = nullptr;
+  klu_numeric* numeric = nullptr;
+  Eigen::SparseMatrix<double> a;
+  KluMetis() { klu_defaults(&common); }
+  ~KluMetis() {
+    if (numeric) klu_free_numeric(&numeric, &common);
+    if (symbolic) klu_free_symbolic(&symbolic, &common);
+  }
+  void analyzePattern(const Eigen::SparseMatrix<double>& k) {
+    a = k;
+    a.makeCompressed();
+    Eigen::SparseMatrix<double> sym = Eigen::SparseMatrix<double>(k.transpose()) + k;
+    sym.makeCompressed();
+    cholmod_common cc;
+    cholmod_start(&cc);
+    cholmod_sparse view{};
+    view.nrow = view.ncol = static_cast<std::size_t>(sym.rows());
+    view.nzmax = static_cast<std::size_t>(sym.nonZeros());
+    view.p = sym.outerIndexPtr();
+    view.i = sym.innerIndexPtr();
+    view.x = sym.valuePtr();
+    view.stype = 1;  // the upper part, symmetric
+    view.itype = CHOLMOD_INT;
+    view.xtype = CHOLMOD_REAL;
+    view.dtype = CHOLMOD_DOUBLE;
+    view.sorted = 1;
+    view.packed = 1;
+    std::vector<int> perm(static_cast<std::size_t>(sym.rows()));
+    cholmod_metis(&view, nullptr, 0, 1, perm.data(), &cc);
+    cholmod_finish(&cc);
+    symbolic = klu_analyze_given(static_cast<int>(a.rows()), a.outerIndexPtr(), a.innerIndexPtr(), perm.data(),
+                                 perm.data(), &common);
+  }
+  void factorize(const Eigen::SparseMatrix<double>&) {
+    if (numeric) klu_free_numeric(&numeric, &common);
+    numeric = klu_factor(a.outerIndexPtr(), a.innerIndexPtr(), a.valuePtr(), symbolic, &common);
+  }
+  void compute(const Eigen::SparseMatrix<double>& k) {
+    analyzePattern(k);
+    factorize(k);
+  }
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) {
+    Eigen::VectorXd x = b;
+    klu_solve(symbolic, numeric, static_cast<int>(x.size()), 1, x.data(), &common);
+    return x;
+  }
+  int info() const { return common.status; }
+};
+
 using SparseLuColamd = Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>>;
 using SparseLuAmd = Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::AMDOrdering<int>>;
 using Umfpack = Eigen::UmfPackLU<Eigen::SparseMatrix<double>>;
@@ -83,7 +154,9 @@ BENCHMARK(factorize<SparseLuColamd>)->Unit(benchmark::kMillisecond);
 BENCHMARK(factorize<SparseLuAmd>)->Unit(benchmark::kMillisecond);
 BENCHMARK(factorize<Umfpack>)->Unit(benchmark::kMillisecond);
 BENCHMARK(factorize<Klu>)->Unit(benchmark::kMillisecond);
+BENCHMARK(factorize<KluMetis>)->Unit(benchmark::kMillisecond);
 BENCHMARK(solve<SparseLuColamd>)->Unit(benchmark::kMicrosecond);
 BENCHMARK(solve<SparseLuAmd>)->Unit(benchmark::kMicrosecond);
 BENCHMARK(solve<Umfpack>)->Unit(benchmark::kMicrosecond);
 BENCHMARK(solve<Klu>)->Unit(benchmark::kMicrosecond);
+BENCHMARK(solve<KluMetis>)->Unit(benchmark::kMicrosecond);

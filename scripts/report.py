@@ -200,19 +200,30 @@ def y_factor(result, rescale, y):
     return x_factor(result, rescale) if rescale and y.startswith("eps_") else 1.0
 
 
+def y_label(y, rescale):
+    """The label of a column, rescaled as y_factor does (strains only)."""
+    label = LABELS.get(y, y)
+    if not y.startswith("eps_"):
+        return label
+    return {"kappa": f"kappa * {label}", "pressure^-2/3": f"{label} / (P / 100 kPa)^(2/3)"}.get(rescale, label)
+
+
 def stress_steps(result):
     """A stress-increment test (biaxial_sic): each row an equilibrium state at its load."""
     return result.value("test", "kind") == "biaxial_sic"
 
 
-def draw_curves(ax, result, x, y, label, factor, color, yfactor=1.0):
+def draw_curves(ax, result, x, y, label, factor, color, yfactor=1.0, x_max=math.inf):
     """Mean and one-sigma band of an ensemble; the curve itself for one sample (so unloading shows).
     One SIC sample: its equilibrium states as points, the load as stairs (q held at each state's
-    value while the strain moved from the state before), the other columns joined by lines."""
+    value while the strain moved from the state before), the other columns joined by lines.
+    x_max (in the plotted, rescaled units) clips the curves."""
+    top_raw = x_max / factor if factor else math.inf
     if len(result.sample_curves) == 1 or not result.statistics:
         for _, curve in result.sample_curves[:1]:
             if x in curve and y in curve:
-                xs, ys = [v * factor for v in curve[x]], [v * yfactor for v in curve[y]]
+                cx, cy = clip_to(curve[x], curve[y], top_raw, stress_steps(result) and y in ("q_over_p", "p_over_P"))
+                xs, ys = [v * factor for v in cx], [v * yfactor for v in cy]
                 if stress_steps(result):
                     ax.plot(xs, ys, ".", color=color, ms=3, label=label)
                     ax.plot(xs, ys, color=color, lw=0.8, drawstyle="steps-pre" if y in ("q_over_p", "p_over_P") else "default")
@@ -222,16 +233,17 @@ def draw_curves(ax, result, x, y, label, factor, color, yfactor=1.0):
     st = result.statistics
     if x not in st or f"{y}_mean" not in st:
         return
-    top = max((v for v in st[x] if math.isfinite(v)), default=math.inf)  # the grid's end (--grid-to)
+    top = min(top_raw, max((v for v in st[x] if math.isfinite(v)), default=math.inf))  # the grid's end (--grid-to)
     held = stress_steps(result) and y in ("q_over_p", "p_over_P")
     for _, curve in result.sample_curves:  # each sample, faint, over the grid's range
         if x in curve and y in curve:
             cx, cy = clip_to(curve[x], curve[y], top, held)
             ax.plot([v * factor for v in cx], [v * yfactor for v in cy], color=color, alpha=0.15, lw=0.6,
                     drawstyle="steps-pre" if held else "default")
-    xs = [v * factor for v in st[x]]
-    mean = [v * yfactor for v in st[f"{y}_mean"]]
-    std = [v * yfactor for v in st[f"{y}_std"]]
+    shown = [i for i, v in enumerate(st[x]) if v <= top]
+    xs = [st[x][i] * factor for i in shown]
+    mean = [st[f"{y}_mean"][i] * yfactor for i in shown]
+    std = [st[f"{y}_std"][i] * yfactor for i in shown]
     ax.plot(xs, mean, color=color, lw=1.6, label=label)
     lo = [m - s if math.isfinite(s) else m for m, s in zip(mean, std)]
     hi = [m + s if math.isfinite(s) else m for m, s in zip(mean, std)]
@@ -272,17 +284,20 @@ def curve_figure(spec, results, out_dir):
     x = spec.get("x", "eps_1")
     rescale = spec.get("x_rescale", "")
     yrescale = spec.get("y_rescale", "")
+    x_max = float(spec.get("x_max", math.inf))  # the small strains only (in the plotted units)
     fig, axes = plt.subplots(1, len(ys), figsize=(5.2 * len(ys), 3.8), squeeze=False, constrained_layout=True)
     inset_text = ""
     for ax, y in zip(axes[0], ys):
         for i, r in enumerate(runs):
             draw_curves(ax, r, x, y, f"{r.name} ({r.count_text()})", x_factor(r, rescale), COLORS[i % len(COLORS)],
-                        y_factor(r, yrescale, y))
+                        y_factor(r, yrescale, y), x_max)
         # Ensembles only: the axis spans their statistics grid (--grid-to), so that a sample whose last
         # stair goes far past the range (a SIC test ends at its first state beyond it) does not set it.
         grids = [max(v for v in r.statistics[x] if math.isfinite(v)) * x_factor(r, rescale) for r in runs
                  if len(r.sample_curves) > 1 and r.statistics and r.statistics.get(x)]
-        if grids and len(grids) == len(runs):
+        if math.isfinite(x_max):
+            ax.set_xlim(0.0, x_max)
+        elif grids and len(grids) == len(runs):
             ax.set_xlim(min(min(v for v in r.statistics[x] if math.isfinite(v)) * x_factor(r, rescale) for r in runs),
                         max(grids))
         inset_run = results.get(spec.get("inset_run", ""))
@@ -293,25 +308,27 @@ def curve_figure(spec, results, out_dir):
             e = s.scalars.get(spec.get("slope_key", "young_modulus"), {}).get("mean")
             p = s.value("sample", "pressure", 1.0)
             if e:
-                top = max(max(c["q_over_p"]) for _, c in runs[0].sample_curves if "q_over_p" in c)
+                f = x_factor(runs[0], rescale)
+                top = max(max(q for e1, q in zip(c[x], c["q_over_p"]) if e1 * f <= x_max)
+                          for _, c in runs[0].sample_curves if "q_over_p" in c and c.get(x))
                 eps = 0.5 * top / (e / p)
                 ax.plot([0, eps], [0, 0.5 * top], "k--", lw=1, label=f"slope E/P = {fmt(e / p)}")
         xl = {"kappa": f"kappa * {x}", "pressure^-2/3": f"{x} / (P / 100 kPa)^(2/3)"}.get(rescale, x)
         ax.set_xlabel(xl)
-        ax.set_ylabel(f"kappa * {LABELS.get(y, y)}" if yrescale == "kappa" and y.startswith("eps_") else LABELS.get(y, y))
+        ax.set_ylabel(y_label(y, yrescale))
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="upper left" if inset_text and y == ys[0] else "best")
     fig.suptitle(spec.get("title", spec["name"]), fontsize=10)
     src = save(fig, out_dir, spec["name"])
-    what = ", ".join(f"kappa * {LABELS.get(y, y)}" if yrescale == "kappa" and y.startswith("eps_") else LABELS.get(y, y)
-                     for y in ys)
+    what = ", ".join(y_label(y, yrescale) for y in ys)
     how = "mean over samples with a one-standard-deviation band (faint lines: the samples); a single sample as its curve"
     if any(stress_steps(r) for r in runs):
         how += ("; stress-increment (SIC) tests: each equilibrium state a point, q/P as stairs (the load held while "
                 "the strain moved from the state before)")
     caption = (f"{spec.get('title', '')}. {what} against {xl}; {how}. "
                + "; ".join(f"{r.name}: {r.parameters()}, {r.count_text()}{end_text(r, x, ys, rescale, yrescale)}"
-                           for r in runs) + "." + inset_text)
+                           for r in runs) + "." + inset_text
+               + (f" The small strains only: {xl} <= {fmt(x_max)}." if math.isfinite(x_max) else ""))
     return src, caption
 
 
@@ -326,7 +343,7 @@ def end_text(result, x, ys, rescale, yrescale):
     parts = [f"{xl} = {fmt(curve[x][-1] * x_factor(result, rescale))}"]
     for y in ys:
         if y in curve and curve[y]:
-            yl = "kappa * " + y if yrescale == "kappa" and y.startswith("eps_") else LABELS.get(y, y)
+            yl = y_label(y, yrescale)
             parts.append(f"{yl} = {fmt(curve[y][-1] * y_factor(result, yrescale, y))}")
     return ", ends at " + ", ".join(parts)
 

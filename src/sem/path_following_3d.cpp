@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -96,6 +99,7 @@ class Follower3d {
     options_.strain_dofs = true;
     options_.shear_strain_dofs = false;
     options_.pin_translation = true;
+    options_.anchored_contacts = true;
     saved_damping_ = s.contact.damping_ratio;
     s.contact.damping_ratio = 0.0;  // the kernel's steps are displacements, not motions
     for (int k = 0; k < 3; ++k) {
@@ -111,7 +115,11 @@ class Follower3d {
     SemOutcome out;
     std::string failure;
     ContactNetwork<3> net = network();
-    if (!correct(net, failure)) return finish(out, "the initial state could not be brought to equilibrium: " + failure);
+    const state::System<3> initial = s_;
+    if (!correct(net, failure)) {
+      s_ = initial;  // the sample as given, not what the failed corrections left
+      return finish(out, "the initial state could not be brought to equilibrium: " + failure);
+    }
     record(on_record, false);
     for (const Leg& leg : load_program(def_)) {
       const double direction = leg.target >= q_ ? 1.0 : -1.0;
@@ -616,14 +624,29 @@ class Follower3d {
   // grain) is taken back and done again with a fresh one.
   bool correct(ContactNetwork<3>& net, std::string& failure) {
     bool fresh = false;
+    // The best state met on the way that is in equilibrium to the tolerance: where the corrections
+    // fail from there (near a soft mode a correction can fling a grain), the path goes on from it.
+    std::optional<state::System<3>> balanced;
+    double balanced_residual = kInfinity;
+    auto fall_back = [&](const std::string& why) {
+      if (!balanced) {
+        failure = why;
+        return false;
+      }
+      s_ = std::move(*balanced);
+      residual_ = balanced_residual;
+      net = network();
+      return true;
+    };
     for (int it = 0;; ++it) {
       residual_ = largest_out_of_balance(net);
       if (residual_ <= kCorrectionFraction * def_.tolerance) return true;
-      if (it >= kMaxCorrections) {
-        if (residual_ <= def_.tolerance) return true;  // slow, but in equilibrium to the tolerance
-        failure = fmt::format("{:.3g} of the tolerance left after {} corrections", residual_ / def_.tolerance, it);
-        return false;
+      if (residual_ <= def_.tolerance && residual_ < balanced_residual) {
+        balanced = s_;
+        balanced_residual = residual_;
       }
+      if (it >= kMaxCorrections)
+        return fall_back(fmt::format("{:.3g} of the tolerance left after {} corrections", residual_ / def_.tolerance, it));
       const bool reuse = !fresh && it < kReusedCorrections;
       // The tangent of every frictional contact sticking: stiffer than the consistent one where
       // contacts slide, so that no grain whose contacts all slide turns freely under the
@@ -631,23 +654,14 @@ class Follower3d {
       ContactNetwork<3> sticking = net;
       for (std::size_t c = 0; c < sticking.size(); ++c)
         if (sticking.friction[c] > 0.0) sticking.status[c] = ContactStatus::sticking;
-      if (!factor(sticking, reuse)) {
-        failure = "singular tangent";
-        return false;
-      }
+      if (!factor(sticking, reuse)) return fall_back("singular tangent");
       const Eigen::VectorXd r = kernel_out_of_balance(net);
       const Eigen::VectorXd delta = solver_.solve(r);
       ++corrections_;
       if (delta.allFinite() && krylov_correction(net, r, delta)) continue;
-      if (!delta.allFinite()) {
-        failure = "a correction that is not finite";
-        return false;
-      }
+      if (!delta.allFinite()) return fall_back("a correction that is not finite");
       if (!reuse) {  // Newton's own steps: a transient rise of the largest force is theirs to make
-        if (!move(net, delta)) {
-          failure = "a correction moved a grain farther than the neighbour list follows";
-          return false;
-        }
+        if (!move(net, delta)) return fall_back("a correction moved a grain farther than the neighbour list follows");
         net = network();
         continue;
       }

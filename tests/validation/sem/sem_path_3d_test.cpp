@@ -12,6 +12,7 @@
 #include "staircase/experiment/loading_config.hpp"
 #include "staircase/experiment/system_builder.hpp"
 #include "staircase/loading/triaxial_src.hpp"
+#include "staircase/sem/elastic_moduli.hpp"
 #include "staircase/sem/path_following_3d.hpp"
 
 namespace staircase {
@@ -146,6 +147,59 @@ TEST(SemPath3d, EndsWhereTheTriaxialDemTestFirstLosesLoad) {
   EXPECT_NEAR(q1, first_loss, 0.05) << outcome.reason;
   const double q = 0.8 * q1;
   EXPECT_NEAR(at(sem_curve, sem_curve.eps_1, q) / at(dem_curve, dem_curve.eps_1, q), 1.0, 1e-2);
+}
+
+// Unloading (theory 10.5): at the reversal every sliding contact sticks, so the unloading branch
+// starts at the slope of the network's elastic response, the Young modulus of its stiffness matrix
+// (theory 10.4), stiffer than the loading branch before it; reloading retraces the branch up to the
+// reversal and the path goes on from there.
+TEST(SemPath3d, UnloadsElasticallyAndRetracesTheBranchOnReloading) {
+  state::System<3> s = sample();
+  sem::SemDef def;
+  def.pressure = kPressure;
+  def.max_q = 0.6 * kPressure;
+  def.record_dq = 0.01 * kPressure;
+  def.tolerance = 1e-4;
+  def.unload_at = {0.5 * kPressure};
+  def.unload_by = 0.1 * kPressure;
+  struct Row {
+    double q, eps_1;
+    bool unloading;
+  };
+  std::vector<Row> rows;
+  double young_at_reversal = 0.0;
+  const sem::SemOutcome outcome = sem::follow_path_3d(s, def, [&](state::System<3>& sys, const sem::SemPoint& point) {
+    rows.push_back({point.q / kPressure, sys.cell.strain()[2], point.unloading});
+    if (!point.unloading && std::abs(point.q / kPressure - 0.5) < 1e-9 && young_at_reversal == 0.0)
+      young_at_reversal = sem::elastic_moduli(sys).young_modulus / kPressure;
+  });
+  ASSERT_TRUE(outcome.reached_max_q) << outcome.reason;
+  ASSERT_GT(young_at_reversal, 0.0) << "no row at the reversal";
+  std::size_t first = 0;  // the first row of the unloading branch
+  while (first < rows.size() && !rows[first].unloading) ++first;
+  ASSERT_GT(first, 1u);
+  ASSERT_LT(first + 1, rows.size());
+  const Row& reversal = rows[first - 1];
+  ASSERT_NEAR(reversal.q, 0.5, 1e-9);
+  auto chord = [](const Row& a, const Row& b) { return (b.q - a.q) / (b.eps_1 - a.eps_1); };
+  const double loading = chord(rows[first - 2], reversal), unloading = chord(reversal, rows[first]);
+  EXPECT_GT(unloading, 1.5 * loading) << "contacts slid on the loading branch: unloading must be stiffer";
+  // The stiffness matrix leaves out the geometric and load terms and relaxes the cell's shears, which
+  // the path holds; the Hertz-Mindlin rescaling of the unloading contacts' F_T is in the path only.
+  EXPECT_NEAR(unloading / young_at_reversal, 1.0, 0.05) << "E/P " << young_at_reversal;
+  // Reloading: back at q = 0.5 P, the strain of the reversal but for a small offset, the
+  // dissipation of the loop: a few contacts slide back on unloading, and the Hertz-Mindlin law scales
+  // F_T down with K_T where the overlap falls and not up where it rises. Measured against the plastic
+  // part of the loading strain (measured: 1 %; 4.9e-7 against 4.7e-5).
+  double back = std::nan("");
+  for (std::size_t k = first; k < rows.size(); ++k)
+    if (!rows[k].unloading && std::abs(rows[k].q - 0.5) < 1e-9) back = rows[k].eps_1;
+  ASSERT_FALSE(std::isnan(back)) << "no row back at the reversal";
+  const double plastic = reversal.eps_1 - reversal.q / young_at_reversal;
+  ASSERT_GT(plastic, 0.0);
+  EXPECT_GE(back - reversal.eps_1, 0.0) << "a loop that gives energy back";
+  EXPECT_LT((back - reversal.eps_1) / plastic, 0.03);
+  EXPECT_NEAR(rows.back().q, 0.6, 1e-9);
 }
 
 }  // namespace
