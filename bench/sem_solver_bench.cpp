@@ -39,7 +39,6 @@ std::unique_ptr<Eigen::SparseMatrix<double>> tangent_of(const std::filesystem::p
     options.strain_dofs = true;
     options.shear_strain_dofs = false;
     options.pin_translation = true;
-    options.anchored_contacts = true;
   }
   auto net = sem::build_network(s, options);
   for (std::size_t c = 0; c < net.size(); c += 20) {

@@ -183,14 +183,6 @@ ContactNetwork<D> build_network(const state::System<D>& s, const NetworkOptions&
     push(g, 0, s.wall_contacts.wall[k], {}, k, s.wall_contacts.history, s.contact.wall_friction_coefficient,
          s.particles.radius[g]);
   }
-  if (options.anchored_contacts)
-    for (std::size_t k = 0; k < s.pairs.size(); ++k) {
-      const auto i = s.pairs.i[k], j = s.pairs.j[k];
-      if (!(pf[k] > threshold) || net.in_network[i] == net.in_network[j]) continue;
-      std::array<std::int8_t, D> image;
-      for (int a = 0; a < D; ++a) image[a] = s.pairs.image[a][k];
-      push(i, j, -1, image, k, s.pairs.history, s.contact.friction_coefficient, s.pairs.effective_radius[k]);
-    }
   // Pairs about to touch, open with their gap (h_p = 0: they close at h = 0); a touching pair
   // below the force threshold is open at the apex (h_p = h).
   const std::size_t pressing = net.size();

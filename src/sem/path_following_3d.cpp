@@ -99,7 +99,6 @@ class Follower3d {
     options_.strain_dofs = true;
     options_.shear_strain_dofs = false;
     options_.pin_translation = true;
-    options_.anchored_contacts = true;
     saved_damping_ = s.contact.damping_ratio;
     s.contact.damping_ratio = 0.0;  // the kernel's steps are displacements, not motions
     for (int k = 0; k < 3; ++k) {
@@ -551,9 +550,40 @@ class Follower3d {
     return first;
   }
 
+  // The displacement that takes each grain outside the network off the one contact it is pressed
+  // on: along the contact's normal, by its overlap; zero for the others. A rattler that the
+  // network's motion pushes moves away in the dynamics and carries no force; held to the cell, it
+  // pushed back like a spring fixed to the cell, which stiffened the path (theory 10.5).
+  std::vector<Vec<3>> rattler_escapes(const ContactNetwork<3>& net) const {
+    const auto& p = s_.particles;
+    std::vector<Vec<3>> escape(p.size(), Vec<3>::Zero());
+    std::vector<int> pressed(p.size(), 0);
+    auto outside = [&](std::uint32_t g) { return net.dofs.translation[g] < 0 && net.dofs.rotation[g] < 0; };
+    const auto& f = s_.pairs.history.normal_force;
+    for (std::size_t k = 0; k < s_.pairs.size(); ++k) {
+      const auto i = s_.pairs.i[k], j = s_.pairs.j[k];
+      if (!(f[k] > 0.0) || outside(i) == outside(j)) continue;
+      Vec<3> image;
+      for (int a = 0; a < 3; ++a) image[a] = s_.pairs.image[a][k];
+      const Vec<3> branch = p.position(j) - p.position(i) + s_.cell.h * image;
+      const double distance = branch.norm();
+      const double overlap = p.radius[i] + p.radius[j] - distance;
+      if (!(overlap > 0.0) || !(distance > 0.0)) continue;
+      const Vec<3> n = branch / distance;
+      const std::uint32_t g = outside(j) ? j : i;
+      escape[g] += (outside(j) ? 1.0 : -1.0) * overlap * n;
+      ++pressed[g];
+    }
+    for (std::size_t g = 0; g < p.size(); ++g)
+      if (pressed[g] != 1) escape[g].setZero();  // pressed on two sides: wedged, the network takes it
+    return escape;
+  }
+
   // One static step of the force kernel by the DOF increment u (see the header). False where a grain
   // moved farther than the neighbour list can follow (a response that diverges); the state is then
   // the caller's to restore.
+  // Grains outside the network move with the cell, and off their one pressed contact (rattler_escapes,
+  // lagged by one step: each step relieves what the last one pressed).
   bool move(const ContactNetwork<3>& net, const Eigen::VectorXd& u) {
     const auto& dofs = net.dofs;
     Mat<3> e = Mat<3>::Zero();
@@ -561,9 +591,10 @@ class Follower3d {
     const Mat<3> h_old = s_.cell.h;
     const Mat<3> map = Mat<3>::Identity() + e;
     auto& p = s_.particles;
+    const std::vector<Vec<3>> escape = rattler_escapes(net);
     for (std::size_t g = 0; g < p.size(); ++g) {
       const int tr = dofs.translation[g], rot = dofs.rotation[g];
-      const Vec<3> shift = tr >= 0 ? Vec<3>(u.segment<3>(tr)) : Vec<3>(Vec<3>::Zero());
+      const Vec<3> shift = tr >= 0 ? Vec<3>(u.segment<3>(tr)) : escape[g];
       const Vec<3> turn = rot >= 0 ? Vec<3>(u.segment<3>(rot)) : Vec<3>(Vec<3>::Zero());
       p.set_position(g, map * p.position(g) + shift);
       p.set_velocity(g, shift);

@@ -135,10 +135,6 @@ struct NetworkOptions {
   bool rattler_dofs = false;         // with gap_pairs: rattlers with a gap pair to a network grain or a wall get
                                      // DOFs, and their gap pairs join open, so that a path can follow a rattler
                                      // that the network's motion wedges into load
-  bool anchored_contacts = false;    // also the force-carrying contacts of network grains with grains outside
-                                     // it (rattlers, excluded grains), whose side has no DOFs: it moves with the
-                                     // cell. A path whose forces are the dynamics' kernel's feels those contacts,
-                                     // so its tangent must hold their stiffness
   std::vector<bool> excluded;        // grains kept out as rattlers (a path's released weak grains); the grains
                                      // this leaves with too few force-carrying contacts leave too
 };

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "prepared_sample.hpp"
@@ -200,6 +201,53 @@ TEST(SemPath3d, UnloadsElasticallyAndRetracesTheBranchOnReloading) {
   EXPECT_GE(back - reversal.eps_1, 0.0) << "a loop that gives energy back";
   EXPECT_LT((back - reversal.eps_1) / plastic, 0.03);
   EXPECT_NEAR(rows.back().q, 0.6, 1e-9);
+}
+
+// A rattler that the network's motion presses moves away in the dynamics and carries no force. On
+// this 500-bead packing (the first sample of study 7) the network presses a few: held to the cell,
+// they pushed back like springs fixed to it and made the path stiffer than the DEM, by 2e-3 in
+// eps_1 at q = 0.05 P and 3e-3 at 0.1 P (1.9e-2 at 0.85 P); moved off their contact, 1e-5 and 2e-4.
+TEST(SemPath3d, RattlersThatTheNetworkPressesGiveWayAsInTheDem) {
+  std::vector<std::string> settings = {
+      "sample.dim=3",         "sample.n=500",          "sample.seed=5225608189600411232", "sample.state=A",
+      "sample.boundary=periodic", "sample.pressure=1e5",   "sample.low_pressure=1e4", "sample.diameter=1e-3",
+      "sample.density=2500",  "contact.law=hertz_mindlin", "contact.young_modulus=7e10",
+      "contact.poisson_ratio=0.3", "contact.friction=0.3", "contact.damping=0.1",   "test.tolerance=1e-4",
+      "test.kind=triaxial_src", "test.inertial_number=1e-5"};
+  const state::System<3> prepared = scenarios::prepared_sample<3>(settings);
+  state::System<3> s = prepared;
+  sem::SemDef def;
+  def.pressure = kPressure;
+  def.max_q = 0.12 * kPressure;
+  def.record_dq = 0.01 * kPressure;
+  def.tolerance = 1e-4;
+  Curve sem_curve;
+  const sem::SemOutcome outcome = sem::follow_path_3d(s, def, [&](state::System<3>& sys, const sem::SemPoint& point) {
+    add_row(sem_curve, sys, point.q / kPressure);
+  });
+  ASSERT_TRUE(outcome.reached_max_q) << outcome.reason;
+
+  state::System<3> dem = prepared;
+  const auto config = io::Config::parse("", "test", settings);
+  loading::SrcDef src;
+  src.pressure = kPressure;
+  src.strain_rate = experiment::src_strain_rate<3>(config, dem);
+  src.max_axial_strain = 1.1 * sem_curve.eps_1.back();
+  src.record_interval = src.max_axial_strain / 40.0;
+  src.criterion.tolerance = 1e-4;
+  src.criterion.reference_pressure = kPressure;
+  experiment::set_boundary_inertia(dem, config.real("test.boundary_mass_factor"), config.real("test.boundary_damping_ratio"),
+                                   kPressure);
+  Curve dem_curve;
+  loading::run_src_test<3>(dem, src, [&](state::System<3>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
+    if (point.unloading) return;
+    const Vec<3> stress = dynamics::axis_stress(sys);
+    add_row(dem_curve, sys, (stress[2] - 0.5 * (stress[0] + stress[1])) / kPressure);
+  });
+  for (double q : {0.05, 0.1}) {
+    const double sem_e1 = at(sem_curve, sem_curve.eps_1, q), dem_e1 = at(dem_curve, dem_curve.eps_1, q);
+    EXPECT_NEAR(sem_e1 / dem_e1, 1.0, 1e-3) << "q/P = " << q << ": eps_1 SEM " << sem_e1 << " DEM " << dem_e1;
+  }
 }
 
 }  // namespace
