@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -581,9 +579,8 @@ class Follower3d {
 
   // One static step of the force kernel by the DOF increment u (see the header). False where a grain
   // moved farther than the neighbour list can follow (a response that diverges); the state is then
-  // the caller's to restore.
-  // Grains outside the network move with the cell, and off their one pressed contact (rattler_escapes,
-  // lagged by one step: each step relieves what the last one pressed).
+  // the caller's to restore. Grains outside the network move with the cell, and off their one
+  // pressed contact (rattler_escapes, lagged by one step: each step relieves what the last pressed).
   bool move(const ContactNetwork<3>& net, const Eigen::VectorXd& u) {
     const auto& dofs = net.dofs;
     Mat<3> e = Mat<3>::Zero();
