@@ -54,6 +54,30 @@ void add_row(Curve& c, const state::System<3>& s, double q) {
   c.eps_v.push_back(e.sum());
 }
 
+// The DEM on the same packing: the lateral stresses held at P, the axial strain at the settings'
+// inertial number up to max_axial_strain, a row every record_interval.
+Curve dem_triaxial(const state::System<3>& prepared, const std::vector<std::string>& config_settings,
+                   double max_axial_strain, double record_interval) {
+  state::System<3> dem = prepared;
+  const auto config = io::Config::parse("", "test", config_settings);
+  loading::SrcDef src;
+  src.pressure = kPressure;
+  src.strain_rate = experiment::src_strain_rate<3>(config, dem);
+  src.max_axial_strain = max_axial_strain;
+  src.record_interval = record_interval;
+  src.criterion.tolerance = 1e-4;
+  src.criterion.reference_pressure = kPressure;
+  experiment::set_boundary_inertia(dem, config.real("test.boundary_mass_factor"), config.real("test.boundary_damping_ratio"),
+                                   kPressure);
+  Curve curve;
+  loading::run_src_test<3>(dem, src, [&](state::System<3>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
+    if (point.unloading) return;
+    const Vec<3> stress = dynamics::axis_stress(sys);
+    add_row(curve, sys, (stress[2] - 0.5 * (stress[0] + stress[1])) / kPressure);
+  });
+  return curve;
+}
+
 TEST(SemPath3d, FollowsTheTriaxialDemTestInRegimeI) {
   state::System<3> s = sample();
   sem::SemDef def;
@@ -75,24 +99,9 @@ TEST(SemPath3d, FollowsTheTriaxialDemTestInRegimeI) {
   EXPECT_LT(worst_stress_error, 1e-4);  // the tolerance, in P
   EXPECT_LT(worst_residual, 1e-4);
 
-  // The DEM: the same sample, the lateral stresses held at P, the axial strain at I = 1e-5.
-  state::System<3> dem = sample();
-  const auto config = io::Config::parse("", "test", settings());
-  loading::SrcDef src;
-  src.pressure = kPressure;
-  src.strain_rate = experiment::src_strain_rate<3>(config, dem);
-  src.max_axial_strain = 1.1 * sem_curve.eps_1.back();
-  src.record_interval = src.max_axial_strain / 60.0;
-  src.criterion.tolerance = 1e-4;
-  src.criterion.reference_pressure = kPressure;
-  experiment::set_boundary_inertia(dem, config.real("test.boundary_mass_factor"), config.real("test.boundary_damping_ratio"),
-                                   kPressure);
-  Curve dem_curve;
-  loading::run_src_test<3>(dem, src, [&](state::System<3>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
-    if (point.unloading) return;
-    const Vec<3> stress = dynamics::axis_stress(sys);
-    add_row(dem_curve, sys, (stress[2] - 0.5 * (stress[0] + stress[1])) / kPressure);
-  });
+  // The DEM at I = 1e-5.
+  const double strain = 1.1 * sem_curve.eps_1.back();
+  const Curve dem_curve = dem_triaxial(sample(), settings(), strain, strain / 60.0);
   ASSERT_GT(dem_curve.q.back(), kMaxQ);
   // Measured: within 6e-4 relative on this packing, where the DEM moves by 2e-5 to 1e-4 when I is
   // halved; the bound is 1 %.
@@ -213,7 +222,7 @@ TEST(SemPath3d, RattlersThatTheNetworkPressesGiveWayAsInTheDem) {
       "sample.boundary=periodic", "sample.pressure=1e5",   "sample.low_pressure=1e4", "sample.diameter=1e-3",
       "sample.density=2500",  "contact.law=hertz_mindlin", "contact.young_modulus=7e10",
       "contact.poisson_ratio=0.3", "contact.friction=0.3", "contact.damping=0.1",   "test.tolerance=1e-4",
-      "test.kind=triaxial_src", "test.inertial_number=1e-5"};
+      "test.kind=triaxial_src", "test.inertial_number=1e-5", "integration.threads=1"};  // as study 7
   const state::System<3> prepared = scenarios::prepared_sample<3>(settings);
   state::System<3> s = prepared;
   sem::SemDef def;
@@ -227,23 +236,8 @@ TEST(SemPath3d, RattlersThatTheNetworkPressesGiveWayAsInTheDem) {
   });
   ASSERT_TRUE(outcome.reached_max_q) << outcome.reason;
 
-  state::System<3> dem = prepared;
-  const auto config = io::Config::parse("", "test", settings);
-  loading::SrcDef src;
-  src.pressure = kPressure;
-  src.strain_rate = experiment::src_strain_rate<3>(config, dem);
-  src.max_axial_strain = 1.1 * sem_curve.eps_1.back();
-  src.record_interval = src.max_axial_strain / 40.0;
-  src.criterion.tolerance = 1e-4;
-  src.criterion.reference_pressure = kPressure;
-  experiment::set_boundary_inertia(dem, config.real("test.boundary_mass_factor"), config.real("test.boundary_damping_ratio"),
-                                   kPressure);
-  Curve dem_curve;
-  loading::run_src_test<3>(dem, src, [&](state::System<3>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
-    if (point.unloading) return;
-    const Vec<3> stress = dynamics::axis_stress(sys);
-    add_row(dem_curve, sys, (stress[2] - 0.5 * (stress[0] + stress[1])) / kPressure);
-  });
+  const double strain = 1.1 * sem_curve.eps_1.back();
+  const Curve dem_curve = dem_triaxial(prepared, settings, strain, strain / 40.0);
   for (double q : {0.05, 0.1}) {
     const double sem_e1 = at(sem_curve, sem_curve.eps_1, q), dem_e1 = at(dem_curve, dem_curve.eps_1, q);
     EXPECT_NEAR(sem_e1 / dem_e1, 1.0, 1e-3) << "q/P = " << q << ": eps_1 SEM " << sem_e1 << " DEM " << dem_e1;
