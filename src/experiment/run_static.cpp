@@ -104,7 +104,11 @@ void add_sem_outcome(const sem::SemOutcome& outcome, double pressure, state::Sys
   extra["status_lcp_solves"] = outcome.lcp_solves;
   extra["status_lcp_warm_solves"] = outcome.lcp_warm_solves;
   extra["weak_grains_released"] = outcome.weak_grains_released;
-  if (D == 3) extra["sem_probe_steps"] = outcome.probe_steps;
+  if (D == 3) {
+    extra["sem_probe_steps"] = outcome.probe_steps;
+    extra["sem_relaxations"] = outcome.relaxations;
+    extra["sem_relaxation_steps"] = outcome.relaxation_steps;
+  }
   extra["low_rank_updates"] = outcome.low_rank_updates;
   extra["rebased_updates"] = outcome.rebased_updates;
   extra["sem_solves"] = outcome.solves;

@@ -13,8 +13,10 @@
 #include <fmt/format.h>
 #include <unsupported/Eigen/IterativeSolvers>
 
+#include "staircase/analysis/displacement_field.hpp"
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
+#include "staircase/dynamics/relaxation.hpp"
 #include "staircase/sem/lemke.hpp"
 #include "staircase/sem/tangent_solver.hpp"
 
@@ -55,6 +57,8 @@ constexpr int kMaxReleases = 4;
 constexpr int kKrylovIterations = 40;
 constexpr double kKrylovTolerance = 1e-6;
 constexpr double kSmallestKrylovFraction = 0.125;
+constexpr long long kRelaxationSteps = 200000;
+constexpr double kLargestStrainStep = 1e-2;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 using detail::Leg;
@@ -585,6 +589,7 @@ class Follower3d {
     const auto& dofs = net.dofs;
     Mat<3> e = Mat<3>::Zero();
     for (int a = 0; a < 3; ++a) e(a, a) = u[dofs.strain + a];
+    if (!(e.cwiseAbs().maxCoeff() < kLargestStrainStep)) return false;  // a diverging response, not a step
     const Mat<3> h_old = s_.cell.h;
     const Mat<3> map = Mat<3>::Identity() + e;
     auto& p = s_.particles;
@@ -656,10 +661,12 @@ class Follower3d {
     // fail from there (near a soft mode a correction can fling a grain), the path goes on from it.
     std::optional<state::System<3>> balanced;
     double balanced_residual = kInfinity;
+    const state::System<3> start = s_;
     auto fall_back = [&](const std::string& why) {
       if (!balanced) {
         failure = why;
-        return false;
+        s_ = start;
+        return relax(net, failure);
       }
       s_ = std::move(*balanced);
       residual_ = balanced_residual;
@@ -688,9 +695,11 @@ class Follower3d {
       ++corrections_;
       if (delta.allFinite() && krylov_correction(net, r, delta)) continue;
       if (!delta.allFinite()) return fall_back("a correction that is not finite");
-      if (!reuse) {  // Newton's own steps: a transient rise of the largest force is theirs to make
+      if (!reuse) {  // Newton's own steps: a transient rise of the largest force is theirs to make, within bounds
         if (!move(net, delta)) return fall_back("a correction moved a grain farther than the neighbour list follows");
         net = network();
+        if (const double now = largest_out_of_balance(net); !(now < kFlungGrain * kFlungGrain * residual_))
+          return fall_back(fmt::format("a correction raised the largest out-of-balance force {:.3g} times", now / residual_));
         continue;
       }
       const state::System<3> before = s_;
@@ -704,6 +713,57 @@ class Follower3d {
       fresh = true;
       factored_ok_ = false;  // the next factorization is a fresh one
     }
+  }
+
+  // The corrections' last resort where Newton's fail (a loosely coordinated network, state C, has
+  // grains on their cone whose sliding the sticking tangent cannot follow and the consistent one
+  // turns freely): the dynamics' own relaxation (FIRE, the applied stresses on the cell) to
+  // kCorrectionFraction of the tolerance, from the state the step left. It balances what the step
+  // mispredicted, by moves well below the contacts' overlaps; one that moves a grain of the network
+  // by more than the mean overlap is a rearrangement, the end of regime I: false then, as where it
+  // finds no equilibrium (theory 10.5).
+  bool relax(ContactNetwork<3>& net, std::string& failure) {
+    const ContactNetwork<3> before = network();
+    double overlap = 0.0;
+    for (std::size_t c = 0; c < before.size(); ++c) overlap += contact_geometry(s_, before, c).overlap;
+    overlap = before.size() ? overlap / static_cast<double>(before.size()) : 0.0;
+    std::vector<double> largest;
+    const double weak = weak_force(largest);
+    const state::System<3> from = s_;
+    for (int k = 0; k < 3; ++k) s_.cell.driver[k].target_stress = applied()[k];
+    s_.contact.damping_ratio = saved_damping_;
+    dynamics::RelaxationDef def;
+    def.method = dynamics::Relaxation::fire;
+    def.criterion.tolerance = kCorrectionFraction * def_.tolerance;
+    def.criterion.reference_pressure = def_.pressure;
+    def.criterion.reference_diameter = diameter_;
+    def.max_steps = kRelaxationSteps;
+    const dynamics::RelaxationOutcome out = dynamics::relax_to_equilibrium(s_, def);
+    s_.contact.damping_ratio = 0.0;
+    at_rest();
+    dynamics::evaluate_forces(s_);
+    ++relaxations_;
+    relaxation_steps_ += out.steps;
+    net = network();
+    residual_ = largest_out_of_balance(net);
+    if (!out.converged) {
+      failure += "; the relaxation found no equilibrium (" + out.reason + ")";
+      return false;
+    }
+    const auto field = analysis::displacement_field(from, s_);
+    double moved = 0.0;
+    std::size_t grain = 0;
+    for (std::size_t g = 0; g < field.non_affine.size(); ++g)
+      if (before.dofs.translation[g] >= 0 && largest[g] >= weak && field.non_affine[g].norm() > moved) {
+        moved = field.non_affine[g].norm();
+        grain = g;
+      }
+    if (moved > overlap) {
+      failure += fmt::format("; the relaxation to equilibrium rearranged the network (grain {} moved {:.3g} times the mean overlap)",
+                             grain, moved / overlap);
+      return false;
+    }
+    return true;
   }
 
   // The correction by K_cons^-1 r, K_cons the tangent of the network's statuses, solved by GMRES
@@ -789,6 +849,8 @@ class Follower3d {
     out.status_flips = status_flips_;
     out.lcp_solves = lcp_solves_;
     out.probe_steps = probe_steps_;
+    out.relaxations = relaxations_;
+    out.relaxation_steps = relaxation_steps_;
     out.weak_grains_released = released_;
     out.factor_seconds = solver_.factor_seconds();
     out.solve_seconds = solver_.solve_seconds();
@@ -815,7 +877,7 @@ class Follower3d {
   double q_ = 0.0;
   double last_recorded_q_ = -kInfinity;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
-  long long lcp_solves_ = 0, probe_steps_ = 0, released_ = 0;
+  long long lcp_solves_ = 0, probe_steps_ = 0, released_ = 0, relaxations_ = 0, relaxation_steps_ = 0;
   bool lcp_failed_ = false;
   long long events_ = 0, status_iterations_ = 0, corrections_ = 0, status_flips_ = 0;
 };

@@ -1,7 +1,7 @@
 // The 3D SEM triaxial path (docs/theory.md 10.5) against the strain-rate-controlled triaxial DEM
-// test at a small inertial number on the same state A packing of glass beads: the two must give the
-// same eps_1(q) and eps_v(q) in regime I, and every state of the path must be an equilibrium at the
-// applied stresses.
+// test at a small inertial number on the same packing of glass beads (state A, and one of state C):
+// the two must give the same eps_1(q) and eps_v(q) in regime I, and every state of the path must be
+// an equilibrium at the applied stresses.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -241,6 +241,47 @@ TEST(SemPath3d, RattlersThatTheNetworkPressesGiveWayAsInTheDem) {
   for (double q : {0.05, 0.1}) {
     const double sem_e1 = at(sem_curve, sem_curve.eps_1, q), dem_e1 = at(dem_curve, dem_curve.eps_1, q);
     EXPECT_NEAR(sem_e1 / dem_e1, 1.0, 1e-3) << "q/P = " << q << ": eps_1 SEM " << sem_e1 << " DEM " << dem_e1;
+  }
+}
+
+// State C (theory 9.4): as dense as A but loosely coordinated (z about 4, a tenth rattlers), with
+// many grains held by two or three contacts, on their cone. The Newton corrections cannot settle
+// those grains, and the dynamics' relaxation finds each equilibrium where they fail (theory 10.5):
+// the path follows the DEM and leaves regime I early, where a relaxation has to rearrange the
+// network, far below the q1 of about P of state A.
+TEST(SemPath3d, StateCFollowsTheDemAndLeavesRegimeIEarly) {
+  std::vector<std::string> settings = {
+      "sample.dim=3",         "sample.n=100",          "sample.seed=1",           "sample.state=C",
+      "sample.boundary=periodic", "sample.pressure=1e5",   "sample.low_pressure=1e4", "sample.diameter=1e-3",
+      "sample.density=2500",  "contact.law=hertz_mindlin", "contact.young_modulus=7e10",
+      "contact.poisson_ratio=0.3", "contact.friction=0.3", "contact.damping=0.1",   "test.tolerance=1e-4",
+      "test.kind=triaxial_src", "test.inertial_number=2.5e-6", "integration.threads=1"};
+  const state::System<3> prepared = scenarios::prepared_sample<3>(settings);
+  state::System<3> s = prepared;
+  sem::SemDef def;
+  def.pressure = kPressure;
+  def.max_q = 3.0 * kPressure;
+  def.record_dq = 0.01 * kPressure;
+  def.tolerance = 1e-4;
+  Curve sem_curve;
+  const sem::SemOutcome outcome = sem::follow_path_3d(s, def, [&](state::System<3>& sys, const sem::SemPoint& point) {
+    add_row(sem_curve, sys, point.q / kPressure);
+  });
+  ASSERT_FALSE(outcome.reached_max_q) << outcome.reason;
+  const double q1 = outcome.q1 / kPressure;
+  // Measured: 0.131, where a relaxation moved a grain by 1.3 mean overlaps.
+  EXPECT_GT(q1, 0.05) << outcome.reason;
+  EXPECT_LT(q1, 0.3) << outcome.reason;
+  EXPECT_GT(outcome.relaxations, 0);
+
+  const double strain = 1.2 * at(sem_curve, sem_curve.eps_1, 0.8 * q1);
+  const Curve dem_curve = dem_triaxial(prepared, settings, strain, strain / 60.0);
+  // Measured: eps_1 within 1.7e-2 relative (the DEM at I = 1e-6 moves it by 1.2e-3). eps_v is not
+  // checked: it jumps by 4e-6 in one relaxation near 0.035 P, up to 24 % of the DEM's.
+  for (double f : {0.2, 0.4, 0.6, 0.8}) {
+    const double q = f * q1;
+    const double sem_e1 = at(sem_curve, sem_curve.eps_1, q), dem_e1 = at(dem_curve, dem_curve.eps_1, q);
+    EXPECT_NEAR(sem_e1 / dem_e1, 1.0, 2.5e-2) << "q/P = " << q << ": eps_1 SEM " << sem_e1 << " DEM " << dem_e1;
   }
 }
 
