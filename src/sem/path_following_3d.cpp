@@ -24,6 +24,10 @@ namespace staircase::sem {
 namespace {
 
 constexpr int kMaxCorrections = 40;
+// The corrections have stalled where the largest out-of-balance force fell by less than kStallRatio
+// over the last kStallWindow of them: the ones left would not reach the tolerance either.
+constexpr int kStallWindow = 10;
+constexpr double kStallRatio = 0.5;
 // A frictional contact whose |F_T| is within this fraction of mu F_N is on its cone: its status is
 // the one its response allows (the status LCP), and it is no event to reach the cone from there.
 // The band is wide because the corrections and the kernel move a contact that just reached its
@@ -673,8 +677,10 @@ class Follower3d {
       net = network();
       return true;
     };
+    std::vector<double> history;  // the largest out-of-balance force before each correction
     for (int it = 0;; ++it) {
       residual_ = largest_out_of_balance(net);
+      history.push_back(residual_);
       if (residual_ <= kCorrectionFraction * def_.tolerance) return true;
       if (residual_ <= def_.tolerance && residual_ < balanced_residual) {
         balanced = s_;
@@ -682,6 +688,8 @@ class Follower3d {
       }
       if (it >= kMaxCorrections)
         return fall_back(fmt::format("{:.3g} of the tolerance left after {} corrections", residual_ / def_.tolerance, it));
+      if (it >= kStallWindow && residual_ > kStallRatio * history[it - kStallWindow])
+        return fall_back(fmt::format("the corrections stalled at {:.3g} of the tolerance after {}", residual_ / def_.tolerance, it));
       const bool reuse = !fresh && it < kReusedCorrections;
       // The tangent of every frictional contact sticking: stiffer than the consistent one where
       // contacts slide, so that no grain whose contacts all slide turns freely under the

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "prepared_sample.hpp"
+#include "triaxial_3d.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/experiment/loading_config.hpp"
 #include "staircase/experiment/system_builder.hpp"
@@ -37,45 +38,13 @@ const state::System<3>& sample() {
   return s;
 }
 
-struct Curve {
-  std::vector<double> q, eps_1, eps_v;
-};
+using scenarios::add_row;
+using scenarios::at;
+using scenarios::Curve;
 
-double at(const Curve& c, const std::vector<double>& e, double x) {
-  for (std::size_t k = 1; k < c.q.size(); ++k)
-    if (c.q[k - 1] <= x && x <= c.q[k]) return e[k - 1] + (e[k] - e[k - 1]) * (x - c.q[k - 1]) / (c.q[k] - c.q[k - 1]);
-  return std::nan("");
-}
-
-void add_row(Curve& c, const state::System<3>& s, double q) {
-  const Vec<3> e = s.cell.strain();
-  c.q.push_back(q);
-  c.eps_1.push_back(e[2]);
-  c.eps_v.push_back(e.sum());
-}
-
-// The DEM on the same packing: the lateral stresses held at P, the axial strain at the settings'
-// inertial number up to max_axial_strain, a row every record_interval.
 Curve dem_triaxial(const state::System<3>& prepared, const std::vector<std::string>& config_settings,
                    double max_axial_strain, double record_interval) {
-  state::System<3> dem = prepared;
-  const auto config = io::Config::parse("", "test", config_settings);
-  loading::SrcDef src;
-  src.pressure = kPressure;
-  src.strain_rate = experiment::src_strain_rate<3>(config, dem);
-  src.max_axial_strain = max_axial_strain;
-  src.record_interval = record_interval;
-  src.criterion.tolerance = 1e-4;
-  src.criterion.reference_pressure = kPressure;
-  experiment::set_boundary_inertia(dem, config.real("test.boundary_mass_factor"), config.real("test.boundary_damping_ratio"),
-                                   kPressure);
-  Curve curve;
-  loading::run_src_test<3>(dem, src, [&](state::System<3>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
-    if (point.unloading) return;
-    const Vec<3> stress = dynamics::axis_stress(sys);
-    add_row(curve, sys, (stress[2] - 0.5 * (stress[0] + stress[1])) / kPressure);
-  });
-  return curve;
+  return scenarios::dem_triaxial(prepared, config_settings, kPressure, max_axial_strain, record_interval);
 }
 
 TEST(SemPath3d, FollowsTheTriaxialDemTestInRegimeI) {
@@ -130,27 +99,8 @@ TEST(SemPath3d, EndsWhereTheTriaxialDemTestFirstLosesLoad) {
   ASSERT_FALSE(outcome.reached_max_q) << outcome.reason;
   const double q1 = outcome.q1 / kPressure;
 
-  state::System<3> dem = sample();
-  const auto config = io::Config::parse("", "test", settings());
-  loading::SrcDef src;
-  src.pressure = kPressure;
-  src.strain_rate = experiment::src_strain_rate<3>(config, dem);
-  src.max_axial_strain = 2e-3;
-  src.record_interval = 5e-6;
-  src.criterion.tolerance = 1e-4;
-  src.criterion.reference_pressure = kPressure;
-  experiment::set_boundary_inertia(dem, config.real("test.boundary_mass_factor"), config.real("test.boundary_damping_ratio"),
-                                   kPressure);
-  Curve dem_curve;
-  double peak = -1.0, first_loss = std::nan("");
-  loading::run_src_test<3>(dem, src, [&](state::System<3>& sys, const loading::SrcPoint& point, const dynamics::EquilibriumReport&) {
-    if (point.unloading || !std::isnan(first_loss)) return;
-    const Vec<3> stress = dynamics::axis_stress(sys);
-    const double q = (stress[2] - 0.5 * (stress[0] + stress[1])) / kPressure;
-    add_row(dem_curve, sys, q);
-    peak = std::max(peak, q);
-    if (q < peak - 1e-3) first_loss = peak;  // a fall by more than the rows' noise (about 1e-4 P)
-  });
+  double first_loss = std::nan("");
+  const Curve dem_curve = scenarios::dem_triaxial(sample(), settings(), kPressure, 2e-3, 5e-6, &first_loss);
   ASSERT_FALSE(std::isnan(first_loss)) << "the DEM test did not lose load by eps_1 = 2e-3";
   // Measured: q1 0.89378 against 0.89382, eps_1 at 0.8 q1 within 3.4e-4 relative; the bound asked of
   // the 3D path is 0.05 P.
@@ -246,42 +196,32 @@ TEST(SemPath3d, RattlersThatTheNetworkPressesGiveWayAsInTheDem) {
 
 // State C (theory 9.4): as dense as A but loosely coordinated (z about 4, a tenth rattlers), with
 // many grains held by two or three contacts, on their cone. The Newton corrections cannot settle
-// those grains, and the dynamics' relaxation finds each equilibrium where they fail (theory 10.5):
-// the path follows the DEM and leaves regime I early, where a relaxation has to rearrange the
-// network, far below the q1 of about P of state A.
-TEST(SemPath3d, StateCFollowsTheDemAndLeavesRegimeIEarly) {
-  std::vector<std::string> settings = {
-      "sample.dim=3",         "sample.n=100",          "sample.seed=1",           "sample.state=C",
-      "sample.boundary=periodic", "sample.pressure=1e5",   "sample.low_pressure=1e4", "sample.diameter=1e-3",
-      "sample.density=2500",  "contact.law=hertz_mindlin", "contact.young_modulus=7e10",
-      "contact.poisson_ratio=0.3", "contact.friction=0.3", "contact.damping=0.1",   "test.tolerance=1e-4",
-      "test.kind=triaxial_src", "test.inertial_number=2.5e-6", "integration.threads=1"};
-  const state::System<3> prepared = scenarios::prepared_sample<3>(settings);
+// those grains; the dynamics' relaxation finds the equilibria where they fail (theory 10.5), and
+// the path follows the DEM. Its end is checked in the slow suite (tests/slow/sem).
+TEST(SemPath3d, StateCFollowsTheDemWhereTheCorrectionsNeedTheRelaxation) {
+  const state::System<3> prepared = scenarios::prepared_sample<3>(scenarios::state_c_100());
   state::System<3> s = prepared;
   sem::SemDef def;
   def.pressure = kPressure;
-  def.max_q = 3.0 * kPressure;
+  def.max_q = 0.12 * kPressure;
   def.record_dq = 0.01 * kPressure;
   def.tolerance = 1e-4;
   Curve sem_curve;
   const sem::SemOutcome outcome = sem::follow_path_3d(s, def, [&](state::System<3>& sys, const sem::SemPoint& point) {
     add_row(sem_curve, sys, point.q / kPressure);
   });
-  ASSERT_FALSE(outcome.reached_max_q) << outcome.reason;
-  const double q1 = outcome.q1 / kPressure;
-  // Measured: 0.131, where a relaxation moved a grain by 1.3 mean overlaps.
-  EXPECT_GT(q1, 0.05) << outcome.reason;
-  EXPECT_LT(q1, 0.3) << outcome.reason;
+  ASSERT_TRUE(outcome.reached_max_q) << outcome.reason;
   EXPECT_GT(outcome.relaxations, 0);
 
-  const double strain = 1.2 * at(sem_curve, sem_curve.eps_1, 0.8 * q1);
-  const Curve dem_curve = dem_triaxial(prepared, settings, strain, strain / 60.0);
-  // Measured: eps_1 within 1.7e-2 relative (the DEM at I = 1e-6 moves it by 1.2e-3). eps_v is not
-  // checked: it jumps by 4e-6 in one relaxation near 0.035 P, up to 24 % of the DEM's.
-  for (double f : {0.2, 0.4, 0.6, 0.8}) {
-    const double q = f * q1;
+  const double strain = 1.2 * sem_curve.eps_1.back();
+  const Curve dem_curve = dem_triaxial(prepared, scenarios::state_c_100(), strain, strain / 60.0);
+  // Measured through the CLI on this packing read back from its file: eps_1 within 9.2e-3 relative
+  // and eps_v within 3.5e-2 (the DEM at I = 1e-6 moves them by 4.7e-3 and 2.5e-2).
+  for (double q : {0.02, 0.04, 0.06, 0.08, 0.1}) {
     const double sem_e1 = at(sem_curve, sem_curve.eps_1, q), dem_e1 = at(dem_curve, dem_curve.eps_1, q);
-    EXPECT_NEAR(sem_e1 / dem_e1, 1.0, 2.5e-2) << "q/P = " << q << ": eps_1 SEM " << sem_e1 << " DEM " << dem_e1;
+    const double sem_ev = at(sem_curve, sem_curve.eps_v, q), dem_ev = at(dem_curve, dem_curve.eps_v, q);
+    EXPECT_NEAR(sem_e1 / dem_e1, 1.0, 1.5e-2) << "q/P = " << q << ": eps_1 SEM " << sem_e1 << " DEM " << dem_e1;
+    EXPECT_NEAR(sem_ev / dem_ev, 1.0, 5e-2) << "q/P = " << q << ": eps_v SEM " << sem_ev << " DEM " << dem_ev;
   }
 }
 
