@@ -47,13 +47,25 @@ Curve dem_triaxial(const state::System<3>& prepared, const std::vector<std::stri
   return scenarios::dem_triaxial(prepared, config_settings, kPressure, max_axial_strain, record_interval);
 }
 
-TEST(SemPath3d, FollowsTheTriaxialDemTestInRegimeI) {
-  state::System<3> s = sample();
+// The path of s up to max_q (over P), a row every 0.01 P, at the tests' tolerance.
+sem::SemDef path_def(double max_q) {
   sem::SemDef def;
   def.pressure = kPressure;
-  def.max_q = kMaxQ * kPressure;
+  def.max_q = max_q * kPressure;
   def.record_dq = 0.01 * kPressure;
   def.tolerance = 1e-4;
+  return def;
+}
+
+sem::SemOutcome sem_path(state::System<3>& s, double max_q, Curve& curve) {
+  return sem::follow_path_3d(s, path_def(max_q), [&](state::System<3>& sys, const sem::SemPoint& point) {
+    add_row(curve, sys, point.q / kPressure);
+  });
+}
+
+TEST(SemPath3d, FollowsTheTriaxialDemTestInRegimeI) {
+  state::System<3> s = sample();
+  const sem::SemDef def = path_def(kMaxQ);
   Curve sem_curve;
   double worst_stress_error = 0.0, worst_residual = 0.0;
   const sem::SemOutcome outcome = sem::follow_path_3d(s, def, [&](state::System<3>& sys, const sem::SemPoint& point) {
@@ -87,15 +99,8 @@ TEST(SemPath3d, FollowsTheTriaxialDemTestInRegimeI) {
 // running maximum (on this packing a smooth peak, with no burst of kinetic energy).
 TEST(SemPath3d, EndsWhereTheTriaxialDemTestFirstLosesLoad) {
   state::System<3> s = sample();
-  sem::SemDef def;
-  def.pressure = kPressure;
-  def.max_q = 3.0 * kPressure;
-  def.record_dq = 0.01 * kPressure;
-  def.tolerance = 1e-4;
   Curve sem_curve;
-  const sem::SemOutcome outcome = sem::follow_path_3d(s, def, [&](state::System<3>& sys, const sem::SemPoint& point) {
-    add_row(sem_curve, sys, point.q / kPressure);
-  });
+  const sem::SemOutcome outcome = sem_path(s, 3.0, sem_curve);
   ASSERT_FALSE(outcome.reached_max_q) << outcome.reason;
   const double q1 = outcome.q1 / kPressure;
 
@@ -115,11 +120,7 @@ TEST(SemPath3d, EndsWhereTheTriaxialDemTestFirstLosesLoad) {
 // reversal and the path goes on from there.
 TEST(SemPath3d, UnloadsElasticallyAndRetracesTheBranchOnReloading) {
   state::System<3> s = sample();
-  sem::SemDef def;
-  def.pressure = kPressure;
-  def.max_q = 0.6 * kPressure;
-  def.record_dq = 0.01 * kPressure;
-  def.tolerance = 1e-4;
+  sem::SemDef def = path_def(0.6);
   def.unload_at = {0.5 * kPressure};
   def.unload_by = 0.1 * kPressure;
   struct Row {
@@ -175,15 +176,8 @@ TEST(SemPath3d, RattlersThatTheNetworkPressesGiveWayAsInTheDem) {
       "test.kind=triaxial_src", "test.inertial_number=1e-5", "integration.threads=1"};  // as study 7
   const state::System<3> prepared = scenarios::prepared_sample<3>(settings);
   state::System<3> s = prepared;
-  sem::SemDef def;
-  def.pressure = kPressure;
-  def.max_q = 0.12 * kPressure;
-  def.record_dq = 0.01 * kPressure;
-  def.tolerance = 1e-4;
   Curve sem_curve;
-  const sem::SemOutcome outcome = sem::follow_path_3d(s, def, [&](state::System<3>& sys, const sem::SemPoint& point) {
-    add_row(sem_curve, sys, point.q / kPressure);
-  });
+  const sem::SemOutcome outcome = sem_path(s, 0.12, sem_curve);
   ASSERT_TRUE(outcome.reached_max_q) << outcome.reason;
 
   const double strain = 1.1 * sem_curve.eps_1.back();
@@ -201,15 +195,8 @@ TEST(SemPath3d, RattlersThatTheNetworkPressesGiveWayAsInTheDem) {
 TEST(SemPath3d, StateCFollowsTheDemWhereTheCorrectionsNeedTheRelaxation) {
   const state::System<3> prepared = scenarios::prepared_sample<3>(scenarios::state_c_100());
   state::System<3> s = prepared;
-  sem::SemDef def;
-  def.pressure = kPressure;
-  def.max_q = 0.12 * kPressure;
-  def.record_dq = 0.01 * kPressure;
-  def.tolerance = 1e-4;
   Curve sem_curve;
-  const sem::SemOutcome outcome = sem::follow_path_3d(s, def, [&](state::System<3>& sys, const sem::SemPoint& point) {
-    add_row(sem_curve, sys, point.q / kPressure);
-  });
+  const sem::SemOutcome outcome = sem_path(s, 0.12, sem_curve);
   ASSERT_TRUE(outcome.reached_max_q) << outcome.reason;
   EXPECT_GT(outcome.relaxations, 0);
 
