@@ -195,7 +195,7 @@ void VerletList<D>::rebuild(geometry::Particles<D>& particles, const geometry::C
   for (int a = 0; a < D; ++a) {
     const double width = 1.0 / h_inv.row(a).norm();  // distance between the two faces normal to s_a
     if (cell.periodic(a) && width < 2.0 * cutoff)
-      throw std::invalid_argument("cell: periodic width along axis " + std::to_string(a) +
+      throw CellTooThin("cell: periodic width along axis " + std::to_string(a) +
                                   " must exceed twice the neighbour cutoff (largest diameter + skin)");
     wanted[a] = std::max(1.0, std::floor(width / cutoff));
     wanted_total *= wanted[a];

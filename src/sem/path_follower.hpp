@@ -257,7 +257,7 @@ class PathFollower {
   NetworkOptions options_;
   ContactNetwork<2> net_;
   TangentSolver solver_;
-  FixedPatternAssembly assembly_;  // K on the DOFs of the initial network
+  FixedPatternAssembly<2> assembly_;  // K on the DOFs of the initial network
   EnergyLedger ledger_;
   bool pattern_ready_ = false;
   bool refactor_pending_ = false;  // grains left the network: K0 must pin them

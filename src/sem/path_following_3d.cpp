@@ -17,6 +17,7 @@
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/dynamics/relaxation.hpp"
+#include "staircase/sem/fixed_pattern_assembly.hpp"
 #include "staircase/sem/lemke.hpp"
 #include "staircase/sem/tangent_solver.hpp"
 
@@ -60,6 +61,8 @@ constexpr int kMaxReleases = 4;
 // sticking tangent alone converged by a constant factor per correction and stalled near q1.
 constexpr int kKrylovIterations = 40;
 constexpr double kKrylovTolerance = 1e-6;
+constexpr double kLoosestKrylovTolerance = 1e-1;
+constexpr double kKrylovMargin = 0.25;
 constexpr double kSmallestKrylovFraction = 0.125;
 constexpr long long kRelaxationSteps = 200000;
 constexpr double kLargestStrainStep = 1e-2;
@@ -336,9 +339,17 @@ class Follower3d {
   // one of order F_N / a, which the load does not drive, and which rounding and the corrections'
   // residuals drove to swings of a tenth of a diameter and more. The DEM lets it swing; the kernel
   // that makes the path's forces does too, so the spring steers the steps and nothing else.
-  Eigen::SparseMatrix<double> tangent(const ContactNetwork<3>& net) const {
-    Eigen::SparseMatrix<double> k = assemble_stiffness(s_, net, def_.parts, applied());
-    k.makeCompressed();
+  const Eigen::SparseMatrix<double>& tangent(const ContactNetwork<3>& net) {
+    // The pattern is the network's: built again only where its contacts or DOFs changed.
+    if (!assembly_.ready() || net.grain_i != assembled_i_ || net.grain_j != assembled_j_ ||
+        net.dofs.translation != assembled_translation_ || net.dofs.rotation != assembled_rotation_) {
+      assembly_.build(s_, net, def_.parts, applied());
+      assembled_i_ = net.grain_i;
+      assembled_j_ = net.grain_j;
+      assembled_translation_ = net.dofs.translation;
+      assembled_rotation_ = net.dofs.rotation;
+    }
+    Eigen::SparseMatrix<double>& k = assembly_.assemble(s_, net, def_.parts, applied());
     const std::size_t n = s_.particles.size();
     std::vector<int> closed(n, 0);
     std::vector<std::array<std::size_t, 2>> held_by(n);
@@ -375,8 +386,9 @@ class Follower3d {
       }
       for (int a = 0; a < 6; ++a)
         for (int b = 0; b < 6; ++b)
-          if (dof[a] >= 0 && dof[b] >= 0 && mode[a] != 0.0 && mode[b] != 0.0)
-            k.coeffRef(dof[a], dof[b]) += stiffness * scale[a] * mode[a] * mode[b] * scale[b];
+          if (dof[a] >= 0 && dof[b] >= 0 && mode[a] != 0.0 && mode[b] != 0.0 &&
+              !assembly_.add_to_entry(dof[a], dof[b], stiffness * scale[a] * mode[a] * mode[b] * scale[b]))
+            throw std::logic_error("3D SEM: a swing spring outside the pattern of its grain's contacts");
     }
     return k;
   }
@@ -397,8 +409,8 @@ class Follower3d {
       ++factor_age_;
       return true;
     }
-    Eigen::SparseMatrix<double> k = tangent(net);
-    // The same contacts give the same pattern (unless a swing spring added entries): KLU then
+    const Eigen::SparseMatrix<double>& k = tangent(net);
+    // The same contacts give the same pattern: KLU then
     // reuses its analysis and, where they still hold, its pivots.
     const bool same_pattern = same_network && factored_ok_ && k.nonZeros() == factored_nonzeros_;
     factored_ok_ = solver_.factorize(k, same_pattern);
@@ -411,6 +423,37 @@ class Follower3d {
     factored_j_ = net.grain_j;
     factored_translation_ = net.dofs.translation;
     return factored_ok_;
+  }
+
+  // The rate of contact c's yield function per unit of the response, y . dU, as a row over its DOFs:
+  // -mu K_N du_n + K_T s . du_T (s the direction of F_T, normal to n), and for a sticking
+  // Hertz-Mindlin contact that unloads the rescaling of F_T as K_T changes with the branch.
+  struct YieldRow {
+    std::array<int, ContactTerms<3>::kMax> dof{};
+    std::array<double, ContactTerms<3>::kMax> value{};
+    int count = 0;
+    double dot(const Eigen::VectorXd& x) const {
+      double sum = 0.0;
+      for (int k = 0; k < count; ++k) sum += value[k] * x[dof[k]];
+      return sum;
+    }
+  };
+  YieldRow yield_row(const ContactNetwork<3>& net, std::size_t c, const ContactGeometry<3>& g, const Vec<3>& s) const {
+    const ContactTerms<3> terms = contact_terms(net, c, g);
+    const ContactStiffness k = contact_stiffness(s_, net, c, g.overlap);
+    const double rescale = net.normal_unloading[c] && k.tangential > 0.0
+                               ? (k.tangential_slope / k.tangential) * tangential(net, c, g).norm()
+                               : 0.0;
+    YieldRow row;
+    row.count = terms.count;
+    for (int t = 0; t < terms.count; ++t) {
+      const double along_n = terms.coefficient[t].dot(g.normal);
+      const bool moves_branch = terms.is_translation[t] || terms.strain_component[t][0] >= 0;
+      row.dof[t] = terms.dof[t];
+      row.value[t] = -net.friction[c] * k.normal * along_n + k.tangential * terms.coefficient[t].dot(s) +
+                     (moves_branch ? rescale * along_n : 0.0);
+    }
+    return row;
   }
 
   // The statuses of the contacts on their cone decided at once, as the linear complementarity
@@ -463,21 +506,15 @@ class Follower3d {
           column_cache_[key] = columns[v];
         }
       }
-      // w_v = y_v . dU + K_T lambda_v, y_v . dU = -mu K_N du_n + K_T s . du_T (+ the rescaling of F_T).
-      auto yield_rate = [&](std::size_t v, const Eigen::VectorXd& x) {
-        const std::size_t c = cone[v];
-        const ContactRate r = rate(net, c, geometry[v], x);
-        const ContactStiffness k = contact_stiffness(s_, net, c, geometry[v].overlap);
-        double y = -net.friction[c] * k.normal * r.du_n + k.tangential * direction_of[v].dot(r.du_t);
-        if (net.normal_unloading[c] && k.tangential > 0.0)
-          y += (k.tangential_slope / k.tangential) * geometry[v].normal.dot(r.dl) * tangential(net, c, geometry[v]).norm();
-        return y;
-      };
+      // w_v = y_v . dU + K_T lambda_v, y_v . dU = -mu K_N du_n + K_T s . du_T (+ the rescaling of F_T):
+      // y_v is a row over the contact's few DOFs, formed once, so that M costs m^2 short dot products.
+      std::vector<YieldRow> rows(m);
+      for (std::size_t v = 0; v < m; ++v) rows[v] = yield_row(net, cone[v], geometry[v], direction_of[v]);
       Eigen::MatrixXd lcp_m(m, m);
       Eigen::VectorXd lcp_q(m);
       for (std::size_t v = 0; v < m; ++v) {
-        lcp_q[v] = yield_rate(v, base);
-        for (std::size_t w = 0; w < m; ++w) lcp_m(v, w) = yield_rate(v, columns[w]);
+        lcp_q[v] = rows[v].dot(base);
+        for (std::size_t w = 0; w < m; ++w) lcp_m(v, w) = rows[v].dot(columns[w]);
         lcp_m(v, v) += contact_stiffness(s_, net, cone[v], geometry[v].overlap).tangential;
       }
       LcpOptions options;
@@ -616,6 +653,8 @@ class Follower3d {
       dynamics::compute_forces(s_, closure);
     } catch (const neighbor::RunawayMotion&) {
       followed = false;
+    } catch (const neighbor::CellTooThin&) {  // a step that collapses the cell is no step either
+      followed = false;
     }
     s_.time_step = dt;
     at_rest();
@@ -746,7 +785,14 @@ class Follower3d {
     def.criterion.reference_pressure = def_.pressure;
     def.criterion.reference_diameter = diameter_;
     def.max_steps = kRelaxationSteps;
-    const dynamics::RelaxationOutcome out = dynamics::relax_to_equilibrium(s_, def);
+    dynamics::RelaxationOutcome out;
+    try {
+      out = dynamics::relax_to_equilibrium(s_, def);
+    } catch (const neighbor::CellTooThin& e) {  // the sample failed under the applied stresses
+      s_ = from;
+      out.converged = false;
+      out.reason = fmt::format("the cell collapsed under the applied stresses: {}", e.what());
+    }
     s_.contact.damping_ratio = 0.0;
     at_rest();
     dynamics::evaluate_forces(s_);
@@ -784,13 +830,17 @@ class Follower3d {
     for (std::size_t c = 0; c < net.size() && !any_sliding; ++c)
       any_sliding = net.friction[c] > 0.0 && net.status[c] == ContactStatus::sliding;
     if (!any_sliding) return false;
-    const Eigen::SparseMatrix<double> k = tangent(net);
+    const Eigen::SparseMatrix<double>& k = tangent(net);
     Eigen::GMRES<Eigen::SparseMatrix<double>, FactorizationPreconditioner> gmres;
     gmres.preconditioner().use(&solver_);
     gmres.compute(k);
     gmres.set_restart(kKrylovIterations);
     gmres.setMaxIterations(kKrylovIterations);
-    gmres.setTolerance(kKrylovTolerance);
+    // Inexact Newton: the linear residual need only fall below what the correction must remove to
+    // reach its target (a margin for the kernel's non-smooth forces): not to kKrylovTolerance
+    // where the residual is already near it.
+    const double target = kCorrectionFraction * def_.tolerance;
+    gmres.setTolerance(std::clamp(kKrylovMargin * target / residual_, kKrylovTolerance, kLoosestKrylovTolerance));
     const Eigen::VectorXd step = gmres.solveWithGuess(r, sticking_step);
     if (!step.allFinite()) return false;
     const state::System<3> before = s_;
@@ -873,6 +923,9 @@ class Follower3d {
   const SemDef& def_;
   NetworkOptions options_;
   TangentSolver solver_;
+  FixedPatternAssembly<3> assembly_;
+  std::vector<std::uint32_t> assembled_i_, assembled_j_;
+  std::vector<int> assembled_translation_, assembled_rotation_;
   bool factored_ok_ = false, factored_sticking_ = false;
   int factor_age_ = 0, factored_dofs_ = -1;
   Eigen::Index factored_nonzeros_ = -1;

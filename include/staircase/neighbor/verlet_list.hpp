@@ -38,6 +38,14 @@ class RunawayMotion : public std::runtime_error {
   double moved;  // [length] since the last build (NaN or inf for a non-finite position)
 };
 
+// A periodic cell too thin for the minimum-image convention (width under twice the cutoff): a
+// sample given so, or one whose cell collapsed under its applied stresses. An input error for the
+// first (it derives from invalid_argument); a relaxation that meets it has found no equilibrium.
+class CellTooThin : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
 template <int D>
 class VerletList {
  public:

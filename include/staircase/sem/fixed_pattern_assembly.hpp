@@ -1,6 +1,7 @@
 #pragma once
-// The stiffness matrix of a network whose DOF layout holds (the SEM path keeps the numbering of its
-// initial network, see path_following.cpp): the sparsity pattern is built once, with the place of
+// The stiffness matrix of a network whose DOF layout holds (the 2D SEM path keeps the numbering of
+// its initial network, see path_following.cpp; the 3D one builds again where the network changed):
+// the sparsity pattern is built once, with the place of
 // every entry of every contact's block in the matrix's values, and each later assembly writes the
 // values in place. Rebuilding K from triplets sorted about 10^6 entries and allocated some 10 MB per
 // factorization (at 4900 disks), and the fresh pages of those allocations cost as much again in
@@ -14,21 +15,24 @@
 
 namespace staircase::sem {
 
+template <int D>
 class FixedPatternAssembly {
  public:
   // The pattern of the network's matrix (assemble_stiffness's: every contact, open ones included)
   // and the slots of the entries. Call again when the DOF layout changed.
-  void build(const state::System<2>& system, const ContactNetwork<2>& network, const StiffnessParts& parts,
-             const Vec<2>& wall_stress);
+  void build(const state::System<D>& system, const ContactNetwork<D>& network, const StiffnessParts& parts,
+             const Vec<D>& wall_stress);
   bool ready() const { return ready_; }
 
   // K of the current state, the pattern of build(). The returned matrix may be changed on its
   // pattern (add_to_diagonal) until the next call.
-  Eigen::SparseMatrix<double>& assemble(const state::System<2>& system, const ContactNetwork<2>& network,
-                                        const StiffnessParts& parts, const Vec<2>& wall_stress);
+  Eigen::SparseMatrix<double>& assemble(const state::System<D>& system, const ContactNetwork<D>& network,
+                                        const StiffnessParts& parts, const Vec<D>& wall_stress);
 
   // K(dof, dof) += value; false when the diagonal entry is not in the pattern.
   bool add_to_diagonal(int dof, double value);
+  // K(row, col) += value; false when the entry is not in the pattern.
+  bool add_to_entry(int row, int col, double value);
 
  private:
   int slot(int row, int col) const;  // index of (row, col) in the values, -1 if not in the pattern

@@ -66,7 +66,7 @@ TEST(FixedPatternAssembly, EqualsTheAssembledStiffnessAfterStatusesAndPositionsC
     ASSERT_GT(net.size(), 40u);
     const sem::StiffnessParts parts;
     const Vec<2> stress(1.0, 1.5);
-    sem::FixedPatternAssembly assembly;
+    sem::FixedPatternAssembly<2> assembly;
     assembly.build(s, net, parts, stress);  // the statuses of the packing, every contact closed
     for (int round = 0; round < 3; ++round) {
       randomize_statuses(net, rng);
@@ -94,7 +94,7 @@ TEST(FixedPatternAssembly, DiagonalSpringAddsToItsEntryOnly) {
   Packing p = random_packing(rng);
   const sem::StiffnessParts parts;
   const Vec<2> stress(1.0, 1.0);
-  sem::FixedPatternAssembly assembly;
+  sem::FixedPatternAssembly<2> assembly;
   assembly.build(p.system, p.network, parts, stress);
   const Eigen::MatrixXd plain(assembly.assemble(p.system, p.network, parts, stress));
   const int dof = p.network.dofs.translation[p.network.grain_j[0]] + 1;
