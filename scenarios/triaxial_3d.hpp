@@ -32,10 +32,6 @@ inline void add_row(Curve& c, const state::System<3>& s, double q) {
   c.eps_v.push_back(e.sum());
 }
 
-// The DEM on the packing: the lateral stresses held at the pressure, the axial strain at the
-// settings' inertial number up to max_axial_strain, a row every record_interval. With first_loss,
-// the test stops at the first fall of q by more than 1e-3 P (the rows' noise is about 1e-4 P) below
-// its running maximum, which it returns there (NaN: none).
 // A state C packing of 100 glass beads (theory 9.4: z about 4.06, a tenth rattlers) at 100 kPa, and
 // the DEM's settings for it (I = 2.5e-6: within 2 % in eps_1 of I = 1e-5 and of 1e-6).
 inline const std::vector<std::string>& state_c_100() {
@@ -48,6 +44,10 @@ inline const std::vector<std::string>& state_c_100() {
   return s;
 }
 
+// The DEM on the packing: the lateral stresses held at the pressure, the axial strain at the
+// settings' inertial number up to max_axial_strain, a row every record_interval. With first_loss,
+// the test stops at the first fall of q by more than 1e-3 P (the rows' noise is about 1e-4 P) below
+// its running maximum, which it returns there (NaN: none).
 inline Curve dem_triaxial(const state::System<3>& prepared, const std::vector<std::string>& settings, double pressure,
                           double max_axial_strain, double record_interval, double* first_loss = nullptr) {
   state::System<3> dem = prepared;

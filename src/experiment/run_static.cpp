@@ -177,7 +177,7 @@ StaticEnd run_sem(const sem::SemDef& def, const ExperimentDef& experiment, state
   extra["dem_unbalanced_q_over_p"] = first_unbalanced;
   add_sem_outcome(outcome, pressure, s, extra);
   extra["sliding_rule"] = def.parts.sliding_rule == sem::SlidingRule::associated ? "associated" : "non-associated";
-  return {outcome.reached_max_q || outcome.reason.find("budget") == std::string::npos,
+  return {outcome.reached_max_q || !outcome.events_spent,
           outcome.reached_max_q ? outcome.reason : "q1: " + outcome.reason};
 }
 

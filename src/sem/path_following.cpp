@@ -132,7 +132,10 @@ SemOutcome PathFollower::run(const SemObserver& on_record) {
     Eigen::VectorXd u;
     double work = 0.0, stiffness = 0.0;
     while (direction * (leg.target - q_) > 1e-12 * def_.pressure) {
-      if (events_ >= def_.max_events) return finish(out, fmt::format("event budget of {} spent", def_.max_events));
+      if (events_ >= def_.max_events) {
+        out.events_spent = true;
+        return finish(out, fmt::format("event budget of {} spent", def_.max_events));
+      }
       if (fresh) {
         if (const std::string end = fresh_response(direction, leg.unloading, u, work, stiffness); !end.empty())
           return finish(out, end);

@@ -13,7 +13,6 @@
 #include <fmt/format.h>
 #include <unsupported/Eigen/IterativeSolvers>
 
-#include "staircase/analysis/displacement_field.hpp"
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/dynamics/relaxation.hpp"
@@ -65,6 +64,11 @@ constexpr double kLoosestKrylovTolerance = 1e-1;
 constexpr double kKrylovMargin = 0.25;
 constexpr double kSmallestKrylovFraction = 0.125;
 constexpr long long kRelaxationSteps = 200000;
+// A relaxation that strains the cell by more than kSnapRatio times what the step predicted, and by
+// more than kSnapFloor P of load on the initial axial compliance (the DEM's resolution of a stall
+// of q), is a snap-through.
+constexpr double kSnapRatio = 3.0;
+constexpr double kSnapFloor = 2e-3;
 constexpr double kLargestStrainStep = 1e-2;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
@@ -136,7 +140,10 @@ class Follower3d {
       int releases_in_step = 0;
       bool retrying = false;
       while (direction * (leg.target - q_) > 1e-12 * def_.pressure) {
-        if (events_ >= def_.max_events) return finish(out, fmt::format("event budget of {} spent", def_.max_events));
+        if (events_ >= def_.max_events) {
+          out.events_spent = true;
+          return finish(out, fmt::format("event budget of {} spent", def_.max_events));
+        }
         if (!retrying) releases_in_step = 0;
         retrying = false;
         net = network();
@@ -205,12 +212,32 @@ class Follower3d {
         last_stiffness_ = path_stiffness(net, u, work);
         ContactNetwork<3> after = network();
         std::string correction_failure;
+        const long long relaxations_before = relaxations_;
+        const Vec<3> predicted_strain = step * Vec<3>(u.segment<3>(net.dofs.strain));
+        if (initial_compliance_ == 0.0) initial_compliance_ = std::abs(u[net.dofs.strain + 2]);
         if (!correct(after, correction_failure)) {
           s_ = before;
           q_ = q_before;
           return finish(out, probing ? failure + "; a probe step of " + fmt::format("{:.3g}", step / def_.pressure) +
                                            " P found no equilibrium (" + correction_failure + ")"
                                      : "the out-of-balance forces could not be corrected: " + correction_failure);
+        }
+        // A relaxation that took the cell far beyond the step's own strain has carried the path
+        // through a loss of stability (a snap-through: the DEM's q stalls there while the network
+        // rearranges) rather than corrected the step: the end of regime I (theory 10.5).
+        if (relaxations_ > relaxations_before && !leg.unloading) {
+          Vec<3> strain;
+          for (int k = 0; k < 3; ++k) strain[k] = (s_.cell.h(k, k) - before.cell.h(k, k)) / before.cell.h(k, k);
+          const double jump = (strain - predicted_strain).cwiseAbs().maxCoeff();
+          const double floor = initial_compliance_ * kSnapFloor * def_.pressure;
+          if (jump > std::max(kSnapRatio * predicted_strain.cwiseAbs().maxCoeff(), floor)) {
+            s_ = before;
+            q_ = q_before;
+            return finish(out, fmt::format("a relaxation carried the path through a loss of stability (the cell strained "
+                                           "{:.3g} beyond the step's {:.3g}, as {:.3g} P of load on the initial tangent)",
+                                           jump, predicted_strain.cwiseAbs().maxCoeff(),
+                                           jump / (initial_compliance_ * def_.pressure)));
+          }
         }
         if (at_record) {
           record(on_record, leg.unloading);
@@ -766,17 +793,10 @@ class Follower3d {
   // grains on their cone whose sliding the sticking tangent cannot follow and the consistent one
   // turns freely): the dynamics' own relaxation (FIRE, the applied stresses on the cell) to
   // kCorrectionFraction of the tolerance, from the state the step left. It balances what the step
-  // mispredicted, by moves well below the contacts' overlaps; one that moves a grain of the network
-  // by more than the mean overlap is a rearrangement, the end of regime I: false then, as where it
-  // finds no equilibrium (theory 10.5).
+  // mispredicted; one that strains the cell far beyond the step has instead carried the path
+  // through a loss of stability, which the step loop checks (theory 10.5). False where it finds no
+  // equilibrium or the cell collapses.
   bool relax(ContactNetwork<3>& net, std::string& failure) {
-    const ContactNetwork<3> before = network();
-    double overlap = 0.0;
-    for (std::size_t c = 0; c < before.size(); ++c) overlap += contact_geometry(s_, before, c).overlap;
-    overlap = before.size() ? overlap / static_cast<double>(before.size()) : 0.0;
-    std::vector<double> largest;
-    const double weak = weak_force(largest);
-    const state::System<3> from = s_;
     for (int k = 0; k < 3; ++k) s_.cell.driver[k].target_stress = applied()[k];
     s_.contact.damping_ratio = saved_damping_;
     dynamics::RelaxationDef def;
@@ -785,36 +805,24 @@ class Follower3d {
     def.criterion.reference_pressure = def_.pressure;
     def.criterion.reference_diameter = diameter_;
     def.max_steps = kRelaxationSteps;
+    ++relaxations_;
     dynamics::RelaxationOutcome out;
     try {
       out = dynamics::relax_to_equilibrium(s_, def);
     } catch (const neighbor::CellTooThin& e) {  // the sample failed under the applied stresses
-      s_ = from;
-      out.converged = false;
-      out.reason = fmt::format("the cell collapsed under the applied stresses: {}", e.what());
+      s_.contact.damping_ratio = 0.0;
+      failure += fmt::format("; the relaxation found no equilibrium (the cell collapsed under the applied stresses: {})",
+                             e.what());
+      return false;  // the caller takes the state back
     }
     s_.contact.damping_ratio = 0.0;
     at_rest();
     dynamics::evaluate_forces(s_);
-    ++relaxations_;
     relaxation_steps_ += out.steps;
     net = network();
     residual_ = largest_out_of_balance(net);
     if (!out.converged) {
       failure += "; the relaxation found no equilibrium (" + out.reason + ")";
-      return false;
-    }
-    const auto field = analysis::displacement_field(from, s_);
-    double moved = 0.0;
-    std::size_t grain = 0;
-    for (std::size_t g = 0; g < field.non_affine.size(); ++g)
-      if (before.dofs.translation[g] >= 0 && largest[g] >= weak && field.non_affine[g].norm() > moved) {
-        moved = field.non_affine[g].norm();
-        grain = g;
-      }
-    if (moved > overlap) {
-      failure += fmt::format("; the relaxation to equilibrium rearranged the network (grain {} moved {:.3g} times the mean overlap)",
-                             grain, moved / overlap);
       return false;
     }
     return true;
@@ -937,6 +945,7 @@ class Follower3d {
   double diameter_ = 1.0;
   double q_ = 0.0;
   double last_recorded_q_ = -kInfinity;
+  double initial_compliance_ = 0.0;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
   long long lcp_solves_ = 0, probe_steps_ = 0, released_ = 0, relaxations_ = 0, relaxation_steps_ = 0;
   bool lcp_failed_ = false;

@@ -1,6 +1,7 @@
 // test.kind = "sem" in 3D through the binary (examples/sem-3d.toml): a prepared state A packing in
-// a periodic cell loaded along its triaxial path, its rows at the applied stresses; the associated
-// rule, which the dynamics' contact law does not have, refused before anything is written.
+// a periodic cell loaded along its triaxial path, its rows at the applied stresses; a path stopped by
+// its event budget reported incomplete; the associated rule, which the dynamics' contact law does
+// not have, refused before anything is written.
 #include <cmath>
 #include <sstream>
 
@@ -41,6 +42,18 @@ TEST_F(CliSem3d, FollowsTheTriaxialPathOfAPeriodicPacking) {
     ++rows;
   }
   EXPECT_EQ(rows, 6);  // q/P = 0, 0.02, ..., 0.1
+}
+
+// A path stopped by test.max_events has not reached q1: an incomplete run (exit code 3), whatever
+// words its reason holds; one that ends at q1, by whatever check, is complete.
+TEST_F(CliSem3d, ThePathStoppedByItsEventBudgetIsIncomplete) {
+  const auto r = run((kSourceDir / "examples" / "sem-3d.toml").string(),
+                     {"sample.n=40", "output.progress=off", "test.max_q_over_p=0.1", "test.max_events=1"});
+  EXPECT_EQ(r.code, 3) << r.err;
+  const auto s = summary();
+  EXPECT_FALSE(s["complete"].get<bool>());
+  EXPECT_NE(s["reason"].get<std::string>().find("event budget of 1 spent"), std::string::npos) << s.dump();
+  EXPECT_LT(s["q_over_p"].get<double>(), 0.1);
 }
 
 TEST_F(CliSem3d, TheAssociatedRuleIsRefused) {

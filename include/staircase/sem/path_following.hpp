@@ -73,6 +73,7 @@ struct SemOutcome {
   bool reached_max_q = false;
   double q1 = 0.0;                  // the last q of a stable equilibrium (max_q if reached)
   std::string reason;               // why the path ended
+  bool events_spent = false;        // it stopped at max_events, before q1: an incomplete run
   long long events = 0;
   std::size_t sliding = 0;
   std::size_t open = 0;

@@ -5,6 +5,7 @@
 // are those of contact_terms.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "staircase/dynamics/integrator.hpp"
@@ -105,6 +106,69 @@ TEST(FixedPatternAssembly, DiagonalSpringAddsToItsEntryOnly) {
   difference(dof, dof) = 0.0;
   EXPECT_EQ(difference.cwiseAbs().maxCoeff(), 0.0);
   EXPECT_FALSE(assembly.add_to_diagonal(static_cast<int>(plain.rows()), 1.0));  // no such DOF
+}
+
+// 3D, a periodic cell with its six strain DOFs (the 3D SEM path's layout): random overlapping
+// spheres, random statuses and tangential forces, grains and cell moved, unequal applied stresses on
+// the strains' load part. The in-place matrix is assemble_stiffness's entry by entry, and an entry
+// outside the pattern is refused.
+TEST(FixedPatternAssembly, EqualsTheAssembledStiffnessInAPeriodicCellWithStrainDofs) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  state::System<3> s;
+  constexpr double kSize = 3.0;
+  s.cell.h = Mat<3>::Identity() * kSize;
+  s.cell.h_start = s.cell.h;
+  s.cell.boundary.fill(geometry::AxisBoundary::periodic);
+  for (int g = 0; g < 60; ++g)
+    s.particles.add(Vec<3>(kSize * unit(rng), kSize * unit(rng), kSize * unit(rng)), 0.4 + 0.1 * unit(rng), 1.0);
+  s.contact.elastic = contact::LinearSpring{100.0, 50.0};
+  s.contact.friction_coefficient = 0.4;
+  s.neighbors.skin = 0.1;
+  s.time_step = 1e-3;
+  dynamics::prepare(s);
+  sem::NetworkOptions options;
+  options.remove_rattlers = false;
+  options.strain_dofs = true;
+  options.shear_strain_dofs = false;
+  sem::ContactNetwork<3> net = sem::build_network(s, options);
+  ASSERT_GT(net.size(), 40u);
+  ASSERT_GE(net.dofs.strain, 0);
+  const sem::StiffnessParts parts;
+  const Vec<3> stress(1.0, 1.0, 1.7);
+  sem::FixedPatternAssembly<3> assembly;
+  assembly.build(s, net, parts, stress);
+  for (int round = 0; round < 3; ++round) {
+    for (std::size_t c = 0; c < net.size(); ++c) {
+      const double x = unit(rng);
+      net.status[c] = x < 0.4 ? sem::ContactStatus::sticking : (x < 0.8 ? sem::ContactStatus::sliding : sem::ContactStatus::open);
+      net.tangential_force_3d[c] = Vec<3>(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5);
+    }
+    for (std::size_t g = 0; g < s.particles.size(); ++g)
+      for (int a = 0; a < 3; ++a) s.particles.x[a][g] += 1e-3 * (unit(rng) - 0.5);
+    s.cell.h(2, 2) *= 1.0 + 1e-3 * (unit(rng) - 0.5);
+    const Eigen::SparseMatrix<double> expected = sem::assemble_stiffness(s, net, parts, stress);
+    const Eigen::SparseMatrix<double>& k = assembly.assemble(s, net, parts, stress);
+    ASSERT_EQ(k.rows(), expected.rows());
+    const double scale = largest_entry(expected);
+    ASSERT_GT(scale, 0.0);
+    const Eigen::MatrixXd difference = Eigen::MatrixXd(k) - Eigen::MatrixXd(expected);
+    EXPECT_LE(difference.cwiseAbs().maxCoeff(), 1e-15 * scale) << "round " << round;
+  }
+  // A grain's translations and rotations meet in its contacts' blocks; two grains without a
+  // contact between them do not, nor does a DOF that does not exist.
+  const std::uint32_t a = net.grain_i[0];
+  const int tr = net.dofs.translation[a], rot = net.dofs.rotation[a];
+  EXPECT_TRUE(assembly.add_to_entry(tr + 1, rot + 2, 0.5));
+  std::vector<bool> touches(s.particles.size(), false);
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    if (net.grain_i[c] == a) touches[net.grain_j[c]] = true;
+    if (net.grain_j[c] == a) touches[net.grain_i[c]] = true;
+  }
+  const auto apart = std::find(touches.begin() + 1 + a, touches.end(), false) - touches.begin();
+  ASSERT_LT(static_cast<std::size_t>(apart), touches.size());
+  EXPECT_FALSE(assembly.add_to_entry(tr, net.dofs.translation[apart], 1.0));
+  EXPECT_FALSE(assembly.add_to_entry(tr, net.dofs.size, 1.0));
 }
 
 TEST(ContactTerms, ForEachContactTermReadsTheTermsOfContactTerms) {
