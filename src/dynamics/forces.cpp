@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "staircase/dynamics/balanced_ranges.hpp"
@@ -42,6 +43,7 @@ struct KernelContext {
   double friction;
   double damping;
   bool clip;
+  bool dilatant = false;  // associated sliding (ContactModel::associated_sliding)
 };
 
 template <class T, std::size_t N>
@@ -76,6 +78,7 @@ struct PairArrays {
   const double* effective_mass;
   double* normal_force;
   double* stiffness;
+  double* plastic_overlap;
   std::uint32_t* sliding;
   double* half_overlap;
   double* damping;
@@ -101,6 +104,7 @@ PairArrays<D> pair_arrays(const geometry::Particles<D>& p, neighbor::PairList<D>
   a.effective_mass = pairs.effective_mass.data();
   a.normal_force = pairs.history.normal_force.data();
   a.stiffness = pairs.history.tangential_stiffness.data();
+  a.plastic_overlap = pairs.history.plastic_overlap.data();
   a.sliding = pairs.history.sliding.data();
   a.half_overlap = out.half_overlap.data();
   a.damping = out.damping.data();
@@ -133,7 +137,11 @@ PairArrays<D> pair_arrays(const geometry::Particles<D>& p, neighbor::PairList<D>
 // the pair's torques conserve angular momentum. With levers R_i and R_j (contact points h apart) a
 // rigid spin w would load the spring by K_T h |w| per unit time, which is of the order of F_T itself.
 // Returns the energy dissipated by damping and by friction during the step, summed over the pairs.
-template <int D, class Law, bool Periodic, bool Affine>
+//
+// Dilatant (associated sliding): a pair touches where its elastic overlap h - h_p is positive, and
+// one that touched at the last step or has dilated (h_p < 0) and no longer does stays at the apex
+// of its cone: h_p follows h, so that it presses again as soon as the grains approach.
+template <int D, class Law, bool Periodic, bool Affine, bool Dilatant>
 STAIRCASE_MULTIVERSION std::array<double, 2> resolve_pairs(const Law law, const PairArrays<D> arr, const SmallMat<D> h,
                                                            const SmallMat<D> grad, const contact::ContactParameters common,
                                                            const double dt, std::size_t begin, std::size_t end) {
@@ -151,6 +159,7 @@ STAIRCASE_MULTIVERSION std::array<double, 2> resolve_pairs(const Law law, const 
   const double* effective_mass = arr.effective_mass;
   double* normal_force = arr.normal_force;
   double* stiffness = arr.stiffness;
+  double* plastic = arr.plastic_overlap;
   std::uint32_t* sliding = arr.sliding;
   double* half_overlap_out = arr.half_overlap;
   double* damping_out = arr.damping;
@@ -180,12 +189,15 @@ STAIRCASE_MULTIVERSION std::array<double, 2> resolve_pairs(const Law law, const 
     }
     const double reach = contact_distance[c];
     const double r2 = l.squaredNorm();
-    const bool touch = r2 < reach * reach;
     const double distance = std::sqrt(r2);
+    double h_p = Dilatant ? plastic[c] : 0.0;
+    const bool engaged = Dilatant && (h_p < 0.0 || stiffness[c] > 0.0);
+    const bool touch = Dilatant ? reach - distance - h_p > 0.0 : r2 < reach * reach;
     contact::ContactKinematics<D> kin;
     kin.normal = l / distance;
     kin.overlap = touch ? reach - distance : 0.0;
-    const double half_overlap = 0.5 * kin.overlap;
+    // A dilated pair may press with its grains apart (h < 0): levers R then, as in sem::contact_geometry.
+    const double half_overlap = 0.5 * ((Dilatant && kin.overlap < 0.0) ? 0.0 : kin.overlap);
     const double arm_i = radius[i] - half_overlap, arm_j = radius[j] - half_overlap;
     // In 2D the spin part is written out: the temporary of cross<2> bound to operator-'s reference
     // became an OpenMP simd array, and GCC 12 then vectorized none of the 2D instantiations.
@@ -202,7 +214,9 @@ STAIRCASE_MULTIVERSION std::array<double, 2> resolve_pairs(const Law law, const 
 
     const contact::ContactParameters par{effective_radius[c], effective_mass[c], mu, zeta, clip};
     double k_t = stiffness[c];
-    const contact::ContactOutcome<D> res = contact::resolve_contact<D>(law, kin, par, dt, ft, k_t);
+    const contact::ContactOutcome<D> res =
+        contact::resolve_contact_with_flow<D, Dilatant>(law, kin, par, dt, ft, k_t, h_p);
+    if constexpr (Dilatant) plastic[c] = touch ? h_p : (engaged ? reach - distance : 0.0);
     const KRot<D> m = moment<D>(kin.normal, ft);
     for (int a = 0; a < D; ++a) {
       ft_store[a][c] = touch ? ft[a] : 0.0;
@@ -226,9 +240,13 @@ std::array<double, 2> resolve_pairs_dispatch(const Law& law, const KernelContext
   const auto h = SmallMat<D>::from(k.h);
   const auto grad = SmallMat<D>::from(k.velocity_gradient);
   const contact::ContactParameters common{0.0, 0.0, k.friction, k.damping, k.clip};
-  if (k.affine) return resolve_pairs<D, Law, true, true>(law, arr, h, grad, common, k.dt, begin, end);
-  if (periodic) return resolve_pairs<D, Law, true, false>(law, arr, h, grad, common, k.dt, begin, end);
-  return resolve_pairs<D, Law, false, false>(law, arr, h, grad, common, k.dt, begin, end);
+  if (k.dilatant) {
+    if (k.affine) return resolve_pairs<D, Law, true, true, true>(law, arr, h, grad, common, k.dt, begin, end);
+    return resolve_pairs<D, Law, true, false, true>(law, arr, h, grad, common, k.dt, begin, end);
+  }
+  if (k.affine) return resolve_pairs<D, Law, true, true, false>(law, arr, h, grad, common, k.dt, begin, end);
+  if (periodic) return resolve_pairs<D, Law, true, false, false>(law, arr, h, grad, common, k.dt, begin, end);
+  return resolve_pairs<D, Law, false, false, false>(law, arr, h, grad, common, k.dt, begin, end);
 }
 
 // The probe pass over pairs that were not touching at the last list build: only the distance, and a
@@ -324,7 +342,9 @@ void pair_forces(state::System<D>& s, const Law& law, const KernelContext<D>& k,
   // are skipped, their history was cleared at the build.
   constexpr std::size_t kParallelPairs = 2048;  // below, a parallel region costs more than it saves
   const std::size_t active = std::min(pairs.active, n_pairs);
-  const std::size_t probe_end = std::max(active, pairs.probe_end(gap_closure));
+  // Dilatant: a pair may press with its grains apart (h_p < 0), which no gap at the build bounds;
+  // every idle pair is resolved in full (the grouping stays: the gather reads the active group).
+  const std::size_t probe_end = k.dilatant ? n_pairs : std::max(active, pairs.probe_end(gap_closure));
   const std::size_t active_blocks = (active + kBlock - 1) / kBlock;
   const std::size_t blocks = active_blocks + (probe_end - active + kBlock - 1) / kBlock;
   std::vector<std::array<double, 2>>& block_sums = scratch.block_dissipation;
@@ -335,7 +355,9 @@ void pair_forces(state::System<D>& s, const Law& law, const KernelContext<D>& k,
                                                 std::min(active, (b + 1) * kBlock));
     } else {
       const std::size_t first = active + (b - active_blocks) * kBlock;
-      block_sums[b] = resolve_idle_block<D>(law, k, periodic, pairs, scratch, first, std::min(probe_end, first + kBlock));
+      const std::size_t last = std::min(probe_end, first + kBlock);
+      block_sums[b] = k.dilatant ? resolve_pairs_dispatch<D>(law, k, periodic, pairs, scratch, first, last)
+                                 : resolve_idle_block<D>(law, k, periodic, pairs, scratch, first, last);
     }
   };
   // Per grain, forces are added in pair order on every path: active pairs first, without a branch
@@ -481,6 +503,9 @@ void compute_forces(state::System<D>& s, double gap_closure) {
   KernelContext<D> k{p, s.cell.h, s.cell.affine_velocity_gradient(), false, s.time_step,
                      s.contact.friction_coefficient, s.contact.damping_ratio, s.contact.clip_attraction};
   k.affine = k.velocity_gradient.squaredNorm() > 0.0;
+  k.dilatant = s.contact.associated_sliding;
+  if (k.dilatant && s.cell.any_walls())
+    throw std::invalid_argument("associated sliding in the dynamics' kernel needs a fully periodic cell (grain pairs only)");
   std::visit(
       [&](const auto& law) {
         pair_forces<D>(s, law, k, scratch_for<D>(), gap_closure);

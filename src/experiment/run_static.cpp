@@ -78,6 +78,7 @@ StaticEnd run_yield(const YieldDef& yield, state::System<D>& s, const std::files
     def.circumscribed = true;
     const auto upper = limit::limit_analysis<D>(s, def);
     extra["pyramid_faces"] = def.pyramid_faces;
+    extra["orthogonal_cell"] = def.orthogonal_cell;
     extra["qu_over_p_upper"] =
         upper.status == limit::LimitStatus::optimal ? nlohmann::json(upper.q_u / pressure) : nlohmann::json(nullptr);
     extra["limit_seconds_upper"] = upper.seconds;
@@ -189,9 +190,6 @@ void check_static_start(const io::Config& c, TestKind kind, const state::System<
     throw core::InputError("test.kind = \"sem\" follows the biaxial path of a 2D sample with walls "
                          "(sample.dim = 2, sample.boundary = \"walls\") or the triaxial path of a 3D periodic cell "
                          "(sample.dim = 3, sample.boundary = \"periodic\")");
-  if (kind == TestKind::sem && D == 3 && c.text("test.sliding_rule") == "associated")
-    throw core::InputError("test.sliding_rule = \"associated\": the 3D SEM path has the non-associated rule only "
-                         "(the dynamics' Coulomb law, whose steps it takes)");
   if (kind == TestKind::yield && (D == 2 ? !s.cell.all_walled() : s.cell.any_walls()))
     throw core::InputError("test.kind = \"yield\" loads a 2D sample with walls (sample.boundary = \"walls\") or a 3D "
                          "periodic cell (sample.boundary = \"periodic\")");

@@ -28,6 +28,7 @@ YieldDef yield_definition(const io::Config& c, double pressure) {
   YieldDef def;
   def.limit.pressure = pressure;
   def.limit.pyramid_faces = static_cast<int>(c.integer("test.pyramid_faces"));
+  def.limit.orthogonal_cell = c.boolean("test.orthogonal_cell");
   def.kinematic_check = c.boolean("test.limit_check");
   return def;
 }

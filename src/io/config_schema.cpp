@@ -166,6 +166,9 @@ const std::vector<KeyInfo>& config_schema() {
       {"test.pyramid_faces", T::integer, "-", 8LL, 8LL,
        "yield, 3D: faces of the pyramid inscribed in the Coulomb cone (q_u is then a lower bound; the "
        "circumscribed pyramid gives qu_over_p_upper)", {}, true},
+      {"test.orthogonal_cell", T::boolean, "-", false, false,
+       "yield, 3D: the cell keeps its right angles, as in triaxial_src and sem (normal strains only: the shear "
+       "stresses react freely), so that q_u bounds those tests' q; false: the shear stresses are prescribed zero"},
       {"test.limit_check", T::boolean, "-", false, false,
        "yield: also solve the dual, kinematic LP (collapse mechanisms, upper-bound theorem) on the same network: "
        "qu_over_p_kinematic, qu_duality_gap and limit_mechanism.csv"},

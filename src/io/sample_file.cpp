@@ -34,23 +34,24 @@ std::string particle_columns() {
   return c;
 }
 
+// Version 2 has no plastic overlap column (hp).
 template <int D>
-std::string history_columns() {
+std::string history_columns(int version = kSampleFormatVersion) {
   std::string c;
   for (int a = 0; a < D; ++a) c += fmt::format(" ft{}", kAxisName[a]);
-  return c + " fn kt sliding";
+  return c + (version >= 3 ? " fn kt hp sliding" : " fn kt sliding");
 }
 
 template <int D>
-std::string pair_columns() {
+std::string pair_columns(int version = kSampleFormatVersion) {
   std::string c = "i j";
   for (int a = 0; a < D; ++a) c += fmt::format(" image{}", kAxisName[a]);
-  return c + history_columns<D>();
+  return c + history_columns<D>(version);
 }
 
 template <int D>
-std::string wall_columns() {
-  return "particle wall" + history_columns<D>();
+std::string wall_columns(int version = kSampleFormatVersion) {
+  return "particle wall" + history_columns<D>(version);
 }
 
 const char* boundary_name(geometry::AxisBoundary b) { return b == geometry::AxisBoundary::periodic ? "periodic" : "walls"; }
@@ -71,13 +72,15 @@ void history_entry(Out to, const neighbor::ContactHistory<D>& h, std::size_t k) 
   for (int a = 0; a < D; ++a) hex(to, h.tangential_force[a][k]);
   hex(to, h.normal_force[k]);
   hex(to, h.tangential_stiffness[k]);
+  hex(to, h.plastic_overlap[k]);
   fmt::format_to(to, " {}\n", static_cast<int>(h.sliding[k]));
 }
 
 // Line-by-line reading of the body (everything before the checksum line).
 class Parser {
  public:
-  Parser(std::string_view body, const std::string& source) : r_(body, source) {}
+  Parser(std::string_view body, const std::string& source, int version) : r_(body, source), version_(version) {}
+  int version() const { return version_; }
 
   Fields line(std::string_view expected) {
     std::string_view text;
@@ -115,6 +118,7 @@ class Parser {
     for (int a = 0; a < D; ++a) h.tangential_force[a][k] = f.real(fmt::format("ft{}", kAxisName[a]));
     h.normal_force[k] = f.real("fn");
     h.tangential_stiffness[k] = f.real("kt");
+    if (version_ >= 3) h.plastic_overlap[k] = f.real("hp");
     h.sliding[k] = static_cast<std::uint32_t>(f.integer("sliding", 0, 1));
   }
   void section_header(std::string_view name, const std::string& columns) {
@@ -135,6 +139,7 @@ class Parser {
 
  private:
   LineReader r_;
+  int version_;
 };
 
 struct Counts {
@@ -143,7 +148,7 @@ struct Counts {
 
 // Splits off and verifies the checksum line; returns the body it covers. Checks the version first,
 // so that a file of another version is reported as such rather than as corrupted.
-std::string_view verified_body(std::string_view text, const std::string& source) {
+std::string_view verified_body(std::string_view text, const std::string& source, int* version_read = nullptr) {
   LineReader first(text, source);
   std::string_view line;
   if (!first.next(line))
@@ -154,10 +159,11 @@ std::string_view verified_body(std::string_view text, const std::string& source)
                                                    kMagic, kSampleFormatVersion, line));
     f.word("magic");
     const std::int64_t version = f.integer("format version", 0, std::numeric_limits<int>::max());
-    if (version != kSampleFormatVersion)
-      first.fail(fmt::format("format version {}: expected {} (this build reads version {} only)", version,
-                             kSampleFormatVersion, kSampleFormatVersion));
-    f.expect_end(fmt::format("'{} {}'", kMagic, kSampleFormatVersion));
+    if (version < kOldestSampleFormatVersion || version > kSampleFormatVersion)
+      first.fail(fmt::format("format version {}: expected {} (this build reads versions {} to {})", version,
+                             kSampleFormatVersion, kOldestSampleFormatVersion, kSampleFormatVersion));
+    f.expect_end(fmt::format("'{} {}'", kMagic, version));
+    if (version_read) *version_read = static_cast<int>(version);
   }
   std::size_t lines = 0;
   for (char c : text) lines += c == '\n';
@@ -239,9 +245,9 @@ std::string format_sample(const state::System<D>& s) {
                          law.poisson_ratio);
       },
       s.contact.elastic);
-  fmt::format_to(to, "friction {:a}\nwall_friction {:a}\ndamping_ratio {:a}\nclip_attraction {}\n",
+  fmt::format_to(to, "friction {:a}\nwall_friction {:a}\ndamping_ratio {:a}\nclip_attraction {}\nassociated_sliding {}\n",
                  s.contact.friction_coefficient, s.contact.wall_friction_coefficient, s.contact.damping_ratio,
-                 s.contact.clip_attraction ? 1 : 0);
+                 s.contact.clip_attraction ? 1 : 0, s.contact.associated_sliding ? 1 : 0);
   fmt::format_to(to, "wall_force lower");
   for (int a = 0; a < D; ++a) hex(to, s.wall_force_lower[a]);
   fmt::format_to(to, " upper");
@@ -294,8 +300,9 @@ void checkpoint(const std::filesystem::path& path, state::System<D>& s) {
 
 int sample_dimension(const std::filesystem::path& path) {
   const std::string text = detail::read_text_file(path);
-  const std::string_view body = verified_body(text, path.string());
-  Parser in(body, path.string());
+  int version = 0;
+  const std::string_view body = verified_body(text, path.string(), &version);
+  Parser in(body, path.string(), version);
   in.line("the version line");
   Fields f = in.line("'dimension 2' or 'dimension 3'");
   f.keyword("dimension");
@@ -308,8 +315,9 @@ template <int D>
 state::System<D> parse_sample(std::string_view text, const std::string& source) {
   constexpr int R = kRotationDofs<D>;
   constexpr std::int64_t kMaxIndex = std::numeric_limits<std::uint32_t>::max();
-  const std::string_view body = verified_body(text, source);
-  Parser in(body, source);
+  int version = 0;
+  const std::string_view body = verified_body(text, source, &version);
+  Parser in(body, source, version);
   state::System<D> s;
   in.line("the version line");  // checked by verified_body
   {
@@ -447,6 +455,12 @@ state::System<D> parse_sample(std::string_view text, const std::string& source) 
     s.contact.clip_attraction = in.flag(f, "clip_attraction");
     f.expect_end("'clip_attraction <0|1>'");
   }
+  if (in.version() >= 3) {
+    Fields f = in.line("'associated_sliding <0|1>'");
+    f.keyword("associated_sliding");
+    s.contact.associated_sliding = in.flag(f, "associated_sliding");
+    f.expect_end("'associated_sliding <0|1>'");
+  }
   {
     const std::string expected = fmt::format("'wall_force lower <{} numbers> upper <{} numbers>'", D, D);
     Fields f = in.line(expected);
@@ -493,15 +507,15 @@ state::System<D> parse_sample(std::string_view text, const std::string& source) 
     f.expect_end(particle_row);
   }
 
-  in.section_header("pairs", pair_columns<D>());
+  in.section_header("pairs", pair_columns<D>(in.version()));
   auto& pairs = s.pairs;
   pairs.i.resize(n.pairs);
   pairs.j.resize(n.pairs);
   for (auto& a : pairs.image) a.resize(n.pairs);
   pairs.history.resize(n.pairs);
-  const std::string pair_row = fmt::format("a pair row '{}'", pair_columns<D>());
+  const std::string pair_row = fmt::format("a pair row '{}'", pair_columns<D>(in.version()));
   for (std::size_t k = 0; k < n.pairs; ++k) {
-    Fields f = in.row("pairs", pair_columns<D>(), k, n.pairs);
+    Fields f = in.row("pairs", pair_columns<D>(in.version()), k, n.pairs);
     const auto top = static_cast<std::int64_t>(n.particles) - 1;
     pairs.i[k] = static_cast<std::uint32_t>(f.integer("i", 0, top));
     pairs.j[k] = static_cast<std::uint32_t>(f.integer("j", pairs.i[k] + 1, top));
@@ -514,14 +528,14 @@ state::System<D> parse_sample(std::string_view text, const std::string& source) 
                           pairs.j[k], pairs.i[k - 1], pairs.j[k - 1]));
   }
 
-  in.section_header("wall_contacts", wall_columns<D>());
+  in.section_header("wall_contacts", wall_columns<D>(in.version()));
   auto& walls = s.wall_contacts;
   walls.particle.resize(n.wall_contacts);
   walls.wall.resize(n.wall_contacts);
   walls.history.resize(n.wall_contacts);
-  const std::string wall_row = fmt::format("a wall contact row '{}'", wall_columns<D>());
+  const std::string wall_row = fmt::format("a wall contact row '{}'", wall_columns<D>(in.version()));
   for (std::size_t k = 0; k < n.wall_contacts; ++k) {
-    Fields f = in.row("wall_contacts", wall_columns<D>(), k, n.wall_contacts);
+    Fields f = in.row("wall_contacts", wall_columns<D>(in.version()), k, n.wall_contacts);
     walls.particle[k] = static_cast<std::uint32_t>(f.integer("particle", 0, static_cast<std::int64_t>(n.particles) - 1));
     const auto wall = static_cast<std::uint8_t>(f.integer("wall", 0, 2 * D - 1));
     if (!s.cell.walled(wall / 2))

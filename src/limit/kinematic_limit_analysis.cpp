@@ -57,7 +57,7 @@ KinematicLimitResult<D> kinematic_limit_analysis(const state::System<D>& s, sem:
   if (!(def.pressure > 0.0)) throw std::invalid_argument("kinematic limit analysis: the pressure P must be > 0");
   if (D == 3 && def.pyramid_faces < 3)
     throw std::invalid_argument("kinematic limit analysis: the pyramid needs at least 3 faces");
-  complete_load_dofs(s, net);
+  complete_load_dofs(s, net, def.orthogonal_cell);
   const auto& dofs = net.dofs;
   const double a = 2.0 * s.particles.largest_radius();
   const double volume = s.cell.volume();
@@ -77,7 +77,7 @@ KinematicLimitResult<D> kinematic_limit_analysis(const state::System<D>& s, sem:
       if (k == D - 1) axial = dofs.wall[k];
     }
   if (dofs.strain >= 0) {
-    for (int e = 0; e < sem::DofLayout<D>::kStrainDofs; ++e) {
+    for (int e = 0; e < dofs.strains; ++e) {
       reference[dofs.strain + e] = a / std::pow(volume, 1.0 / D);
       load[dofs.strain + e] = e < D ? volume : 0.0;
     }
@@ -91,7 +91,7 @@ KinematicLimitResult<D> kinematic_limit_analysis(const state::System<D>& s, sem:
   std::vector<int> load_dofs;
   for (int k = 0; k < columns; ++k) {
     objective[k] = load[k] * reference[k] / power_unit;
-    if ((dofs.strain >= 0 && k >= dofs.strain && k < dofs.strain + sem::DofLayout<D>::kStrainDofs) ||
+    if ((dofs.strain >= 0 && k >= dofs.strain && k < dofs.strain + dofs.strains) ||
         std::find(dofs.wall.begin(), dofs.wall.end(), k) != dofs.wall.end())
       load_dofs.push_back(k);
   }

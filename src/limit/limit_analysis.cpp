@@ -53,16 +53,17 @@ enum class RowKind : std::uint8_t { translation, rotation, wall, strain };
 }  // namespace
 
 template <int D>
-void complete_load_dofs(const state::System<D>& s, sem::ContactNetwork<D>& net) {
+void complete_load_dofs(const state::System<D>& s, sem::ContactNetwork<D>& net, bool orthogonal_cell) {
   if (s.cell.all_walled()) {
     for (int k = 0; k < D; ++k)
       if (net.dofs.wall[k] < 0) net.dofs.wall[k] = net.dofs.size++;
     return;
   }
   if (s.cell.any_walls()) throw std::invalid_argument("limit analysis: the cell must be all walls or all periodic");
-  if (net.dofs.strain < 0) {
+  if (net.dofs.strain < 0 || (net.dofs.strains > D) == orthogonal_cell) {
     sem::NetworkOptions options;
     options.strain_dofs = true;
+    options.shear_strain_dofs = !orthogonal_cell;
     options.pin_translation = true;
     sem::number_dofs(s, net, options);
   }
@@ -86,7 +87,7 @@ LimitResult<D> limit_analysis(const state::System<D>& s, sem::ContactNetwork<D> 
   const std::clock_t cpu0 = std::clock();
   if (!(def.pressure > 0.0)) throw std::invalid_argument("limit analysis: the pressure P must be > 0");
   if (D == 3 && def.pyramid_faces < 3) throw std::invalid_argument("limit analysis: the pyramid needs at least 3 faces");
-  complete_load_dofs(s, net);
+  complete_load_dofs(s, net, def.orthogonal_cell);
   const auto& dofs = net.dofs;
   const double a = 2.0 * s.particles.largest_radius();
   const double unit_force = def.pressure * std::pow(a, D - 1);
@@ -110,7 +111,7 @@ LimitResult<D> limit_analysis(const state::System<D>& s, sem::ContactNetwork<D> 
     if (k == D - 1) axial_row = dofs.wall[k];
   }
   if (dofs.strain >= 0) {
-    for (int e = 0; e < sem::DofLayout<D>::kStrainDofs; ++e) {
+    for (int e = 0; e < dofs.strains; ++e) {
       kind[dofs.strain + e] = RowKind::strain;
       scale[dofs.strain + e] = std::pow(a, D - 1) / volume;
       rhs[dofs.strain + e] = e < D ? 1.0 : 0.0;  // normal stresses P, shear stresses 0
@@ -279,8 +280,8 @@ LimitResult<D> limit_analysis(const state::System<D>& s, const LimitDef& def) {
   return out;
 }
 
-template void complete_load_dofs(const state::System<2>&, sem::ContactNetwork<2>&);
-template void complete_load_dofs(const state::System<3>&, sem::ContactNetwork<3>&);
+template void complete_load_dofs(const state::System<2>&, sem::ContactNetwork<2>&, bool);
+template void complete_load_dofs(const state::System<3>&, sem::ContactNetwork<3>&, bool);
 template sem::ContactNetwork<2> limit_network(const state::System<2>&);
 template sem::ContactNetwork<3> limit_network(const state::System<3>&);
 template LimitResult<2> limit_analysis(const state::System<2>&, sem::ContactNetwork<2>, const LimitDef&);

@@ -137,8 +137,9 @@ std::vector<std::uint32_t> identity_order(std::size_t n) {
 }
 
 // Groups a fresh (key-sorted) list: pairs that touch now first, in key order, then the others by
-// their gap (stable, so ties stay in key order). An idle pair's history is cleared: it does not
-// touch, which is what its next force evaluation would find anyway.
+// their gap (stable, so ties stay in key order). An idle pair's history is cleared (it does not
+// touch, which is what its next force evaluation would find anyway), except that of a pair that has
+// dilated under associated sliding (h_p < 0): it may press with its grains apart.
 template <int D>
 void group_touching_first(PairList<D>& pairs, const geometry::Particles<D>& particles, const Mat<D>& h) {
   pairs.gap_at_build.assign(pairs.size(), 0.0);
@@ -152,7 +153,7 @@ void group_touching_first(PairList<D>& pairs, const geometry::Particles<D>& part
       order.push_back(static_cast<std::uint32_t>(k));
     } else {
       pairs.gap_at_build[k] = l.norm() - reach;
-      pairs.history.clear_entry(k);
+      if (!(pairs.history.plastic_overlap[k] < 0.0)) pairs.history.clear_entry(k);
       idle.push_back(static_cast<std::uint32_t>(k));
     }
   }

@@ -162,7 +162,8 @@ ContactNetwork<D> build_network(const state::System<D>& s, const NetworkOptions&
     net.source.push_back(static_cast<std::uint32_t>(k));
     net.friction.push_back(mu);
     net.effective_radius.push_back(effective_radius);
-    net.plastic_overlap.push_back(0.0);
+    // The dynamics' h_p is the contact's state only under associated sliding (else it is not kept).
+    net.plastic_overlap.push_back(s.contact.associated_sliding ? hist.plastic_overlap[k] : 0.0);
     net.tangential_force_3d.push_back(hist.tangential(k));
     net.tangential_force.push_back(0.0);
     net.slide_sign.push_back(0.0);

@@ -16,6 +16,7 @@
 #include "staircase/dynamics/forces.hpp"
 #include "staircase/dynamics/integrator.hpp"
 #include "staircase/dynamics/relaxation.hpp"
+#include "staircase/dynamics/state_guard.hpp"
 #include "staircase/sem/fixed_pattern_assembly.hpp"
 #include "staircase/sem/lemke.hpp"
 #include "staircase/sem/tangent_solver.hpp"
@@ -107,8 +108,9 @@ class Follower3d {
     if (!(def.pressure > 0.0)) throw std::invalid_argument("SEM: the lateral pressure must be > 0");
     if (!(def.record_dq > 0.0)) throw std::invalid_argument("SEM: the record interval of q must be > 0");
     if (s.cell.any_walls()) throw std::invalid_argument("3D SEM path following needs a fully periodic cell");
-    if (def.parts.sliding_rule != SlidingRule::non_associated)
-      throw std::invalid_argument("3D SEM path following has the non-associated rule only (the dynamics' Coulomb law)");
+    // The kernel slides by the path's rule; under the associated one the dilation (each contact's
+    // h_p) is part of the state, which keeps the rule when the path ends (and in its sample file).
+    s.contact.associated_sliding = associated();
     options_.strain_dofs = true;
     options_.shear_strain_dofs = false;
     options_.pin_translation = true;
@@ -253,6 +255,7 @@ class Follower3d {
   }
 
  private:
+  bool associated() const { return def_.parts.sliding_rule == SlidingRule::associated; }
   Vec<3> applied() const { return Vec<3>(def_.pressure, def_.pressure, def_.pressure + q_); }
 
   void at_rest() {
@@ -520,9 +523,12 @@ class Follower3d {
         geometry[v] = contact_geometry(s_, net, c);
         direction_of[v] = tangential(net, c, geometry[v]).normalized();
         const ContactTerms<3> terms = contact_terms(net, c, geometry[v]);
-        const double kt = contact_stiffness(s_, net, c, geometry[v].overlap).tangential;
+        const ContactStiffness stiffness = contact_stiffness(s_, net, c, geometry[v].overlap);
+        // The slip's force on j: -K_T s, and under the associated rule the dilation's mu K_N n.
+        const double dilation = associated() ? net.friction[c] * stiffness.normal : 0.0;
+        const Vec<3> slip_force = -stiffness.tangential * direction_of[v] + dilation * geometry[v].normal;
         Eigen::VectorXd h = Eigen::VectorXd::Zero(net.dofs.size);
-        for (int k = 0; k < terms.count; ++k) h[terms.dof[k]] += terms.coefficient[k].dot(-kt * direction_of[v]);
+        for (int k = 0; k < terms.count; ++k) h[terms.dof[k]] += terms.coefficient[k].dot(slip_force);
         // K^-1 h_v is kept for the life of the factorization, as K itself is: both steer, the kernel
         // makes the forces (100 beads: the same end to 1.3e-4 P, curves to 1e-5, in 0.57 the time).
         const std::uint64_t key = pair_key(net, c);
@@ -542,7 +548,10 @@ class Follower3d {
       for (std::size_t v = 0; v < m; ++v) {
         lcp_q[v] = rows[v].dot(base);
         for (std::size_t w = 0; w < m; ++w) lcp_m(v, w) = rows[v].dot(columns[w]);
-        lcp_m(v, v) += contact_stiffness(s_, net, cone[v], geometry[v].overlap).tangential;
+        // The slip's own rate of the yield function: K_T, and mu^2 K_N of the dilation (associated).
+        const double mu = net.friction[cone[v]];
+        const ContactStiffness k = contact_stiffness(s_, net, cone[v], geometry[v].overlap);
+        lcp_m(v, v) += k.tangential + (associated() ? mu * mu * k.normal : 0.0);
       }
       LcpOptions options;
       options.start.assign(m, 0);
@@ -814,6 +823,11 @@ class Follower3d {
       failure += fmt::format("; the relaxation found no equilibrium (the cell collapsed under the applied stresses: {})",
                              e.what());
       return false;  // the caller takes the state back
+    } catch (const dynamics::StateBlowUp& e) {  // or it flew apart (beyond a limit load)
+      s_.contact.damping_ratio = 0.0;
+      failure += fmt::format("; the relaxation found no equilibrium (the grains ran away under the applied stresses: {})",
+                             e.what());
+      return false;
     }
     s_.contact.damping_ratio = 0.0;
     at_rest();

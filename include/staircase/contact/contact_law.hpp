@@ -20,6 +20,11 @@ struct ContactModel {
   double wall_friction_coefficient = 0.0;  // mu between grains and walls (frictionless walls by default)
   double damping_ratio = 0.0;              // zeta, fraction of critical normal damping
   bool clip_attraction = true;             // total normal force clipped at zero (no attraction)
+  // Sliding by the associated flow rule: a slip dilates the contact by mu per unit of slip (its
+  // plastic overlap h_p, kept in the pair's history, falls) and a contact that opens stays at the
+  // apex of its cone (h_p follows the overlap), as the limit theorems need (theory 10.3.1). Grain
+  // pairs of a periodic cell only; set by the 3D SEM path for its kernel, not a dynamics option.
+  bool associated_sliding = false;
 
   void validate() const {
     if (!(friction_coefficient >= 0.0)) throw std::invalid_argument("contact.friction must be >= 0");

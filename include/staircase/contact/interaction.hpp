@@ -46,12 +46,21 @@ struct ContactOutcome {
 };
 
 // Written without branches (selects only) so that the pair loop that inlines it vectorizes.
-template <int D, class ElasticLaw>
-[[gnu::always_inline]] inline ContactOutcome<D> resolve_contact(const ElasticLaw& law, const ContactKinematics<D>& kin,
-                                                                const ContactParameters& par, double dt,
-                                                                KVec<D>& tangential_force,
-                                                                double& previous_tangential_stiffness) {
-  const NormalResponse spring = law.normal(kin.overlap, par.effective_radius);
+//
+// Associated: the elastic overlap is h - h_p (plastic_overlap), and a trial outside the cone returns
+// to it along the plastic flow normal to the cone, a slip lambda that dilates the contact by
+// mu lambda: lambda = (|F_T,trial| - mu F_N) / (K_T + mu^2 K_N), h_p -= mu lambda, F_N = F_el(h - h_p)
+// and F_T = mu F_N on the trial's direction (on the cone exactly; for Hertz the linearized lambda
+// misses the curvature of F_el by a term of second order in the step). The flow does no plastic
+// work (F_T . slip = mu F_N lambda = F_N . dilation): only the Mindlin rescaling dissipates.
+template <int D, bool Associated, class ElasticLaw>
+[[gnu::always_inline]] inline ContactOutcome<D> resolve_contact_with_flow(const ElasticLaw& law, const ContactKinematics<D>& kin,
+                                                                          const ContactParameters& par, double dt,
+                                                                          KVec<D>& tangential_force,
+                                                                          double& previous_tangential_stiffness,
+                                                                          double& plastic_overlap) {
+  const double elastic_overlap = Associated ? kin.overlap - plastic_overlap : kin.overlap;
+  const NormalResponse spring = law.normal(elastic_overlap, par.effective_radius);
   const double v_n = kin.relative_velocity.dot(kin.normal);
   const double eta = 2.0 * par.damping_ratio * std::sqrt(par.effective_mass * spring.normal_stiffness);
   const double f_total = spring.elastic_force - eta * v_n;
@@ -83,12 +92,39 @@ template <int D, class ElasticLaw>
   const double trial2 = tangential_force.squaredNorm();
   const bool sliding = trial2 > limit * limit;
   const double trial = std::sqrt(trial2);
+  if constexpr (Associated) {
+    const double mu = par.friction_coefficient;
+    const double slip = sliding ? (trial - limit) / (k_t + mu * mu * spring.normal_stiffness) : 0.0;
+    plastic_overlap -= mu * slip;
+    const NormalResponse dilated = law.normal(elastic_overlap + mu * slip, par.effective_radius);
+    const double f_dilated = dilated.elastic_force - eta * v_n;
+    const double f_n_after = sliding ? ((par.clip_attraction && f_dilated < 0.0) ? 0.0 : f_dilated) : f_n;
+    const double limit_after = mu * (f_n_after > 0.0 ? f_n_after : 0.0);
+    tangential_force *= sliding ? limit_after / trial : 1.0;
+    out.dissipated_damping = -(f_n_after - (sliding ? dilated.elastic_force : spring.elastic_force)) * v_n * dt;
+    out.dissipated_friction = released;
+    out.sliding = sliding;
+    out.normal_force = f_n_after;
+    out.force = f_n_after * kin.normal + tangential_force;
+    return out;
+  }
   tangential_force *= sliding ? limit / trial : 1.0;
   out.dissipated_friction = released + (sliding ? (trial - limit) * limit * inv_new : 0.0);
   out.sliding = sliding;
   out.normal_force = f_n;
   out.force = f_n * kin.normal + tangential_force;
   return out;
+}
+
+// The Coulomb slider without dilatancy (the dynamics' law).
+template <int D, class ElasticLaw>
+[[gnu::always_inline]] inline ContactOutcome<D> resolve_contact(const ElasticLaw& law, const ContactKinematics<D>& kin,
+                                                                const ContactParameters& par, double dt,
+                                                                KVec<D>& tangential_force,
+                                                                double& previous_tangential_stiffness) {
+  double no_plastic_overlap = 0.0;
+  return resolve_contact_with_flow<D, false>(law, kin, par, dt, tangential_force, previous_tangential_stiffness,
+                                             no_plastic_overlap);
 }
 
 }  // namespace staircase::contact

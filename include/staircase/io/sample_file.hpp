@@ -37,7 +37,10 @@
 
 namespace staircase::io {
 
-inline constexpr int kSampleFormatVersion = 2;  // 2: energy line has relaxation_dissipation
+// 2: energy line has relaxation_dissipation; 3: the contacts' plastic overlap (hp) and the
+// associated_sliding line, without which a state of an associated path would load as another one.
+inline constexpr int kSampleFormatVersion = 3;
+inline constexpr int kOldestSampleFormatVersion = 2;  // read as h_p = 0, non-associated
 
 template <int D>
 std::string format_sample(const state::System<D>& system);

@@ -11,7 +11,9 @@
 //                  path_following.cpp: lateral sigma_0 = P, axial sigma_1 = P + q);
 //   3D periodic:   the strain DOF e_ab carries V sigma_ab, with sigma = diag(P, ..., P, P + q) and
 //                  zero shear stresses (the whole stress tensor is prescribed: a triaxial load with
-//                  fixed principal axes; the last axis is the axial one).
+//                  fixed principal axes; the last axis is the axial one), or, for a cell that keeps
+//                  its right angles as the triaxial tests' does (orthogonal_cell), the normal
+//                  strains only: the shear stresses are then whatever the forces give.
 // Fixed walls react freely; rattlers are not in the network. In 3D one grain's translation is
 // pinned (its force balance follows from the others').
 //
@@ -33,6 +35,9 @@ struct LimitDef {
   double pressure = 0.0;       // P: the lateral stress, and the unit of q
   int pyramid_faces = 8;       // 3D: faces of the pyramid inscribed in the Coulomb cone (>= 3)
   bool circumscribed = false;  // 3D: the pyramid circumscribed about the cone instead (an upper bound of q_u)
+  // Periodic: the cell keeps its right angles, as in the triaxial tests (triaxial_src, sem): no shear
+  // strain DOFs, so the shear stresses react freely; false: they are prescribed zero.
+  bool orthogonal_cell = false;
   double limit_tolerance = 1e-9;  // a contact is at the Coulomb limit when |F_T| >= (1 - tol) F_T,max
 };
 
@@ -62,8 +67,10 @@ struct LimitResult {
 // Completes a network's DOF layout with the DOFs that carry the load: every walled axis's mobile
 // wall in 2D (stress-controlled for the analysis whatever its driver), the strain DOFs of a periodic
 // cell (one grain's translation pinned). Throws for a cell that mixes walls and periodic axes.
+// With orthogonal_cell the strain DOFs are the normal ones only (a layout with shears is numbered
+// again without them).
 template <int D>
-void complete_load_dofs(const state::System<D>& system, sem::ContactNetwork<D>& network);
+void complete_load_dofs(const state::System<D>& system, sem::ContactNetwork<D>& network, bool orthogonal_cell = false);
 
 // The network of the current state that the analysis uses: sem::build_network (force-carrying
 // contacts, rattlers removed) with the load DOFs.

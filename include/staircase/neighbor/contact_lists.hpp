@@ -24,6 +24,8 @@ struct ContactHistory {
   std::array<std::vector<double>, D> tangential_force;  // F_T on j (on the wall) [force]
   std::vector<double> normal_force;                     // F_N of the last step, 0 if not touching
   std::vector<double> tangential_stiffness;             // K_T of the last step (Mindlin rescaling)
+  // h_p: F_N = F_el(h - h_p); 0 but under associated sliding, which makes it negative (dilation).
+  std::vector<double> plastic_overlap;
   // On the Coulomb cone at the last step. 32-bit like the pair indices: a byte column in the force
   // loop made GCC vectorize it 64 pairs at a time (the factor of the narrowest type), which spilled
   // most of its registers: the one-thread step took 0.066 instead of 0.051 us per particle-step.
@@ -34,12 +36,14 @@ struct ContactHistory {
     for (auto& a : tangential_force) a.assign(n, 0.0);
     normal_force.assign(n, 0.0);
     tangential_stiffness.assign(n, 0.0);
+    plastic_overlap.assign(n, 0.0);
     sliding.assign(n, 0);
   }
   void copy_entry(std::size_t to, const ContactHistory& from, std::size_t k) {
     for (int d = 0; d < D; ++d) tangential_force[d][to] = from.tangential_force[d][k];
     normal_force[to] = from.normal_force[k];
     tangential_stiffness[to] = from.tangential_stiffness[k];
+    plastic_overlap[to] = from.plastic_overlap[k];
     sliding[to] = from.sliding[k];
   }
   // Reorders the entries: entry k of the result is entry order[k] of this one.
@@ -51,12 +55,14 @@ struct ContactHistory {
     for (auto& a : tangential_force) apply(a);
     apply(normal_force);
     apply(tangential_stiffness);
+    apply(plastic_overlap);
     apply(sliding);
   }
   void clear_entry(std::size_t k) {
     for (int d = 0; d < D; ++d) tangential_force[d][k] = 0.0;
     normal_force[k] = 0.0;
     tangential_stiffness[k] = 0.0;
+    plastic_overlap[k] = 0.0;
     sliding[k] = 0;
   }
   Vec<D> tangential(std::size_t k) const {

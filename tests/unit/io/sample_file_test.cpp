@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <random>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -169,6 +171,23 @@ TEST(SampleFile, DisksBetweenStressDrivenWallsContinueBitForBit) {
 
 TEST(SampleFile, HertzBeadsUnderMixedControlContinueBitForBit) { expect_bit_identical_continuation(periodic_beads()); }
 
+// Associated sliding: the contacts' dilation (h_p) is state, saved and read back with the rule.
+TEST(SampleFile, DilatedBeadsUnderAssociatedSlidingContinueBitForBit) {
+  auto s = periodic_beads();
+  s.contact.associated_sliding = true;
+  auto probe = s;  // the gas does slide, and dilates, within the continuation's steps
+  dynamics::prepare(probe);
+  std::size_t dilated = 0;
+  for (int k = 0; k < 1000 && dilated < 3; ++k) {
+    dynamics::step(probe);
+    dilated = static_cast<std::size_t>(std::count_if(probe.pairs.history.plastic_overlap.begin(),
+                                                     probe.pairs.history.plastic_overlap.end(),
+                                                     [](double h) { return h < 0.0; }));
+  }
+  ASSERT_GE(dilated, 3u);
+  expect_bit_identical_continuation(s);
+}
+
 TEST(SampleFile, WallContactsAreSavedWithTheirSprings) {
   auto s = disks_between_walls();
   dynamics::prepare(s);
@@ -243,11 +262,40 @@ TEST(SampleFile, TruncationIsDetected) {
   expect_input_error("", {"empty file"});
 }
 
+// A version 2 file (no hp column, no associated_sliding line) reads as the same state with h_p = 0
+// under the non-associated rule.
+TEST(SampleFile, Version2FilesReadWithoutDilation) {
+  const std::string text = io::format_sample(stepped_disks());
+  std::istringstream in(body_of(text));
+  std::string v2, line;
+  bool history_rows = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("staircase-sample 3", 0) == 0) line = "staircase-sample 2";
+    if (line == "associated_sliding 0") continue;
+    if (line.rfind("pairs ", 0) == 0 || line.rfind("wall_contacts ", 0) == 0) {
+      line.replace(line.find(" hp "), 3, "");
+      history_rows = true;
+    } else if (history_rows) {  // the hp field is the one before the last
+      const std::size_t last = line.rfind(' ');
+      const std::size_t hp = line.rfind(' ', last - 1);
+      ASSERT_EQ(line.substr(hp + 1, last - hp - 1), "0x0p+0") << line;
+      line.erase(hp, last - hp);
+    }
+    v2 += line + "\n";
+  }
+  const auto back = io::parse_sample<2>(seal(v2), "v2");
+  EXPECT_FALSE(back.contact.associated_sliding);
+  EXPECT_EQ(io::format_sample(back), text);
+}
+
 TEST(SampleFile, OtherVersionsAndFilesAreRefusedByName) {
   const std::string text = io::format_sample(stepped_disks());
   std::string v1 = body_of(text);
-  v1.replace(0, std::string("staircase-sample 2").size(), "staircase-sample 1");
-  expect_input_error(seal(v1), {"x.sample:1:", "format version 1: expected 2"});
+  v1.replace(0, std::string("staircase-sample 3").size(), "staircase-sample 1");
+  expect_input_error(seal(v1), {"x.sample:1:", "format version 1: expected 3", "versions 2 to 3"});
+  std::string v4 = body_of(text);
+  v4.replace(0, std::string("staircase-sample 3").size(), "staircase-sample 4");
+  expect_input_error(seal(v4), {"x.sample:1:", "format version 4"});
   expect_input_error("LAMMPS data file\n\n2 atoms\n", {"x.sample:1:", "not a staircase sample"});
 }
 

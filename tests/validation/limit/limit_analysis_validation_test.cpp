@@ -1,7 +1,7 @@
 // Limit analysis (theory 12) on prepared samples: the optimum's forces checked independently of the LP
 // (grain by grain, from the positions alone), q_u against friction, the SEM path against q_u
-// (associated rule: it ends at the limit load of its geometry; non-associated: clearly below), and
-// the 3D pyramid bounds.
+// (associated rule: it ends at the limit load of its geometry; non-associated: clearly below; in 2D
+// and along the 3D triaxial path), and the 3D pyramid bounds.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,6 +15,7 @@
 #include "staircase/prep/protocol.hpp"
 #include "staircase/limit/limit_analysis.hpp"
 #include "staircase/sem/path_following.hpp"
+#include "staircase/sem/path_following_3d.hpp"
 
 namespace staircase {
 namespace {
@@ -192,6 +193,64 @@ TEST(LimitAnalysis3D, PyramidBoundRisesWithFacesBelowTheCone) {
     previous_upper = upper.q_u;
   }
   EXPECT_LT(gap, 0.05 * first_gap);  // 1 - cos(pi/32) = 0.016 (1 - cos(pi/4))
+}
+
+
+// The 3D triaxial path (theory 10.5) to its end, under the given sliding rule.
+sem::SemOutcome path_to_failure_3d(state::System<3>& sample, sem::SlidingRule rule) {
+  sem::SemDef def;
+  def.pressure = 1.0e5;
+  def.max_q = 5.0e5;
+  def.record_dq = 0.01e5;
+  def.tolerance = 1e-4;
+  def.parts.sliding_rule = rule;
+  return sem::follow_path_3d(sample, def, {});
+}
+
+// q_u of the Coulomb cone bracketed by the pyramids of 64 faces inscribed in it and circumscribed
+// about it (0.12 % apart), in a cell that keeps its right angles as the path's does.
+std::pair<double, double> cone_bracket(const state::System<3>& s) {
+  limit::LimitDef def;
+  def.pressure = 1.0e5;
+  def.pyramid_faces = 64;
+  def.orthogonal_cell = true;
+  const auto lower = limit::limit_analysis<3>(s, def);
+  def.circumscribed = true;
+  const auto upper = limit::limit_analysis<3>(s, def);
+  EXPECT_EQ(lower.status, limit::LimitStatus::optimal) << lower.reason;
+  EXPECT_EQ(upper.status, limit::LimitStatus::optimal) << upper.reason;
+  return {lower.q_u, upper.q_u};
+}
+
+// theory 12 in 3D: every state of the associated path is an equilibrium with forces in the cones,
+// so its q stays below q_u of its own geometry (lower-bound theorem), and it ends at that q_u but
+// for the geometric gap (the grains move by strains of order 1 / kappa, the limit is that of the
+// frozen geometry). 60 beads of state A at 100 kPa with beads 100 times stiffer than glass (kappa
+// about 2e5, as the 2D tests' 1e5): measured q1 = 0.9970 of the end's q_u (0.990 with glass on 60
+// and 100 beads); the initial geometry's q_u is 0.4 % higher than the end's here, 4 % lower on
+// 100 glass beads, whose network hardens on the way. The non-associated path ends clearly below
+// (measured 0.845 q_u): without dilatancy the contacts cannot develop the limit force field.
+TEST(LimitAnalysisSem3D, AssociatedPathEndsAtTheLimitLoadOfItsGeometry) {
+  const auto sample = scenarios::prepared_sample<3>(
+      {"sample.dim=3", "sample.n=60", "sample.seed=1", "sample.state=A", "sample.boundary=periodic",
+       "sample.pressure=1e5", "sample.low_pressure=1e4", "contact.law=hertz_mindlin", "contact.young_modulus=7e12",
+       "contact.poisson_ratio=0.3", "contact.friction=0.3", "contact.damping=0.1"});
+  const auto [lower, upper] = cone_bracket(sample);
+  auto associated = sample;
+  const auto a = path_to_failure_3d(associated, sem::SlidingRule::associated);
+  ASSERT_FALSE(a.reached_max_q) << a.reason;
+  ASSERT_FALSE(a.events_spent) << a.reason;
+  const auto [end_lower, end_upper] = cone_bracket(associated);
+  std::printf("q_u initial [%.5f, %.5f], end [%.5f, %.5f]; associated q1 %.5f (%s)\n", lower / 1e5, upper / 1e5,
+              end_lower / 1e5, end_upper / 1e5, a.q1 / 1e5, a.reason.c_str());
+  EXPECT_LE(a.q1, end_upper * (1.0 + 1e-3));  // the out-of-balance forces allow 1e-4 P
+  EXPECT_GT(a.q1, 0.99 * end_lower) << a.reason;
+  auto non_associated = sample;
+  const auto na = path_to_failure_3d(non_associated, sem::SlidingRule::non_associated);
+  std::printf("non-associated q1 %.5f (%s)\n", na.q1 / 1e5, na.reason.c_str());
+  ASSERT_FALSE(na.reached_max_q) << na.reason;
+  EXPECT_LT(na.q1, 0.95 * lower);
+  EXPECT_LT(na.q1, a.q1);
 }
 
 }  // namespace
