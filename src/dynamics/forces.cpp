@@ -191,7 +191,7 @@ STAIRCASE_MULTIVERSION std::array<double, 2> resolve_pairs(const Law law, const 
     const double r2 = l.squaredNorm();
     const double distance = std::sqrt(r2);
     double h_p = Dilatant ? plastic[c] : 0.0;
-    const bool engaged = Dilatant && (h_p < 0.0 || stiffness[c] > 0.0);
+    const bool engaged = Dilatant && (h_p < 0.0 || normal_force[c] > 0.0);
     const bool touch = Dilatant ? reach - distance - h_p > 0.0 : r2 < reach * reach;
     contact::ContactKinematics<D> kin;
     kin.normal = l / distance;
