@@ -460,6 +460,8 @@ state::System<D> parse_sample(std::string_view text, const std::string& source) 
     f.keyword("associated_sliding");
     s.contact.associated_sliding = in.flag(f, "associated_sliding");
     f.expect_end("'associated_sliding <0|1>'");
+    if (s.contact.associated_sliding && s.cell.any_walls())
+      in.fail("associated_sliding 1 in a cell with walls: associated sliding is that of grain pairs in a periodic cell");
   }
   {
     const std::string expected = fmt::format("'wall_force lower <{} numbers> upper <{} numbers>'", D, D);

@@ -489,9 +489,10 @@ class Follower3d {
   // The statuses of the contacts on their cone decided at once, as the linear complementarity
   // problem they form (theory 10.3.3, here with one variable per contact: its slip along the
   // direction s of its F_T): with K_stick the tangent with each of them sticking, a slip lambda_v >= 0
-  // adds the force -K_T s lambda_v at the contact, dU = u0 + sum_v lambda_v K_stick^-1 h_v, and is
-  // complementary to w_v = mu dF_N - s . dF_T >= 0, the rate of the force staying in the cone. Lemke's
-  // method solves it or ends on a ray (no solution for a copositive M). A sticking Hertz-Mindlin
+  // adds the force -K_T s lambda_v at the contact (associated: and mu K_N n lambda_v, the dilation),
+  // dU = u0 + sum_v lambda_v K_stick^-1 h_v, and is complementary to w_v = mu dF_N - s . dF_T >= 0,
+  // the rate of the force staying in the cone. Lemke's method solves it or ends on a ray (no
+  // solution for a copositive-plus M, which neither rule's M is here). A sticking Hertz-Mindlin
   // contact whose overlap fell along the previous step's response takes the Mindlin rescaling.
   bool consistent_response(ContactNetwork<3>& net, double direction, Eigen::VectorXd& u, std::string& failure) {
     Eigen::VectorXd b = Eigen::VectorXd::Zero(net.dofs.size);

@@ -317,6 +317,10 @@ TEST(SampleFile, BadValuesUnderAValidChecksumNameTheirLine) {
   bad.replace(radius, radius_end - radius, "nan");
   expect_input_error(seal(bad), {"x.sample:" + line + ":", "radius: expected a finite number"});
 
+  std::string walled = body_of(io::format_sample(disks_between_walls()));
+  walled.replace(walled.find("\nassociated_sliding 0\n"), 22, "\nassociated_sliding 1\n");
+  expect_input_error(seal(walled), {"x.sample:", "associated_sliding 1 in a cell with walls"});
+
   bad = body;
   const std::size_t friction = bad.find("\nfriction ") + 1;
   bad.replace(friction, bad.find('\n', friction) - friction, "friction -0x1p+0");
