@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <tuple>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -61,6 +62,9 @@ constexpr int kMaxReleases = 4;
 // sticking tangent alone converged by a constant factor per correction and stalled near q1.
 constexpr int kKrylovIterations = 40;
 constexpr double kKrylovTolerance = 1e-6;
+// Associated rule: pairs of network grains closer than this many diameters are open contacts of the
+// network (contacts at the apex of their cone).
+constexpr double kGapPairs = 1e-2;
 constexpr double kLoosestKrylovTolerance = 1e-1;
 constexpr double kKrylovMargin = 0.25;
 constexpr double kSmallestKrylovFraction = 0.125;
@@ -123,6 +127,7 @@ class Follower3d {
     at_rest();
     dynamics::evaluate_forces(s);
     diameter_ = 2.0 * s.particles.largest_radius();
+    if (associated()) options_.gap_pairs = kGapPairs * diameter_;
   }
 
   SemOutcome run(const SemObserver3d& on_record) {
@@ -276,12 +281,25 @@ class Follower3d {
   }
 
   // The network of the current state: a contact on its cone keeps the status the dynamics left it
-  // (the first guess of the iteration), one inside sticks.
+  // (the first guess of the iteration), one inside sticks. Under the associated rule a contact that
+  // opens stays at the apex of its cone, a contact of the model with zero force: the pairs of
+  // network grains with a gap below kGapPairs diameters (at the apex, or touching below the force
+  // threshold) are in the network too, open (zero blocks), in the order of their grains, so that a
+  // contact that leaves the apex or returns to it leaves the tangent's pattern as it was. Without
+  // them such contacts, coming and going at nearly every step, made nearly every factorization a
+  // fresh analysis, and the 150-bead path of theory 12 ended at 0.973 of q_u instead of 0.99.
   ContactNetwork<3> network() {
     rejoin_loaded_grains();
     ContactNetwork<3> net = build_network(s_, options_);
+    if (associated()) {
+      std::vector<std::size_t> order(net.size());
+      for (std::size_t c = 0; c < order.size(); ++c) order[c] = c;
+      auto key = [&](std::size_t c) { return std::tuple(net.grain_i[c], net.grain_j[c], net.image[c]); };
+      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+      net.permute(order);
+    }
     for (std::size_t c = 0; c < net.size(); ++c) {
-      if (net.friction[c] == 0.0) continue;  // a permanent slider
+      if (net.friction[c] == 0.0 || net.status[c] == ContactStatus::open) continue;  // a permanent slider, open
       if (!on_cone(net, c, contact_geometry(s_, net, c))) net.status[c] = ContactStatus::sticking;
     }
     // Which contacts unload: the last response's answer as the first guess (a pair's key is its
@@ -434,8 +452,13 @@ class Follower3d {
                               net.dofs.translation == factored_translation_;
     bool sticking = true;  // every frictional contact: the LCP's tangent, which only such a factorization serves
     for (std::size_t c = 0; c < net.size() && sticking; ++c)
-      sticking = net.friction[c] == 0.0 || net.status[c] == ContactStatus::sticking;
-    if (reuse && same_network && factored_ok_ && factor_age_ < kMaxFactorAge && (factored_sticking_ || !sticking)) {
+      sticking = net.friction[c] == 0.0 || net.status[c] != ContactStatus::sliding;
+    std::vector<bool> open(net.size());
+    for (std::size_t c = 0; c < net.size(); ++c) open[c] = net.status[c] == ContactStatus::open;
+    // A contact that opened or closed since changes K by its stiffness: no reuse (the pattern stays).
+    const bool same_open = open == factored_open_;
+    if (reuse && same_network && same_open && factored_ok_ && factor_age_ < kMaxFactorAge &&
+        (factored_sticking_ || !sticking)) {
       ++factor_age_;
       return true;
     }
@@ -452,6 +475,7 @@ class Follower3d {
     factored_i_ = net.grain_i;
     factored_j_ = net.grain_j;
     factored_translation_ = net.dofs.translation;
+    factored_open_ = std::move(open);
     return factored_ok_;
   }
 
@@ -500,7 +524,7 @@ class Follower3d {
     lcp_failed_ = false;
     std::vector<std::size_t> cone;
     for (std::size_t c = 0; c < net.size(); ++c)
-      if (on_cone(net, c, contact_geometry(s_, net, c))) cone.push_back(c);
+      if (net.status[c] != ContactStatus::open && on_cone(net, c, contact_geometry(s_, net, c))) cone.push_back(c);
     const std::vector<ContactStatus> guess = net.status;  // the dynamics' flags: the warm start of the LCP
     for (std::size_t c : cone) net.status[c] = ContactStatus::sticking;
     if (!factor(net, true)) {
@@ -772,7 +796,7 @@ class Follower3d {
       // correction; the kernel's return mapping slides them.
       ContactNetwork<3> sticking = net;
       for (std::size_t c = 0; c < sticking.size(); ++c)
-        if (sticking.friction[c] > 0.0) sticking.status[c] = ContactStatus::sticking;
+        if (sticking.friction[c] > 0.0 && sticking.status[c] != ContactStatus::open) sticking.status[c] = ContactStatus::sticking;
       if (!factor(sticking, reuse)) return fall_back("singular tangent");
       const Eigen::VectorXd r = kernel_out_of_balance(net);
       const Eigen::VectorXd delta = solver_.solve(r);
@@ -888,9 +912,13 @@ class Follower3d {
       if (const int tr = net.dofs.translation[g]; tr >= 0) norm2 += u.segment<3>(tr).squaredNorm();
       if (const int rot = net.dofs.rotation[g]; rot >= 0) norm2 += u.segment<3>(rot).squaredNorm() * r * r;
     }
-    for (std::size_t c = 0; c < net.size(); ++c)
+    std::size_t closed = 0;
+    for (std::size_t c = 0; c < net.size(); ++c) {
+      if (net.status[c] == ContactStatus::open) continue;
       kn += contact_stiffness(s_, net, c, contact_geometry(s_, net, c).overlap).normal;
-    kn = net.size() ? kn / static_cast<double>(net.size()) : 1.0;
+      ++closed;
+    }
+    kn = closed ? kn / static_cast<double>(closed) : 1.0;
     return norm2 > 0.0 ? work / norm2 / kn : 0.0;
   }
 
@@ -954,6 +982,7 @@ class Follower3d {
   Eigen::Index factored_nonzeros_ = -1;
   std::vector<std::uint32_t> factored_i_, factored_j_;
   std::vector<int> factored_translation_;
+  std::vector<bool> factored_open_;
   std::unordered_map<std::uint64_t, bool> unloading_guess_;
   std::unordered_map<std::uint64_t, Eigen::VectorXd> column_cache_;
   double saved_damping_ = 0.0;

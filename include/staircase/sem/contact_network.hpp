@@ -64,6 +64,29 @@ struct ContactNetwork {
 
   std::size_t size() const { return grain_i.size(); }
   bool is_wall(std::size_t c) const { return wall[c] >= 0; }
+
+  // Reorders the contacts: contact k of the result is contact order[k] of this network (the DOF
+  // layout is unchanged).
+  void permute(const std::vector<std::size_t>& order) {
+    auto apply = [&](auto& v) {
+      if (v.size() != order.size()) return;  // an optional column left empty
+      auto copy = v;
+      for (std::size_t k = 0; k < order.size(); ++k) v[k] = copy[order[k]];
+    };
+    apply(grain_i);
+    apply(grain_j);
+    apply(wall);
+    apply(image);
+    apply(source);
+    apply(status);
+    apply(slide_sign);
+    apply(friction);
+    apply(effective_radius);
+    apply(plastic_overlap);
+    apply(tangential_force);
+    apply(tangential_force_3d);
+    apply(normal_unloading);
+  }
 };
 
 // The geometry of one contact in the current configuration of the system.
