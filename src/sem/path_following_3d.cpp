@@ -287,7 +287,7 @@ class Follower3d {
   // threshold) are in the network too, open (zero blocks), in the order of their grains, so that a
   // contact that leaves the apex or returns to it leaves the tangent's pattern as it was. Without
   // them such contacts, coming and going at nearly every step, made nearly every factorization a
-  // fresh analysis, and the 150-bead path of theory 12 ended at 0.973 of q_u instead of 0.99.
+  // fresh analysis, and paths ended short of q_u (theory 10.5).
   ContactNetwork<3> network() {
     rejoin_loaded_grains();
     ContactNetwork<3> net = build_network(s_, options_);
@@ -543,15 +543,16 @@ class Follower3d {
       std::vector<Eigen::VectorXd> columns(m);
       std::vector<ContactGeometry<3>> geometry(m);
       std::vector<Vec<3>> direction_of(m);
+      std::vector<ContactStiffness> stiffness_of(m);
       for (std::size_t v = 0; v < m; ++v) {
         const std::size_t c = cone[v];
         geometry[v] = contact_geometry(s_, net, c);
         direction_of[v] = tangential(net, c, geometry[v]).normalized();
         const ContactTerms<3> terms = contact_terms(net, c, geometry[v]);
-        const ContactStiffness stiffness = contact_stiffness(s_, net, c, geometry[v].overlap);
+        stiffness_of[v] = contact_stiffness(s_, net, c, geometry[v].overlap);
         // The slip's force on j: -K_T s, and under the associated rule the dilation's mu K_N n.
-        const double dilation = associated() ? net.friction[c] * stiffness.normal : 0.0;
-        const Vec<3> slip_force = -stiffness.tangential * direction_of[v] + dilation * geometry[v].normal;
+        const double dilation = associated() ? net.friction[c] * stiffness_of[v].normal : 0.0;
+        const Vec<3> slip_force = -stiffness_of[v].tangential * direction_of[v] + dilation * geometry[v].normal;
         Eigen::VectorXd h = Eigen::VectorXd::Zero(net.dofs.size);
         for (int k = 0; k < terms.count; ++k) h[terms.dof[k]] += terms.coefficient[k].dot(slip_force);
         // K^-1 h_v is kept for the life of the factorization, as K itself is: both steer, the kernel
@@ -575,8 +576,7 @@ class Follower3d {
         for (std::size_t w = 0; w < m; ++w) lcp_m(v, w) = rows[v].dot(columns[w]);
         // The slip's own rate of the yield function: K_T, and mu^2 K_N of the dilation (associated).
         const double mu = net.friction[cone[v]];
-        const ContactStiffness k = contact_stiffness(s_, net, cone[v], geometry[v].overlap);
-        lcp_m(v, v) += k.tangential + (associated() ? mu * mu * k.normal : 0.0);
+        lcp_m(v, v) += stiffness_of[v].tangential + (associated() ? mu * mu * stiffness_of[v].normal : 0.0);
       }
       LcpOptions options;
       options.start.assign(m, 0);
