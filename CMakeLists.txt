@@ -34,13 +34,13 @@ pkg_check_modules(TOMLPLUSPLUS REQUIRED IMPORTED_TARGET tomlplusplus)
 # COIN-OR Clp: the linear program of the limit analysis (limit/limit_analysis.cpp).
 pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 
-# SuiteSparse (Debian libsuitesparse-dev ships no CMake config in bookworm): KLU, the sparse LU of
-# the SEM tangent, with the orderings it calls; SuiteSparseQR (with CHOLMOD), the rank of the
+# SuiteSparse (Debian libsuitesparse-dev ships no CMake config in bookworm): KLU and UMFPACK, the
+# sparse LUs of the SEM tangent (2D and 3D), with the orderings they call; SuiteSparseQR (with CHOLMOD), the rank of the
 # equilibrium matrix for the force indeterminacy. One interface target for every user.
 find_path(SUITESPARSE_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
 add_library(staircase_suitesparse INTERFACE)
 target_include_directories(staircase_suitesparse INTERFACE ${SUITESPARSE_INCLUDE_DIR})
-foreach(lib spqr cholmod klu btf amd colamd suitesparseconfig)
+foreach(lib spqr cholmod umfpack klu btf amd colamd suitesparseconfig)
   find_library(SUITESPARSE_${lib}_LIBRARY ${lib} REQUIRED)
   target_link_libraries(staircase_suitesparse INTERFACE ${SUITESPARSE_${lib}_LIBRARY})
 endforeach()

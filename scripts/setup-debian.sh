@@ -8,6 +8,7 @@ packages=(
   python3-matplotlib
   python3-dev pybind11-dev python3-numpy python3-scipy python3-pytest   # the Python module and its tests
   libsuitesparse-dev
+  libopenblas0-serial   # the BLAS that UMFPACK's and SuiteSparseQR's dense kernels call (3D SEM, h in 3D)
   coinor-libclp-dev
   libopenmpi-dev openmpi-bin   # optional: staircase ensemble across machines (mpirun)
 )

@@ -75,6 +75,13 @@ constexpr long long kRelaxationSteps = 200000;
 constexpr double kSnapRatio = 3.0;
 constexpr double kSnapFloor = 2e-3;
 constexpr double kLargestStrainStep = 1e-2;
+// Corrections (no relaxation) that strained the cell by more than the step predicted (kRetryRatio
+// times, and beyond the snap floor) may have been thrown by the step's own imbalance into a
+// rearrangement that the quasistatic load does not make: the step is retried kStepCut as long,
+// down to kSmallestSnapStep P, where such a strain is a readjustment of a soft network.
+constexpr double kRetryRatio = 1.0;
+constexpr double kStepCut = 0.125;
+constexpr double kSmallestSnapStep = 1e-4;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 using detail::Leg;
@@ -146,6 +153,7 @@ class Follower3d {
                                          : std::ceil(q_ / def_.record_dq - 1e-9) * def_.record_dq - def_.record_dq;
       int releases_in_step = 0;
       bool retrying = false;
+      double step_cap = kInfinity;  // lowered where a step's corrections strained the cell: retried shorter
       while (direction * (leg.target - q_) > 1e-12 * def_.pressure) {
         if (events_ >= def_.max_events) {
           out.events_spent = true;
@@ -193,6 +201,7 @@ class Follower3d {
                                          grain.grain, grain.size / axial_move));
         double step = direction * (leg.target - q_);
         if (def_.max_step > 0.0) step = std::min(step, def_.max_step);
+        step = std::min(step, step_cap);
         if (probing) step = std::min(step, kProbeStep * def_.record_dq);
         bool at_record = false;
         const double to_record = direction * (next_record - q_);
@@ -231,13 +240,24 @@ class Follower3d {
         }
         // A relaxation that took the cell far beyond the step's own strain has carried the path
         // through a loss of stability (a snap-through: the DEM's q stalls there while the network
-        // rearranges) rather than corrected the step: the end of regime I (theory 10.5).
-        if (relaxations_ > relaxations_before && !leg.unloading) {
+        // rearranges) rather than corrected the step: the end of regime I (theory 10.5). Corrections
+        // that did so are retried after a shorter step (kRetryRatio).
+        if (!leg.unloading) {
           Vec<3> strain;
           for (int k = 0; k < 3; ++k) strain[k] = (s_.cell.h(k, k) - before.cell.h(k, k)) / before.cell.h(k, k);
           const double jump = (strain - predicted_strain).cwiseAbs().maxCoeff();
           const double floor = initial_compliance_ * kSnapFloor * def_.pressure;
-          if (jump > std::max(kSnapRatio * predicted_strain.cwiseAbs().maxCoeff(), floor)) {
+          const double predicted = predicted_strain.cwiseAbs().maxCoeff();
+          const bool relaxed = relaxations_ > relaxations_before;
+          if (!relaxed && jump > std::max(kRetryRatio * predicted, floor) && step > kSmallestSnapStep * def_.pressure) {
+            s_ = before;
+            q_ = q_before;
+            step_cap = step * kStepCut;
+            ++step_retries_;
+            retrying = true;
+            continue;
+          }
+          if (relaxed && jump > std::max(kSnapRatio * predicted, floor)) {
             s_ = before;
             q_ = q_before;
             return finish(out, fmt::format("a relaxation carried the path through a loss of stability (the cell strained "
@@ -246,6 +266,7 @@ class Follower3d {
                                            jump / (initial_compliance_ * def_.pressure)));
           }
         }
+        step_cap = kInfinity;
         if (at_record) {
           record(on_record, leg.unloading);
           next_record += direction * def_.record_dq;
@@ -958,6 +979,7 @@ class Follower3d {
     out.status_flips = status_flips_;
     out.lcp_solves = lcp_solves_;
     out.probe_steps = probe_steps_;
+    out.step_retries = step_retries_;
     out.relaxations = relaxations_;
     out.relaxation_steps = relaxation_steps_;
     out.weak_grains_released = released_;
@@ -973,7 +995,8 @@ class Follower3d {
   state::System<3>& s_;
   const SemDef& def_;
   NetworkOptions options_;
-  TangentSolver solver_;
+  // The factors of a 3D packing's tangent are nearly dense: UMFPACK's dense fronts (TangentSolver::Method).
+  TangentSolver solver_{TangentSolver::Method::multifrontal};
   FixedPatternAssembly<3> assembly_;
   std::vector<std::uint32_t> assembled_i_, assembled_j_;
   std::vector<int> assembled_translation_, assembled_rotation_;
@@ -991,7 +1014,7 @@ class Follower3d {
   double last_recorded_q_ = -kInfinity;
   double initial_compliance_ = 0.0;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
-  long long lcp_solves_ = 0, probe_steps_ = 0, released_ = 0, relaxations_ = 0, relaxation_steps_ = 0;
+  long long lcp_solves_ = 0, probe_steps_ = 0, step_retries_ = 0, released_ = 0, relaxations_ = 0, relaxation_steps_ = 0;
   bool lcp_failed_ = false;
   long long events_ = 0, status_iterations_ = 0, corrections_ = 0, status_flips_ = 0;
 };

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <umfpack.h>
+
 namespace staircase::sem {
 
 bool SparseRhsSolve::extract(klu_numeric* numeric, klu_symbolic* symbolic, klu_common* common) {
@@ -26,6 +28,58 @@ bool SparseRhsSolve::extract(klu_numeric* numeric, klu_symbolic* symbolic, klu_c
                    nullptr, nullptr, row_perm_.data(), col_perm_.data(), scaled ? row_scale_.data() : nullptr, nullptr,
                    common))
     return false;
+  scaled_ = scaled;
+  finish_extract();
+  return true;
+}
+
+bool SparseRhsSolve::extract_umfpack(void* numeric) {
+  ready_ = false;
+  int lnz = 0, unz = 0, rows = 0, columns = 0, diagonal = 0;
+  if (!numeric || umfpack_di_get_lunz(&lnz, &unz, &rows, &columns, &diagonal, numeric) != UMFPACK_OK || rows != columns)
+    return false;
+  n_ = rows;
+  const std::size_t n = static_cast<std::size_t>(n_);
+  l_row_p_.resize(n + 1);
+  l_row_j_.resize(static_cast<std::size_t>(lnz));
+  l_row_x_.resize(l_row_j_.size());
+  ep_.resize(n + 1);
+  ei_.resize(static_cast<std::size_t>(unz));
+  ex_.resize(ei_.size());
+  row_perm_.resize(n);
+  col_perm_.resize(n);
+  umfpack_scale_.resize(n);
+  int reciprocal = 0;
+  if (umfpack_di_get_numeric(l_row_p_.data(), l_row_j_.data(), l_row_x_.data(), ep_.data(), ei_.data(), ex_.data(),
+                             row_perm_.data(), col_perm_.data(), nullptr, &reciprocal, umfpack_scale_.data(),
+                             numeric) != UMFPACK_OK)
+    return false;
+  // L by column, as klu_extract gives it: the transpose of UMFPACK's rows.
+  l_p_.assign(n + 1, 0);
+  for (int j : l_row_j_) ++l_p_[static_cast<std::size_t>(j) + 1];
+  for (std::size_t k = 0; k < n; ++k) l_p_[k + 1] += l_p_[k];
+  l_next_.assign(l_p_.begin(), l_p_.end() - 1);
+  l_i_.resize(l_row_j_.size());
+  l_x_.resize(l_row_j_.size());
+  for (int i = 0; i < n_; ++i)
+    for (int q = l_row_p_[static_cast<std::size_t>(i)]; q < l_row_p_[static_cast<std::size_t>(i) + 1]; ++q) {
+      const int at = l_next_[static_cast<std::size_t>(l_row_j_[static_cast<std::size_t>(q)])]++;
+      l_i_[static_cast<std::size_t>(at)] = i;
+      l_x_[static_cast<std::size_t>(at)] = l_row_x_[static_cast<std::size_t>(q)];
+    }
+  // UMFPACK scales row i of A by Rs[i] (or 1 / Rs[i]); the passes divide by a factor in pivot order.
+  row_scale_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double r = umfpack_scale_[static_cast<std::size_t>(row_perm_[k])];
+    row_scale_[k] = reciprocal ? 1.0 / r : r;
+  }
+  scaled_ = true;
+  finish_extract();
+  return true;
+}
+
+void SparseRhsSolve::finish_extract() {
+  const std::size_t n = static_cast<std::size_t>(n_);
   lower_.build(SupernodalTriangle::Kind::unit_lower, n_, l_p_, l_i_, l_x_);
   upper_.build(SupernodalTriangle::Kind::upper, n_, ep_, ei_, ex_);
   row_pos_.resize(n);
@@ -34,9 +88,7 @@ bool SparseRhsSolve::extract(klu_numeric* numeric, klu_symbolic* symbolic, klu_c
   for (int k = 0; k < n_; ++k) col_pos_[static_cast<std::size_t>(col_perm_[k])] = k;
   work_.assign(n, 0.0);
   in_reach_.assign(n, 0);
-  scaled_ = scaled;
   ready_ = true;
-  return true;
 }
 
 double SparseRhsSolve::largest_multiplier() const {

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
+
+#include <umfpack.h>
 
 namespace staircase::sem {
 namespace {
@@ -25,7 +28,12 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 void TangentSolver::base_solve(Eigen::VectorXd& x) {
-  // The explicit form's solve: only without supernodal factors (see implicit()).
+  // The explicit form's solve: only without supernodal factors (see implicit()), which UMFPACK's
+  // always give where the factorization succeeded.
+  if (method_ == Method::multifrontal || !numeric_) {
+    x.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
   klu_solve(symbolic_, numeric_, static_cast<int>(size_), 1, x.data(), &common_);
 }
 
@@ -35,9 +43,16 @@ double TangentSolver::SparseColumn::dot(const double* x) const {
   return sum;
 }
 
-TangentSolver::TangentSolver() { klu_defaults(&common_); }
+TangentSolver::TangentSolver(Method method) : method_(method) {
+  klu_defaults(&common_);
+  if (method_ == Method::multifrontal) {
+    umfpack_control_.resize(UMFPACK_CONTROL);
+    umfpack_di_defaults(umfpack_control_.data());
+  }
+}
 
 TangentSolver::~TangentSolver() {
+  if (umfpack_symbolic_) umfpack_di_free_symbolic(&umfpack_symbolic_);
   free_numeric();
   if (previous_.numeric) klu_free_numeric(&previous_.numeric, &common_);
   if (symbolic_) klu_free_symbolic(&symbolic_, &common_);
@@ -86,19 +101,29 @@ bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0_in, bool sam
     compressed.makeCompressed();
     k0 = &compressed;
   }
-  const bool keep_analysis = same_pattern && symbolic_ && k0->rows() == size_;
+  const bool analyzed = method_ == Method::multifrontal ? umfpack_symbolic_ != nullptr : symbolic_ != nullptr;
+  const bool keep_analysis = same_pattern && analyzed && k0->rows() == size_;
   const double* values = k0->valuePtr();
   const std::size_t entries = static_cast<std::size_t>(k0->nonZeros());
   v_columns_.clear();
   implicit_columns_.clear();
   capacitance_.resize(0, 0);
-  if (keep_analysis && previous_.numeric && previous_.ok && previous_.values.size() == entries &&
+  if (keep_analysis && has_previous() && previous_.ok && previous_.values.size() == entries &&
       std::equal(values, values + entries, previous_.values.begin())) {
     swap_previous();  // K0 is the previous one: its factors, and its K0^-1 e_unit
     ++factorizations_;
     ++reuses_;
     factor_seconds_ += seconds_since(start);
     return true;
+  }
+  if (method_ == Method::multifrontal) {
+    const bool ok = multifrontal_factor(*k0, keep_analysis);
+    ++factorizations_;
+    ok_ = ok;
+    values_.assign(values, values + entries);
+    unit_dof_ = -1;
+    factor_seconds_ += seconds_since(start);
+    return ok;
   }
   // The current factors are kept, unless the previous numeric object pivoted off the diagonal and
   // the current one did not: the current one then takes the refactorization.
@@ -133,8 +158,42 @@ bool TangentSolver::factorize(const Eigen::SparseMatrix<double>& k0_in, bool sam
   return ok;
 }
 
+bool TangentSolver::has_previous() const {
+  return method_ == Method::multifrontal ? previous_.sparse.ready() : previous_.numeric != nullptr;
+}
+
+bool TangentSolver::multifrontal_factor(const Eigen::SparseMatrix<double>& k0, bool keep_analysis) {
+  // The current factors become the previous ones (taken back where K0 returns to them), and the
+  // storage of the previous ones takes the new factors.
+  if (keep_analysis) {
+    swap_previous();
+  } else {
+    previous_.ok = false;
+    previous_.sparse.clear();
+    if (umfpack_symbolic_) umfpack_di_free_symbolic(&umfpack_symbolic_);
+    size_ = k0.rows();
+    if (umfpack_di_symbolic(static_cast<int>(size_), static_cast<int>(size_), k0.outerIndexPtr(), k0.innerIndexPtr(),
+                            k0.valuePtr(), &umfpack_symbolic_, umfpack_control_.data(), nullptr) != UMFPACK_OK) {
+      umfpack_symbolic_ = nullptr;
+      sparse_.clear();
+      return false;
+    }
+  }
+  sparse_.clear();
+  void* numeric = nullptr;
+  // A singular K0 is UMFPACK's warning, not an error: it is a failed factorization here.
+  const int status = umfpack_di_numeric(k0.outerIndexPtr(), k0.innerIndexPtr(), k0.valuePtr(), umfpack_symbolic_, &numeric,
+                                        umfpack_control_.data(), nullptr);
+  const bool ok = status == UMFPACK_OK && sparse_.extract_umfpack(numeric);
+  if (numeric) umfpack_di_free_numeric(&numeric);
+  if (!ok) sparse_.clear();
+  if (z_.rows() != size_) z_.resize(size_, 0);
+  return ok;
+}
+
 bool TangentSolver::update(const int* dofs, int count, const Eigen::MatrixXd& block) {
   const auto start = std::chrono::steady_clock::now();
+  if (!implicit() && !numeric_) return false;  // no factors: a failed factorization
   // B = W S X^T: the change is sum_i (P W_i s_i)(P X_i)^T, one rank per singular value kept.
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(block, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::VectorXd& sigma = svd.singularValues();

@@ -1,5 +1,5 @@
 #pragma once
-// The supernodal factors of a KLU factorization and the passes over them that the implicit Woodbury
+// The supernodal factors of a KLU (or UMFPACK) factorization and the passes over them that the implicit Woodbury
 // form of TangentSolver needs, with K0^-1 = Q U^-1 L^-1 P R^-1 (KLU solves (R^-1 K0)(P, Q) = L U).
 //
 // Dense right-hand sides go through forward_dense and backward_dense: together klu_solve's steps and
@@ -25,6 +25,9 @@ class SparseRhsSolve {
   // Copies the factors out of a factorization with one diagonal block (no BTF off-diagonal part);
   // false (and unusable) otherwise.
   bool extract(klu_numeric* numeric, klu_symbolic* symbolic, klu_common* common);
+  // Copies the factors out of an UMFPACK numeric object (P R A Q = L U): the same form, with R's
+  // factors turned into KLU's divisors in pivot order. False (and unusable) where UMFPACK fails.
+  bool extract_umfpack(void* numeric);
   bool ready() const { return ready_; }
   void clear() { ready_ = false; }
 
@@ -60,9 +63,13 @@ class SparseRhsSolve {
   std::vector<int> reach_, stack_, seeds_;
   // The nonzeros of work_ on reach_ into index, value; work_ zero again.
   void take_reach(std::vector<int>& index, std::vector<double>& value);
-  // klu_extract's output, kept to avoid allocations
+  // After the factors are in l_p_ .. ex_ and the permutations and scale in place: the supernodes.
+  void finish_extract();
+  // klu_extract's output (U, and UMFPACK's), kept to avoid allocations
   std::vector<int> ep_, ei_;
   std::vector<double> ex_;
+  std::vector<int> l_row_p_, l_row_j_, l_next_;  // UMFPACK's L by row, and the transpose's cursor
+  std::vector<double> l_row_x_, umfpack_scale_;
 };
 
 }  // namespace staircase::sem

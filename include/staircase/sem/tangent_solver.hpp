@@ -2,7 +2,7 @@
 // Solves K x = b along an SEM path, where K changes by a few contacts at each event.
 //
 // K = K0 + U V^T: K0 is factorized once (KLU, SuiteSparse's sparse LU, chosen over Eigen's SparseLU
-// and UMFPACK by bench/sem_solver_bench; the symbolic analysis is kept while the pattern holds, and
+// and UMFPACK by bench/sem_solver_bench for 2D networks, UMFPACK for 3D ones: see Method; the symbolic analysis is kept while the pattern holds, and
 // so are the pivots where they still are the ones a fresh factorization would choose: see
 // factorize), and each event adds the low-rank change of one contact's block (a status change alters a block
 // of rank 1 to 3). The Woodbury identity then gives
@@ -27,7 +27,14 @@ namespace staircase::sem {
 
 class TangentSolver {
  public:
-  TangentSolver();
+  // How K0 is factorized. klu: left-looking, no dense kernels, the pivots of a refactorization
+  // reused; the fastest where the factors stay sparse (2D networks). multifrontal: UMFPACK, whose
+  // fronts are dense blocks for the BLAS; for the nearly dense factors of a 3D packing, several
+  // times faster than KLU with an optimized BLAS (OpenBLAS), as fast with the reference one. Its
+  // factors are copied into the supernodal form, so the solves and updates are the same code.
+  enum class Method { klu, multifrontal };
+
+  explicit TangentSolver(Method method = Method::klu);
   ~TangentSolver();
   TangentSolver(const TangentSolver&) = delete;
   TangentSolver& operator=(const TangentSolver&) = delete;
@@ -91,6 +98,8 @@ class TangentSolver {
   void base_solve(Eigen::VectorXd& x);  // x <- K0^-1 x
   bool fresh_factor(const Eigen::SparseMatrix<double>& k0);
   bool pivots_still_chosen();  // the refactorized pivots pass klu_factor's test
+  bool multifrontal_factor(const Eigen::SparseMatrix<double>& k0, bool keep_analysis);
+  bool has_previous() const;  // factors of the previous K0 are kept
   // y <- the solution with the low-rank updates, from y = K0^-1 b (the Woodbury correction).
   void apply_updates(Eigen::VectorXd& y) const;
 
@@ -113,6 +122,9 @@ class TangentSolver {
   bool ok_ = false;             // the current factorization succeeded
   std::vector<double> values_;  // the current K0's values
 
+  Method method_ = Method::klu;
+  void* umfpack_symbolic_ = nullptr;
+  std::vector<double> umfpack_control_;
   klu_common common_;
   klu_symbolic* symbolic_ = nullptr;
   klu_numeric* numeric_ = nullptr;

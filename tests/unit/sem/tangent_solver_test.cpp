@@ -1,6 +1,7 @@
 // TangentSolver and SparseRhsSolve against direct solutions: the solve of a right-hand side with a
 // few nonzeros through SparseRhsSolve's halves is klu_solve's, the low-rank (Woodbury) updates give the solution of the updated
-// matrix, and a refactorization reuses the pivots only where klu_factor would choose them again.
+// matrix, and a refactorization reuses the pivots only where klu_factor would choose them again;
+// UMFPACK's factors serve the same way.
 #include <gtest/gtest.h>
 
 #include <Eigen/SparseLU>
@@ -286,6 +287,51 @@ TEST(TangentSolver, TakesBackThePreviousFactorsWhenK0ReturnsToTheBit) {
   ASSERT_TRUE(solver.factorize(changed, true));
   EXPECT_EQ(solver.reused_factorizations(), 4);
   EXPECT_LE(relative_difference(solver.solve(b), direct_solve(changed, b)), 1e-12);
+}
+
+// UMFPACK's factors (the 3D tangent's) in the same supernodal form: solves, low-rank updates and the
+// previous factors taken back as with KLU's, rows of very different scales (UMFPACK scales them the
+// other way round from KLU), and a singular K0 refused.
+TEST(TangentSolver, MultifrontalFactorsSolveAndUpdateTheMatrix) {
+  auto k0 = lattice_matrix(20, 1.1, 0.2);
+  const int n = static_cast<int>(k0.rows());
+  for (int i = 0; i < k0.nonZeros(); ++i)
+    if (k0.innerIndexPtr()[i] % 9 == 0) k0.valuePtr()[i] *= 1e4;  // every ninth row 1e4 times larger
+  sem::TangentSolver solver(sem::TangentSolver::Method::multifrontal);
+  ASSERT_TRUE(solver.factorize(k0, false));
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k0, b)), 1e-12);
+  const int dofs[3] = {100, 120, 399};
+  Eigen::MatrixXd block(3, 3);
+  block << 1.0, 0.2, 0.0, -0.3, 0.5, 0.1, 0.0, 0.0, 0.0;  // rank 2
+  ASSERT_TRUE(solver.update(dofs, 3, block));
+  EXPECT_EQ(solver.rank(), 2);
+  Eigen::SparseMatrix<double> k = k0;
+  for (int a = 0; a < 3; ++a)
+    for (int c = 0; c < 3; ++c) k.coeffRef(dofs[a], dofs[c]) += block(a, c);
+  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k, b)), 1e-12);
+  Eigen::VectorXd unit = Eigen::VectorXd::Zero(n);
+  unit[n - 1] = 2.5;
+  EXPECT_LE(relative_difference(solver.solve_unit(n - 1, 2.5), direct_solve(k, unit)), 1e-12);
+
+  auto other = k0;  // new values on the pattern, then k0 again: its factors are taken back
+  for (int i = 0; i < other.nonZeros(); ++i) other.valuePtr()[i] *= 1.0 + 0.04 * ((i * 13) % 5) / 5.0;
+  ASSERT_TRUE(solver.factorize(other, true));
+  EXPECT_EQ(solver.rank(), 0);
+  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(other, b)), 1e-12);
+  ASSERT_TRUE(solver.factorize(k0, true));
+  EXPECT_EQ(solver.reused_factorizations(), 1);
+  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(k0, b)), 1e-12);
+
+  auto singular = k0;  // row 37 zero, on the same pattern
+  for (int col = 0; col < n; ++col)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(singular, col); it; ++it)
+      if (it.row() == 37) it.valueRef() = 0.0;
+  EXPECT_FALSE(solver.factorize(singular, true));
+  EXPECT_FALSE(solver.solve(b).allFinite());
+  EXPECT_FALSE(solver.update(dofs, 3, block));
+  ASSERT_TRUE(solver.factorize(other, true));  // and back to a regular one
+  EXPECT_LE(relative_difference(solver.solve(b), direct_solve(other, b)), 1e-12);
 }
 
 }  // namespace
