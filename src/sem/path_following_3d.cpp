@@ -82,6 +82,9 @@ constexpr double kLargestStrainStep = 1e-2;
 constexpr double kRetryRatio = 1.0;
 constexpr double kStepCut = 0.125;
 constexpr double kSmallestSnapStep = 1e-4;
+// A relaxation's snap-through, which can be kicked by the step's imbalance too, is retried once
+// after a step this much shorter (a relaxation to the next branch costs many time steps: once).
+constexpr double kSnapStepCut = 1.0 / 64.0;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 using detail::Leg;
@@ -153,7 +156,8 @@ class Follower3d {
                                          : std::ceil(q_ / def_.record_dq - 1e-9) * def_.record_dq - def_.record_dq;
       int releases_in_step = 0;
       bool retrying = false;
-      double step_cap = kInfinity;  // lowered where a step's corrections strained the cell: retried shorter
+      double step_cap = kInfinity;  // lowered where a step's corrections or relaxation strained the cell
+      bool snap_retried = false;    // the step that snapped was retried shorter once
       while (direction * (leg.target - q_) > 1e-12 * def_.pressure) {
         if (events_ >= def_.max_events) {
           out.events_spent = true;
@@ -240,8 +244,9 @@ class Follower3d {
         }
         // A relaxation that took the cell far beyond the step's own strain has carried the path
         // through a loss of stability (a snap-through: the DEM's q stalls there while the network
-        // rearranges) rather than corrected the step: the end of regime I (theory 10.5). Corrections
-        // that did so are retried after a shorter step (kRetryRatio).
+        // rearranges) rather than corrected the step: the end of regime I (theory 10.5), where the
+        // step retried once kSnapStepCut as long snaps too. Corrections that did so are retried
+        // after a shorter step (kRetryRatio).
         if (!leg.unloading) {
           Vec<3> strain;
           for (int k = 0; k < 3; ++k) strain[k] = (s_.cell.h(k, k) - before.cell.h(k, k)) / before.cell.h(k, k);
@@ -260,6 +265,13 @@ class Follower3d {
           if (relaxed && jump > std::max(kSnapRatio * predicted, floor)) {
             s_ = before;
             q_ = q_before;
+            if (!snap_retried && step > kSmallestSnapStep * def_.pressure) {
+              step_cap = step * kSnapStepCut;
+              snap_retried = true;
+              ++step_retries_;
+              retrying = true;
+              continue;
+            }
             return finish(out, fmt::format("a relaxation carried the path through a loss of stability (the cell strained "
                                            "{:.3g} beyond the step's {:.3g}, as {:.3g} P of load on the initial tangent)",
                                            jump, predicted_strain.cwiseAbs().maxCoeff(),
@@ -267,6 +279,7 @@ class Follower3d {
           }
         }
         step_cap = kInfinity;
+        snap_retried = false;
         if (at_record) {
           record(on_record, leg.unloading);
           next_record += direction * def_.record_dq;
