@@ -1,6 +1,7 @@
 #pragma once
-// The supernodal factors of a KLU (or UMFPACK) factorization and the passes over them that the implicit Woodbury
-// form of TangentSolver needs, with K0^-1 = Q U^-1 L^-1 P R^-1 (KLU solves (R^-1 K0)(P, Q) = L U).
+// The supernodal factors of a KLU (or UMFPACK) factorization and the passes over them that the
+// implicit Woodbury form of TangentSolver needs, with K0^-1 = Q U^-1 L^-1 P R^-1 (KLU solves
+// (R^-1 K0)(P, Q) = L U).
 //
 // Dense right-hand sides go through forward_dense and backward_dense: together klu_solve's steps and
 // arithmetic, so klu_solve's result to the bit (up to the sign of zeros), on the factors regrouped

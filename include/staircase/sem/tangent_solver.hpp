@@ -2,10 +2,10 @@
 // Solves K x = b along an SEM path, where K changes by a few contacts at each event.
 //
 // K = K0 + U V^T: K0 is factorized once (KLU, SuiteSparse's sparse LU, chosen over Eigen's SparseLU
-// and UMFPACK by bench/sem_solver_bench for 2D networks, UMFPACK for 3D ones: see Method; the symbolic analysis is kept while the pattern holds, and
-// so are the pivots where they still are the ones a fresh factorization would choose: see
-// factorize), and each event adds the low-rank change of one contact's block (a status change alters a block
-// of rank 1 to 3). The Woodbury identity then gives
+// and UMFPACK by bench/sem_solver_bench for 2D networks; UMFPACK for 3D ones, see Method; the
+// symbolic analysis is kept while the pattern holds, and so are the pivots where they still are the
+// ones a fresh factorization would choose: see factorize), and each event adds the low-rank change
+// of one contact's block (a status change alters a block of rank 1 to 3). The Woodbury identity then gives
 //   K^-1 b = y - Z (I + V^T Z)^-1 V^T y,   y = K0^-1 b,   Z = K0^-1 U,
 // so an event costs a few triangular solves and a small dense factorization instead of a sparse
 // factorization. On the supernodal factors (SparseRhsSolve: every network with one BTF block, that
