@@ -108,6 +108,7 @@ void add_sem_outcome(const sem::SemOutcome& outcome, double pressure, state::Sys
   if (D == 3) {
     extra["sem_probe_steps"] = outcome.probe_steps;
     extra["sem_step_retries"] = outcome.step_retries;
+    extra["sem_correction_lcps"] = outcome.correction_lcps;
     extra["sem_relaxations"] = outcome.relaxations;
     extra["sem_relaxation_steps"] = outcome.relaxation_steps;
   }

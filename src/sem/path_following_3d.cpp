@@ -56,10 +56,11 @@ constexpr double kFlungGrain = 10.0;
 // mechanism of such grains releases them from the network, at most kMaxReleases times per step.
 constexpr double kWeakGrainForce = 1e-2;
 constexpr int kMaxReleases = 4;
-// A correction solves the consistent tangent (the statuses the kernel's return mapping left) by
-// GMRES, preconditioned by the factorization of the sticking one: K_cons = K_stick + one rank per
-// sliding contact, so a few iterations resolve the soft modes that sliding opens, where the
-// sticking tangent alone converged by a constant factor per correction and stalled near q1.
+// Where the cone's LCP gives no correction (lcp_correction), one solves the consistent tangent (the
+// statuses the kernel's return mapping left) by GMRES, preconditioned by the factorization of the
+// sticking one: K_cons = K_stick + one rank per sliding contact, so a few iterations resolve the
+// soft modes that sliding opens, where the sticking tangent alone converged by a constant factor
+// per correction and stalled near q1.
 constexpr int kKrylovIterations = 40;
 constexpr double kKrylovTolerance = 1e-6;
 // Associated rule: pairs of network grains closer than this many diameters are open contacts of the
@@ -544,6 +545,72 @@ class Follower3d {
     return row;
   }
 
+  // The LCP of the contacts of cone (theory 10.3.3, one variable per contact: its slip along the
+  // direction s of its F_T) on the factorized sticking tangent, for the response base = K_stick^-1 b:
+  // a slip lambda_v >= 0 adds the force -K_T s lambda_v at the contact (associated: and
+  // mu K_N n lambda_v, the dilation), u = base + sum_v lambda_v K_stick^-1 h_v, complementary to
+  // w_v = slack_v + y_v . u + K_T lambda_v >= 0, the room left in the cone (slack_v = mu F_N - |F_T|
+  // now). start: the warm start's guess. lambda and u are set where Lemke's method solves it.
+  LcpResult cone_lcp(const ContactNetwork<3>& net, const std::vector<std::size_t>& cone, const Eigen::VectorXd& base,
+                     const std::vector<double>& slack, const std::vector<std::uint8_t>& start, Eigen::VectorXd& u,
+                     std::vector<double>& lambda) {
+    const std::size_t m = cone.size();
+    std::vector<const Eigen::VectorXd*> columns(m);
+    std::vector<ContactGeometry<3>> geometry(m);
+    std::vector<Vec<3>> direction_of(m);
+    std::vector<ContactStiffness> stiffness_of(m);
+    std::vector<std::size_t> missing;  // the contacts whose column K^-1 h_v is not kept
+    for (std::size_t v = 0; v < m; ++v) {
+      const std::size_t c = cone[v];
+      geometry[v] = contact_geometry(s_, net, c);
+      direction_of[v] = tangential(net, c, geometry[v]).normalized();
+      stiffness_of[v] = contact_stiffness(s_, net, c, geometry[v].overlap);
+      if (!column_cache_.contains(pair_key(net, c))) missing.push_back(v);
+    }
+    // K^-1 h_v is kept for the life of the factorization, as K itself is: both steer, the kernel
+    // makes the forces (100 beads: the same end to 1.3e-4 P, curves to 1e-5, in 0.57 the time).
+    // The missing ones are solved together: one pass over the factors for all of them.
+    Eigen::MatrixXd h = Eigen::MatrixXd::Zero(net.dofs.size, static_cast<Eigen::Index>(missing.size()));
+    for (std::size_t a = 0; a < missing.size(); ++a) {
+      const std::size_t v = missing[a], c = cone[v];
+      const ContactTerms<3> terms = contact_terms(net, c, geometry[v]);
+      // The slip's force on j: -K_T s, and under the associated rule the dilation's mu K_N n.
+      const double dilation = associated() ? net.friction[c] * stiffness_of[v].normal : 0.0;
+      const Vec<3> slip_force = -stiffness_of[v].tangential * direction_of[v] + dilation * geometry[v].normal;
+      for (int k = 0; k < terms.count; ++k) h(terms.dof[k], static_cast<Eigen::Index>(a)) += terms.coefficient[k].dot(slip_force);
+    }
+    if (!missing.empty()) {
+      const Eigen::MatrixXd solved = solver_.solve_many(h);
+      for (std::size_t a = 0; a < missing.size(); ++a)
+        column_cache_.emplace(pair_key(net, cone[missing[a]]), solved.col(static_cast<Eigen::Index>(a)));
+    }
+    for (std::size_t v = 0; v < m; ++v) columns[v] = &column_cache_.find(pair_key(net, cone[v]))->second;
+    // w_v = y_v . dU + K_T lambda_v, y_v . dU = -mu K_N du_n + K_T s . du_T (+ the rescaling of F_T):
+    // y_v is a row over the contact's few DOFs, formed once, so that M costs m^2 short dot products.
+    std::vector<YieldRow> rows(m);
+    for (std::size_t v = 0; v < m; ++v) rows[v] = yield_row(net, cone[v], geometry[v], direction_of[v]);
+    Eigen::MatrixXd lcp_m(m, m);
+    Eigen::VectorXd lcp_q(m);
+    for (std::size_t v = 0; v < m; ++v) {
+      lcp_q[v] = slack[v] + rows[v].dot(base);
+      for (std::size_t w = 0; w < m; ++w) lcp_m(v, w) = rows[v].dot(*columns[w]);
+      // The slip's own rate of the yield function: K_T, and mu^2 K_N of the dilation (associated).
+      const double mu = net.friction[cone[v]];
+      lcp_m(v, v) += stiffness_of[v].tangential + (associated() ? mu * mu * stiffness_of[v].normal : 0.0);
+    }
+    LcpOptions options;
+    options.start = start;
+    const LcpResult lcp = solve_lcp_lemke(lcp_m, lcp_q, options);
+    if (lcp.status != LcpStatus::solved) return lcp;
+    u = base;
+    lambda.assign(m, 0.0);
+    for (std::size_t v = 0; v < m; ++v) {
+      lambda[v] = std::max(0.0, lcp.z[v]);
+      if (lambda[v] > 0.0) u += lambda[v] * *columns[v];
+    }
+    return lcp;
+  }
+
   // The statuses of the contacts on their cone decided at once, as the linear complementarity
   // problem they form (theory 10.3.3, here with one variable per contact: its slip along the
   // direction s of its F_T): with K_stick the tangent with each of them sticking, a slip lambda_v >= 0
@@ -573,60 +640,19 @@ class Follower3d {
     }
     u = base;
     if (!cone.empty()) {
-      const std::size_t m = cone.size();
-      std::vector<Eigen::VectorXd> columns(m);
-      std::vector<ContactGeometry<3>> geometry(m);
-      std::vector<Vec<3>> direction_of(m);
-      std::vector<ContactStiffness> stiffness_of(m);
-      for (std::size_t v = 0; v < m; ++v) {
-        const std::size_t c = cone[v];
-        geometry[v] = contact_geometry(s_, net, c);
-        direction_of[v] = tangential(net, c, geometry[v]).normalized();
-        const ContactTerms<3> terms = contact_terms(net, c, geometry[v]);
-        stiffness_of[v] = contact_stiffness(s_, net, c, geometry[v].overlap);
-        // The slip's force on j: -K_T s, and under the associated rule the dilation's mu K_N n.
-        const double dilation = associated() ? net.friction[c] * stiffness_of[v].normal : 0.0;
-        const Vec<3> slip_force = -stiffness_of[v].tangential * direction_of[v] + dilation * geometry[v].normal;
-        Eigen::VectorXd h = Eigen::VectorXd::Zero(net.dofs.size);
-        for (int k = 0; k < terms.count; ++k) h[terms.dof[k]] += terms.coefficient[k].dot(slip_force);
-        // K^-1 h_v is kept for the life of the factorization, as K itself is: both steer, the kernel
-        // makes the forces (100 beads: the same end to 1.3e-4 P, curves to 1e-5, in 0.57 the time).
-        const std::uint64_t key = pair_key(net, c);
-        if (auto it = column_cache_.find(key); it != column_cache_.end()) {
-          columns[v] = it->second;
-        } else {
-          columns[v] = solver_.solve(h);
-          column_cache_[key] = columns[v];
-        }
-      }
-      // w_v = y_v . dU + K_T lambda_v, y_v . dU = -mu K_N du_n + K_T s . du_T (+ the rescaling of F_T):
-      // y_v is a row over the contact's few DOFs, formed once, so that M costs m^2 short dot products.
-      std::vector<YieldRow> rows(m);
-      for (std::size_t v = 0; v < m; ++v) rows[v] = yield_row(net, cone[v], geometry[v], direction_of[v]);
-      Eigen::MatrixXd lcp_m(m, m);
-      Eigen::VectorXd lcp_q(m);
-      for (std::size_t v = 0; v < m; ++v) {
-        lcp_q[v] = rows[v].dot(base);
-        for (std::size_t w = 0; w < m; ++w) lcp_m(v, w) = rows[v].dot(columns[w]);
-        // The slip's own rate of the yield function: K_T, and mu^2 K_N of the dilation (associated).
-        const double mu = net.friction[cone[v]];
-        lcp_m(v, v) += stiffness_of[v].tangential + (associated() ? mu * mu * stiffness_of[v].normal : 0.0);
-      }
-      LcpOptions options;
-      options.start.assign(m, 0);
-      for (std::size_t v = 0; v < m; ++v) options.start[v] = guess[cone[v]] == ContactStatus::sliding ? 1 : 0;
-      const LcpResult lcp = solve_lcp_lemke(lcp_m, lcp_q, options);
+      std::vector<std::uint8_t> start(cone.size());
+      for (std::size_t v = 0; v < cone.size(); ++v) start[v] = guess[cone[v]] == ContactStatus::sliding ? 1 : 0;
+      std::vector<double> lambda;
+      const LcpResult lcp = cone_lcp(net, cone, base, std::vector<double>(cone.size(), 0.0), start, u, lambda);
       ++lcp_solves_;
       lcp_failed_ = lcp.status != LcpStatus::solved;
       if (lcp_failed_) {
         failure = fmt::format("no consistent set of contact statuses (Lemke's method on the {} contacts on their cone "
-                              "ends on {} after {} pivots)", m, to_string(lcp.status), lcp.pivots);
+                              "ends on {} after {} pivots)", cone.size(), to_string(lcp.status), lcp.pivots);
         return false;
       }
-      for (std::size_t v = 0; v < m; ++v) {
-        const double lambda = std::max(0.0, lcp.z[v]);
-        if (lambda > 0.0) u += lambda * columns[v];
-        const ContactStatus want = lambda > 0.0 ? ContactStatus::sliding : ContactStatus::sticking;
+      for (std::size_t v = 0; v < cone.size(); ++v) {
+        const ContactStatus want = lambda[v] > 0.0 ? ContactStatus::sliding : ContactStatus::sticking;
         if (want != net.status[cone[v]]) ++status_flips_;
         net.status[cone[v]] = want;
       }
@@ -835,7 +861,7 @@ class Follower3d {
       const Eigen::VectorXd r = kernel_out_of_balance(net);
       const Eigen::VectorXd delta = solver_.solve(r);
       ++corrections_;
-      if (delta.allFinite() && krylov_correction(net, r, delta)) continue;
+      if (delta.allFinite() && (lcp_correction(net, delta) || krylov_correction(net, r, delta))) continue;
       if (!delta.allFinite()) return fall_back("a correction that is not finite");
       if (!reuse) {  // Newton's own steps: a transient rise of the largest force is theirs to make, within bounds
         if (!move(net, delta)) return fall_back("a correction moved a grain farther than the neighbour list follows");
@@ -924,8 +950,14 @@ class Follower3d {
     gmres.setTolerance(std::clamp(kKrylovMargin * target / residual_, kKrylovTolerance, kLoosestKrylovTolerance));
     const Eigen::VectorXd step = gmres.solveWithGuess(r, sticking_step);
     if (!step.allFinite()) return false;
+    return descend(net, step);
+  }
+
+  // The step, or half of it up to three times, where it lowers the largest out-of-balance force
+  // (the kernel's forces are not smooth where contacts reach or leave their cone); false, the
+  // state as it was, where none does.
+  bool descend(ContactNetwork<3>& net, const Eigen::VectorXd& step) {
     const state::System<3> before = s_;
-    // Backtracking: the kernel's forces are not smooth where contacts reach or leave their cone.
     for (double fraction = 1.0; fraction >= kSmallestKrylovFraction; fraction *= 0.5) {
       if (move(net, fraction * step)) {
         ContactNetwork<3> after = network();
@@ -937,6 +969,34 @@ class Follower3d {
       s_ = before;
     }
     return false;
+  }
+
+  // The correction as the kernel makes it: the sticking response to the out-of-balance force and
+  // the slips that the return mapping makes along it on the contacts on their cone, decided by the
+  // cone's LCP with the room each contact has left (a sliding contact that the correction unloads
+  // sticks, as in the kernel; the consistent tangent of krylov_correction lets it slide on, and its
+  // step, a first-order mismatch of the kernel's forces, converged by a constant factor). False
+  // where no contact is on its cone, Lemke's method finds no solution, or the step lowers no force.
+  bool lcp_correction(ContactNetwork<3>& net, const Eigen::VectorXd& sticking_step) {
+    std::vector<std::size_t> cone;
+    std::vector<double> slack;
+    std::vector<std::uint8_t> start;
+    for (std::size_t c = 0; c < net.size(); ++c) {
+      if (net.friction[c] == 0.0 || net.status[c] == ContactStatus::open) continue;
+      const ContactGeometry<3> g = contact_geometry(s_, net, c);
+      const bool sliding = net.status[c] == ContactStatus::sliding;
+      if (!sliding && !on_cone(net, c, g)) continue;
+      cone.push_back(c);
+      slack.push_back(std::max(0.0, net.friction[c] * normal_force(s_, net, c, g) - tangential(net, c, g).norm()));
+      start.push_back(sliding ? 1 : 0);
+    }
+    if (cone.empty()) return false;
+    Eigen::VectorXd step;
+    std::vector<double> lambda;
+    ++correction_lcps_;
+    if (cone_lcp(net, cone, sticking_step, slack, start, step, lambda).status != LcpStatus::solved || !step.allFinite())
+      return false;
+    return descend(net, step);
   }
 
   double path_stiffness(const ContactNetwork<3>& net, const Eigen::VectorXd& u, double work) const {
@@ -993,6 +1053,7 @@ class Follower3d {
     out.lcp_solves = lcp_solves_;
     out.probe_steps = probe_steps_;
     out.step_retries = step_retries_;
+    out.correction_lcps = correction_lcps_;
     out.relaxations = relaxations_;
     out.relaxation_steps = relaxation_steps_;
     out.weak_grains_released = released_;
@@ -1027,7 +1088,7 @@ class Follower3d {
   double last_recorded_q_ = -kInfinity;
   double initial_compliance_ = 0.0;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
-  long long lcp_solves_ = 0, probe_steps_ = 0, step_retries_ = 0, released_ = 0, relaxations_ = 0, relaxation_steps_ = 0;
+  long long lcp_solves_ = 0, probe_steps_ = 0, step_retries_ = 0, correction_lcps_ = 0, released_ = 0, relaxations_ = 0, relaxation_steps_ = 0;
   bool lcp_failed_ = false;
   long long events_ = 0, status_iterations_ = 0, corrections_ = 0, status_flips_ = 0;
 };

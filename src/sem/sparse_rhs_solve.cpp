@@ -173,4 +173,25 @@ void SparseRhsSolve::backward_dense(double* f, double* x) const {
   for (int k = 0; k < n_; ++k) x[col_perm_[static_cast<std::size_t>(k)]] = f[k];
 }
 
+void SparseRhsSolve::forward_dense_many(const double* b, double* f, int m) const {
+  for (int k = 0; k < n_; ++k) {
+    const int row = row_perm_[static_cast<std::size_t>(k)];
+    double* fk = f + static_cast<std::ptrdiff_t>(k) * m;
+    for (int j = 0; j < m; ++j) {
+      const double v = b[static_cast<std::ptrdiff_t>(j) * n_ + row];
+      fk[j] = scaled_ ? v / row_scale_[static_cast<std::size_t>(k)] : v;
+    }
+  }
+  lower_.forward_many(f, m);
+}
+
+void SparseRhsSolve::backward_dense_many(double* f, double* x, int m) const {
+  upper_.backward_many(f, m);
+  for (int k = 0; k < n_; ++k) {
+    const int column = col_perm_[static_cast<std::size_t>(k)];
+    const double* fk = f + static_cast<std::ptrdiff_t>(k) * m;
+    for (int j = 0; j < m; ++j) x[static_cast<std::ptrdiff_t>(j) * n_ + column] = fk[j];
+  }
+}
+
 }  // namespace staircase::sem

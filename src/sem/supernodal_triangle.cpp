@@ -205,6 +205,35 @@ void SupernodalTriangle::forward(double* w) const {
   for (int s = 0; s < supernodes(); ++s) forward_supernode(w, s, first_[static_cast<Index>(s)]);
 }
 
+void SupernodalTriangle::forward_many(double* w, int m) const {
+  const auto at = [m](int k) { return static_cast<std::ptrdiff_t>(k) * m; };
+  for (int s = 0; s < supernodes(); ++s) {
+    const int k0 = first_[static_cast<Index>(s)], k1 = first_[static_cast<Index>(s) + 1];
+    const int width = k1 - k0;
+    for (int k = k0; k < k1; ++k) {
+      const double* xk = w + at(k);
+      const double* in = inside_.data() + inside_p_[static_cast<Index>(k)];
+      for (int r = k + 1; r < k1; ++r) {
+        double* wr = w + at(r);
+        const double l = in[r - k - 1];
+        for (int j = 0; j < m; ++j) wr[j] -= l * xk[j];
+      }
+    }
+    const int* rows = rows_.data() + rows_p_[static_cast<Index>(s)];
+    const int count = rows_p_[static_cast<Index>(s) + 1] - rows_p_[static_cast<Index>(s)];
+    const double* block = shared_.data() + shared_p_[static_cast<Index>(s)];
+    for (int r = 0; r < count; ++r) {
+      const double* b = block + static_cast<std::ptrdiff_t>(r) * width;
+      double* wi = w + at(rows[r]);
+      for (int c = 0; c < width; ++c) {
+        const double bc = b[c];
+        const double* xc = w + at(k0 + c);
+        for (int j = 0; j < m; ++j) wi[j] -= bc * xc[j];
+      }
+    }
+  }
+}
+
 void SupernodalTriangle::forward_on(double* w, const std::vector<int>& reach) const {
   Index a = 0;
   while (a < reach.size()) {
@@ -245,6 +274,41 @@ void SupernodalTriangle::backward(double* w) const {
       w[k] = xk;
       const double* in = inside_.data() + inside_p_[static_cast<Index>(k)];
       for (int r = 0; r < k - k0; ++r) acc[static_cast<Index>(r)] -= in[r] * xk;
+    }
+  }
+}
+
+void SupernodalTriangle::backward_many(double* w, int m) const {
+  // backward's order of operations for every column: the shared columns first, then those inside.
+  const auto at = [m](int k) { return static_cast<std::ptrdiff_t>(k) * m; };
+  std::vector<double> acc(static_cast<Index>(kMaxWidth) * static_cast<Index>(m));
+  for (int s = supernodes() - 1; s >= 0; --s) {
+    const int k0 = first_[static_cast<Index>(s)], k1 = first_[static_cast<Index>(s) + 1];
+    const int width = k1 - k0;
+    std::copy(w + at(k0), w + at(k1), acc.begin());
+    const int* columns = rows_.data() + rows_p_[static_cast<Index>(s)];
+    const int count = rows_p_[static_cast<Index>(s) + 1] - rows_p_[static_cast<Index>(s)];
+    const double* block = shared_.data() + shared_p_[static_cast<Index>(s)];
+    for (int a = 0; a < count; ++a) {
+      const double* xj = w + at(columns[a]);
+      const double* b = block + static_cast<std::ptrdiff_t>(a) * width;
+      for (int r = 0; r < width; ++r) {
+        const double br = b[r];
+        double* ar = acc.data() + at(r);
+        for (int j = 0; j < m; ++j) ar[j] -= br * xj[j];
+      }
+    }
+    for (int k = k1 - 1; k >= k0; --k) {
+      const double d = diagonal_[static_cast<Index>(k)];
+      double* wk = w + at(k);
+      const double* ak = acc.data() + at(k - k0);
+      for (int j = 0; j < m; ++j) wk[j] = ak[j] / d;
+      const double* in = inside_.data() + inside_p_[static_cast<Index>(k)];
+      for (int r = 0; r < k - k0; ++r) {
+        const double ir = in[r];
+        double* ar = acc.data() + at(r);
+        for (int j = 0; j < m; ++j) ar[j] -= ir * wk[j];
+      }
     }
   }
 }

@@ -14,12 +14,17 @@ constexpr double kRankTolerance = 1e-13;
 // Reciprocal condition number of the capacitance matrix below which the updated K is singular.
 constexpr double kSingularCapacitance = 1e-13;
 
-// sum_q value[q] dense[index[q]]: a sparse column (w or g of the implicit form) against a full one.
-double sparse_dot(const std::vector<int>& index, const std::vector<double>& value, const double* dense) {
+// sum_q value[q] dense[index[q] stride]: a sparse column (w or g of the implicit form) against a
+// full one (entry k at dense[k stride]).
+double sparse_dot(const std::vector<int>& index, const std::vector<double>& value, const double* dense, int stride = 1) {
   double sum = 0.0;
-  for (std::size_t q = 0; q < index.size(); ++q) sum += value[q] * dense[index[q]];
+  for (std::size_t q = 0; q < index.size(); ++q) sum += value[q] * dense[static_cast<std::ptrdiff_t>(index[q]) * stride];
   return sum;
 }
+
+// Right-hand sides per pass of solve_many: the block of the passes (n times this many doubles) stays
+// in cache while the factors stream once.
+constexpr Eigen::Index kSolveBlock = 32;
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -277,18 +282,19 @@ bool TangentSolver::refresh_capacitance() {
   return capacitance_lu_.rcond() > kSingularCapacitance;
 }
 
-void TangentSolver::implicit_correction(double* f) const {
+void TangentSolver::implicit_correction(double* f, int stride) const {
   if (implicit_columns_.empty()) return;
   const Eigen::Index r = static_cast<Eigen::Index>(implicit_columns_.size());
   Eigen::VectorXd t(r);
   for (Eigen::Index i = 0; i < r; ++i) {
     const auto& c = implicit_columns_[static_cast<std::size_t>(i)];
-    t[i] = sparse_dot(c.g_index, c.g_value, f);
+    t[i] = sparse_dot(c.g_index, c.g_value, f, stride);
   }
   const Eigen::VectorXd s = capacitance_lu_.solve(t);
   for (Eigen::Index j = 0; j < r; ++j) {
     const auto& c = implicit_columns_[static_cast<std::size_t>(j)];
-    for (std::size_t q = 0; q < c.w_index.size(); ++q) f[c.w_index[q]] -= s[j] * c.w_value[q];
+    for (std::size_t q = 0; q < c.w_index.size(); ++q)
+      f[static_cast<std::ptrdiff_t>(c.w_index[q]) * stride] -= s[j] * c.w_value[q];
   }
 }
 
@@ -339,6 +345,26 @@ void TangentSolver::apply_updates(Eigen::VectorXd& y) const {
   Eigen::VectorXd t(static_cast<Eigen::Index>(v_columns_.size()));
   for (std::size_t i = 0; i < v_columns_.size(); ++i) t[static_cast<Eigen::Index>(i)] = v_columns_[i].dot(y.data());
   y.noalias() -= z_.leftCols(static_cast<Eigen::Index>(v_columns_.size())) * capacitance_lu_.solve(t);
+}
+
+Eigen::MatrixXd TangentSolver::solve_many(const Eigen::MatrixXd& b) {
+  Eigen::MatrixXd x(size_, b.cols());
+  if (!implicit()) {
+    for (Eigen::Index j = 0; j < b.cols(); ++j) x.col(j) = solve(b.col(j));
+    return x;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<double> work;
+  for (Eigen::Index j0 = 0; j0 < b.cols(); j0 += kSolveBlock) {
+    const int m = static_cast<int>(std::min(kSolveBlock, b.cols() - j0));
+    work.resize(static_cast<std::size_t>(size_) * static_cast<std::size_t>(m));
+    sparse_.forward_dense_many(b.col(j0).data(), work.data(), m);
+    for (int j = 0; j < m; ++j) implicit_correction(work.data() + j, m);
+    sparse_.backward_dense_many(work.data(), x.col(j0).data(), m);
+  }
+  solves_ += b.cols();
+  solve_seconds_ += seconds_since(start);
+  return x;
 }
 
 Eigen::VectorXd TangentSolver::solve(const Eigen::VectorXd& b) {

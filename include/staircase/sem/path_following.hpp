@@ -95,6 +95,7 @@ struct SemOutcome {
   long long weak_grains_released = 0;  // grains of nearly no force taken out of the network instead of ending the path
   long long probe_steps = 0;           // 3D: steps taken with the dynamics' statuses where the status LCP ended on a ray
   long long step_retries = 0;          // 3D: steps retried shorter (their corrections jumped, or their relaxation snapped)
+  long long correction_lcps = 0;       // 3D: corrections whose slips the cone's complementarity problem decided
   long long relaxations = 0;           // 3D: equilibria found by the dynamics' relaxation where the corrections failed
   long long relaxation_steps = 0;      // 3D: the time steps of those relaxations
   std::vector<double> stiffness_history;  // path stiffness of the last segments before the end (oldest first)

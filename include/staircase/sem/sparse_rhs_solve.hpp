@@ -39,6 +39,10 @@ class SparseRhsSolve {
   // x = Q U^-1 f (f is overwritten).
   void forward_dense(const double* b, double* f) const;
   void backward_dense(double* f, double* x) const;
+  // The same for m right-hand sides at once: b and x by columns (leading dimension n), f by rows
+  // (SupernodalTriangle::forward_many); each column's result that of the one-column passes.
+  void forward_dense_many(const double* b, double* f, int m) const;
+  void backward_dense_many(double* f, double* x, int m) const;
   // A sparse right-hand side b (zero but b[rows[a]] = values[a], rows distinct, at most kMaxRows):
   // the nonzeros of L^-1 (R^-1 b)(P), and of U^-T (Q^T b), in pivot order (index increasing).
   void forward_sparse(const int* rows, const double* values, int count, std::vector<int>& index, std::vector<double>& value);

@@ -35,6 +35,10 @@ class SupernodalTriangle {
   void forward_on(double* w, const std::vector<int>& reach) const;
   // w <- U^-1 w.
   void backward(double* w) const;
+  // The same passes on m right-hand sides at once, w by rows (entry (k, j) at w[k m + j]): one pass
+  // over the factor for all of them, each column's arithmetic that of forward (backward) to the bit.
+  void forward_many(double* w, int m) const;
+  void backward_many(double* w, int m) const;
   // U only: g <- U^-T g where g is nonzero only in the rows of reach (increasing, closed under the
   // graph of U^T, as transpose_reach gives it).
   void transpose_forward_on(double* g, const std::vector<int>& reach) const;

@@ -54,6 +54,9 @@ class TangentSolver {
 
   // x = K^-1 b with the current operator.
   Eigen::VectorXd solve(const Eigen::VectorXd& b);
+  // X = K^-1 B, column for column the result of solve, in one pass over the factors per block of
+  // columns (the factors of a 3D packing stream from memory once for many right-hand sides).
+  Eigen::MatrixXd solve_many(const Eigen::MatrixXd& b);
 
   // x = K^-1 (scale e_dof): the load of a path, one DOF, whose direction holds from event to
   // event. K0^-1 e_dof is kept from one call to the next until K0 is factorized again, so that
@@ -91,7 +94,7 @@ class TangentSolver {
     std::vector<double> w_value, g_value;
   };
   bool implicit() const { return sparse_.ready(); }
-  void implicit_correction(double* f) const;  // f <- f - W C^-1 G^T f
+  void implicit_correction(double* f, int stride = 1) const;  // f <- f - W C^-1 G^T f (f[k stride]: entry k)
 
   bool refresh_capacitance();
   void free_numeric();

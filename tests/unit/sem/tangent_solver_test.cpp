@@ -2,6 +2,9 @@
 // few nonzeros through SparseRhsSolve's halves is klu_solve's, the low-rank (Woodbury) updates give the solution of the updated
 // matrix, and a refactorization reuses the pivots only where klu_factor would choose them again;
 // UMFPACK's factors serve the same way.
+#include <cmath>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include <Eigen/SparseLU>
@@ -332,6 +335,37 @@ TEST(TangentSolver, MultifrontalFactorsSolveAndUpdateTheMatrix) {
   EXPECT_FALSE(solver.update(dofs, 3, block));
   ASSERT_TRUE(solver.factorize(other, true));  // and back to a regular one
   EXPECT_LE(relative_difference(solver.solve(b), direct_solve(other, b)), 1e-12);
+}
+
+// Many right-hand sides in one pass (the LCP's columns of a 3D path): each column the one-column
+// solve to the bit, on both methods' factors, before and after a low-rank update, over more
+// columns than one pass takes.
+TEST(TangentSolver, ManyRightHandSidesAreTheOneColumnSolvesToTheBit) {
+  const std::vector<Eigen::SparseMatrix<double>> matrices = {lattice_matrix(20, 1.1, 0.2), block_lattice_matrix(8, 0.1)};
+  for (const auto& k0 : matrices) {
+    const int n = static_cast<int>(k0.rows());
+    Eigen::MatrixXd b(n, 45);
+    for (int j = 0; j < b.cols(); ++j)
+      for (int i = 0; i < n; ++i) b(i, j) = std::sin(0.37 * i + 1.3 * j) + ((i + j) % 7 == 0 ? 3.0 : 0.0);
+    const int dofs[3] = {17, n / 2 + 3, n - 4};
+    Eigen::MatrixXd block(3, 3);
+    block << 0.8, 0.1, 0.0, -0.2, 0.4, 0.3, 0.0, 0.1, 0.6;
+    Eigen::SparseMatrix<double> k = k0;
+    for (int a = 0; a < 3; ++a)
+      for (int c = 0; c < 3; ++c) k.coeffRef(dofs[a], dofs[c]) += block(a, c);
+    for (const auto method : {sem::TangentSolver::Method::klu, sem::TangentSolver::Method::multifrontal}) {
+      sem::TangentSolver solver(method);
+      ASSERT_TRUE(solver.factorize(k0, false));
+      for (const bool updated : {false, true}) {
+        if (updated) ASSERT_TRUE(solver.update(dofs, 3, block));
+        const long long before = solver.solves();
+        const Eigen::MatrixXd x = solver.solve_many(b);
+        EXPECT_EQ(solver.solves() - before, b.cols());
+        for (int j = 0; j < b.cols(); ++j) expect_same_bits(x.col(j), solver.solve(b.col(j)));
+        EXPECT_LE(relative_difference(x.col(44), direct_solve(updated ? k : k0, b.col(44))), 1e-12);
+      }
+    }
+  }
 }
 
 }  // namespace
