@@ -179,6 +179,7 @@ class Follower3d {
           probing = true;
           ++probe_steps_;
         }
+        path_sliding_ = sliding_contacts(net);
         const double work = -direction * s_.cell.volume() * u[net.dofs.strain + 2];  // b . u per dq^2
         if (!leg.unloading) {
           if (initial_work_ == 0.0) initial_work_ = work;
@@ -1016,10 +1017,12 @@ class Follower3d {
     return norm2 > 0.0 ? work / norm2 / kn : 0.0;
   }
 
-  std::size_t sliding_contacts() const {
+  // The contacts that slide along the path's response at the current load (the statuses of its last
+  // step, as the 2D path reports them): the kernel's flags instead say which contacts the last
+  // correction's tiny increment pushed over their cone, which flickers from row to row.
+  static std::size_t sliding_contacts(const ContactNetwork<3>& net) {
     std::size_t n = 0;
-    for (std::size_t k = 0; k < s_.pairs.size(); ++k)
-      if (s_.pairs.history.normal_force[k] > 0.0 && s_.pairs.history.sliding[k] && s_.contact.friction_coefficient > 0.0) ++n;
+    for (std::size_t c = 0; c < net.size(); ++c) n += net.friction[c] > 0.0 && net.status[c] == ContactStatus::sliding;
     return n;
   }
 
@@ -1031,7 +1034,7 @@ class Follower3d {
     point.q = q_;
     point.unloading = unloading;
     point.events = events_;
-    point.sliding = sliding_contacts();
+    point.sliding = path_sliding_;
     point.path_stiffness = last_stiffness_;
     point.second_order_work = last_work_;
     point.residual = residual_;
@@ -1042,7 +1045,7 @@ class Follower3d {
     out.reason = reason;
     if (!out.reached_max_q) out.q1 = q_;
     out.events = events_;
-    out.sliding = sliding_contacts();
+    out.sliding = path_sliding_;
     out.factorizations = solver_.factorizations();
     out.refactorizations = solver_.refactorizations();
     out.reused_factorizations = solver_.reused_factorizations();
@@ -1088,6 +1091,7 @@ class Follower3d {
   double last_recorded_q_ = -kInfinity;
   double initial_compliance_ = 0.0;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
+  std::size_t path_sliding_ = 0;  // sliding contacts of the last step's response
   long long lcp_solves_ = 0, probe_steps_ = 0, step_retries_ = 0, correction_lcps_ = 0, released_ = 0, relaxations_ = 0, relaxation_steps_ = 0;
   bool lcp_failed_ = false;
   long long events_ = 0, status_iterations_ = 0, corrections_ = 0, status_flips_ = 0;
