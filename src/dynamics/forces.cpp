@@ -582,9 +582,12 @@ double elastic_energy(const state::System<D>& s) {
   double e = 0.0;
   std::visit(
       [&](const auto& law) {
+        // The springs' overlap h - h_p, and the kernel's test of touch: h_p is nonzero only under
+        // associated sliding, whose dilation lets a pair press with its grains apart (h < 0).
         auto add = [&](const neighbor::ContactHistory<D>& hist, std::size_t c, double overlap, double r_eff) {
-          if (overlap <= 0.0) return;
-          e += law.normal_energy(overlap, r_eff);
+          const double elastic_overlap = overlap - hist.plastic_overlap[c];
+          if (elastic_overlap <= 0.0) return;
+          e += law.normal_energy(elastic_overlap, r_eff);
           const double kt = hist.tangential_stiffness[c];
           if (kt > 0.0) e += 0.5 * hist.tangential(c).squaredNorm() / kt;
         };

@@ -150,6 +150,9 @@ class Follower3d {
       s_ = initial;  // the sample as given, not what the failed corrections left
       return finish(out, "the initial state could not be brought to equilibrium: " + failure);
     }
+    // The energy ledger starts from the balanced prepared state.
+    s_.energy = state::EnergyLedger{};
+    start_elastic_ = dynamics::elastic_energy(s_);
     record(on_record, false);
     for (const Leg& leg : load_program(def_)) {
       const double direction = leg.target >= q_ ? 1.0 : -1.0;
@@ -229,6 +232,9 @@ class Follower3d {
           return finish(out, "diverging increments: a grain of the step moved farther than the neighbour list follows");
         }
         q_ += direction * step;
+        // move() booked the cell's work at the load of the step's start; the axial stress rose
+        // linearly along it (the trapezoid rule).
+        s_.energy.boundary_work -= 0.5 * direction * step * last_area_dh_[2];
         if (at_record) q_ = next_record;  // the step was cut there: no drift of the recorded levels
         last_work_ = step * step * work;
         last_stiffness_ = path_stiffness(net, u, work);
@@ -765,8 +771,18 @@ class Follower3d {
       p.set_velocity(g, shift);
       p.set_spin(g, turn);
     }
+    const double v_old = s_.cell.volume();
     s_.cell.h = map * h_old;
     s_.cell.h_dot = e * h_old;
+    // The work of the applied stresses (compression positive) on the cell: -sigma_a A_a dL_a per
+    // axis, the face's area at the middle of the move.
+    const double v_new = s_.cell.volume();
+    const Vec<3> sigma = applied();
+    for (int a = 0; a < 3; ++a) {
+      const double dl = s_.cell.h(a, a) - h_old(a, a);
+      last_area_dh_[a] = 0.5 * (v_old / h_old(a, a) + v_new / s_.cell.h(a, a)) * dl;
+      s_.energy.boundary_work -= sigma[a] * last_area_dh_[a];
+    }
     const double dt = s_.time_step;
     s_.time_step = 1.0;
     bool followed = true;
@@ -1017,6 +1033,22 @@ class Follower3d {
     return norm2 > 0.0 ? work / norm2 / kn : 0.0;
   }
 
+  // The energy ledger of the path (theory 13.5): the work of the applied stresses on the cell (move(),
+  // the relaxations' integrator), the elastic energy of the kernel's springs, and the dissipation
+  // the kernel books in its return mapping (Coulomb sliding and the Mindlin rescaling of F_T). The
+  // relaxations' viscous and FIRE dissipations enter the residual, which they would otherwise leave.
+  EnergyBalance balance() const {
+    EnergyBalance b;
+    b.boundary_work = s_.energy.boundary_work;
+    b.elastic_energy = dynamics::elastic_energy(s_);
+    b.elastic_change = b.elastic_energy - start_elastic_;
+    b.friction_dissipation = s_.energy.friction_dissipation;
+    const double relaxations =
+        s_.energy.damping_dissipation + s_.energy.boundary_dissipation + s_.energy.relaxation_dissipation;
+    b.residual = b.boundary_work - b.elastic_change - b.friction_dissipation - relaxations;
+    return b;
+  }
+
   // The contacts that slide along the path's response at the current load (the statuses of its last
   // step, as the 2D path reports them): the kernel's flags instead say which contacts the last
   // correction's tiny increment pushed over their cone, which flickers from row to row.
@@ -1038,6 +1070,7 @@ class Follower3d {
     point.path_stiffness = last_stiffness_;
     point.second_order_work = last_work_;
     point.residual = residual_;
+    point.energy = balance();
     on_record(s_, point);
   }
 
@@ -1046,6 +1079,7 @@ class Follower3d {
     if (!out.reached_max_q) out.q1 = q_;
     out.events = events_;
     out.sliding = path_sliding_;
+    out.energy = balance();
     out.factorizations = solver_.factorizations();
     out.refactorizations = solver_.refactorizations();
     out.reused_factorizations = solver_.reused_factorizations();
@@ -1091,6 +1125,8 @@ class Follower3d {
   double last_recorded_q_ = -kInfinity;
   double initial_compliance_ = 0.0;
   double initial_work_ = 0.0, last_work_ = 0.0, last_stiffness_ = 0.0, residual_ = 0.0;
+  double start_elastic_ = 0.0;
+  std::array<double, 3> last_area_dh_{};  // A_a dL_a of the last move
   std::size_t path_sliding_ = 0;  // sliding contacts of the last step's response
   long long lcp_solves_ = 0, probe_steps_ = 0, step_retries_ = 0, correction_lcps_ = 0, released_ = 0, relaxations_ = 0, relaxation_steps_ = 0;
   bool lcp_failed_ = false;

@@ -1,10 +1,11 @@
 // The 3D SEM triaxial path (docs/theory.md 10.5) against the strain-rate-controlled triaxial DEM
 // test at a small inertial number on the same packing of glass beads (state A, and one of state C):
-// the two must give the same eps_1(q) and eps_v(q) in regime I, and every state of the path must be
-// an equilibrium at the applied stresses.
+// the two must give the same eps_1(q) and eps_v(q) in regime I, every state of the path must be
+// an equilibrium at the applied stresses, and the path's energy ledger must close.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -161,6 +162,39 @@ TEST(SemPath3d, UnloadsElasticallyAndRetracesTheBranchOnReloading) {
   EXPECT_GE(back - reversal.eps_1, 0.0) << "a loop that gives energy back";
   EXPECT_LT((back - reversal.eps_1) / plastic, 0.03);
   EXPECT_NEAR(rows.back().q, 0.6, 1e-9);
+}
+
+// The energy ledger of the path (theory 13.5): the work of the applied stresses on the cell equals
+// the change of the springs' elastic energy plus the kernel's dissipation, to the out-of-balance
+// forces' work that the tolerance leaves (measured: 3e-4 and 7e-5 of the work on 150 beads to
+// 0.8 P). Under the associated rule the flow does no plastic work, only the Mindlin rescaling
+// dissipates: a small fraction of the non-associated dissipation (measured: 0.04).
+TEST(SemPath3d, TheEnergyLedgerClosesUnderBothSlidingRules) {
+  double dissipation[2] = {0.0, 0.0};
+  for (const auto rule : {sem::SlidingRule::non_associated, sem::SlidingRule::associated}) {
+    state::System<3> s = sample();
+    sem::SemDef def = path_def(0.6);
+    def.parts.sliding_rule = rule;
+    double last_dissipation = 0.0;
+    bool dissipation_fell = false;
+    const sem::SemOutcome outcome = sem::follow_path_3d(s, def, [&](state::System<3>&, const sem::SemPoint& point) {
+      dissipation_fell = dissipation_fell || point.energy.friction_dissipation < last_dissipation - 1e-15;
+      last_dissipation = point.energy.friction_dissipation;
+    });
+    const bool associated = rule == sem::SlidingRule::associated;
+    ASSERT_TRUE(outcome.reached_max_q) << outcome.reason;
+    const sem::EnergyBalance& e = outcome.energy;
+    std::printf("%s: work %.4g, elastic change %.4g, dissipation %.4g, residual %.3g\n",
+                associated ? "associated" : "non-associated", e.boundary_work, e.elastic_change, e.friction_dissipation,
+                e.residual);
+    EXPECT_GT(e.boundary_work, 0.0);
+    EXPECT_GT(e.elastic_change, 0.0);
+    EXPECT_GT(e.friction_dissipation, 0.0);
+    EXPECT_FALSE(dissipation_fell) << "dissipation is not given back";
+    EXPECT_LT(std::abs(e.residual), 2e-3 * e.boundary_work);
+    dissipation[associated ? 1 : 0] = e.friction_dissipation;
+  }
+  EXPECT_LT(dissipation[1], 0.25 * dissipation[0]);
 }
 
 // A rattler that the network's motion presses moves away in the dynamics and carries no force. On
